@@ -1,0 +1,10 @@
+#pragma once
+// Every subcommand of `recal`, one file each (apps/recal/<name>.cpp).
+
+#include "cli.hpp"
+
+namespace recal::cli {
+
+Command add_version_command(CLI::App& parent);
+
+}  // namespace recal::cli

@@ -1,0 +1,54 @@
+# One place for warnings, sanitizers and the shape of every recal target.
+
+# Strict warnings for project code only (third-party headers are SYSTEM includes).
+function(recal_target_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                           -Wcast-align -Wnull-dereference)
+endfunction()
+
+function(recal_apply_sanitizers)
+  if(RECAL_SANITIZE)
+    string(REPLACE ";" "," _list "${RECAL_SANITIZE}")
+    add_compile_options(-fsanitize=${_list} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    add_link_options(-fsanitize=${_list})
+  endif()
+endfunction()
+
+# recal_add_library(area DEPS ...): every .cpp in src/<area>/ becomes recal_<area>, alias recal::<area>.
+# Globbing keeps adding a file to an area a one-file change.
+function(recal_add_library area)
+  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
+  file(GLOB _sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+  if(NOT _sources)
+    # An area not written yet: a header-only placeholder keeps the dependency graph whole.
+    add_library(recal_${area} INTERFACE)
+    add_library(recal::${area} ALIAS recal_${area})
+    target_include_directories(recal_${area} INTERFACE "${PROJECT_SOURCE_DIR}/include")
+    target_link_libraries(recal_${area} INTERFACE ${ARG_DEPS})
+    return()
+  endif()
+  add_library(recal_${area} STATIC ${_sources})
+  add_library(recal::${area} ALIAS recal_${area})
+  target_include_directories(recal_${area} PUBLIC "${PROJECT_SOURCE_DIR}/include")
+  target_link_libraries(recal_${area} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_target_properties(recal_${area} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  recal_target_warnings(recal_${area})
+endfunction()
+
+# recal_add_test_suite(area DEPS ...): every .cpp in tests/<area>/ becomes one executable test_<area>.
+function(recal_add_test_suite area)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "DEPS" ${ARGN})
+  file(GLOB _sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp")
+  if(NOT _sources)
+    return()
+  endif()
+  add_executable(test_${area} ${_sources})
+  target_link_libraries(test_${area} PRIVATE recal_test_support ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  recal_target_warnings(test_${area})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  add_test(NAME ${area} COMMAND test_${area} --gtest_brief=1)
+  set_tests_properties(${area} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS ${area}
+                       ENVIRONMENT "RECAL_TEST_BINARY_DIR=${CMAKE_BINARY_DIR}")
+endfunction()

@@ -1,0 +1,38 @@
+#pragma once
+// Per-pixel unit-depth rays, computed once per camera so that backprojection of every frame is two multiplies per
+// pixel and the (iterative) undistortion never runs per frame.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "recal/core/intrinsics.hpp"
+
+namespace recal {
+
+class RayTable {
+ public:
+  RayTable() = default;
+  explicit RayTable(const Intrinsics& intrinsics);
+
+  const Intrinsics& intrinsics() const { return intrinsics_; }
+  int width() const { return intrinsics_.width; }
+  int height() const { return intrinsics_.height; }
+
+  /// x/z and y/z of the ray through the centre of pixel (u, v), row-major arrays of width*height.
+  const std::vector<float>& x() const { return x_; }
+  const std::vector<float>& y() const { return y_; }
+
+  /// Ray (x/z, y/z, 1) through the pixel centre.
+  Eigen::Vector3f ray(int u, int v) const {
+    const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(width()) + static_cast<std::size_t>(u);
+    return {x_[i], y_[i], 1.0f};
+  }
+  /// Ray through a sub-pixel position, bilinear between the four surrounding pixel centres (clamped at the border).
+  Eigen::Vector3f ray_bilinear(double u, double v) const;
+
+ private:
+  Intrinsics intrinsics_;
+  std::vector<float> x_, y_;
+};
+
+}  // namespace recal

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Configures (once) and builds recal. Usage: scripts/build.sh [build-dir] [extra cmake -D options ...]
+# RECAL_BUILD_TYPE chooses the build type (default Release); RECAL_JOBS the parallelism (default: all cores).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build_dir=${1:-build}
+shift || true
+jobs=${RECAL_JOBS:-$(nproc)}
+if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${RECAL_BUILD_TYPE:-Release}" "$@" >/dev/null
+elif [[ $# -gt 0 ]]; then
+  cmake "$build_dir" "$@" >/dev/null
+fi
+cmake --build "$build_dir" -j "$jobs"

@@ -1,0 +1,1 @@
+recal_add_library(core DEPS Eigen3::Eigen)

@@ -1,0 +1,41 @@
+#include "recal/core/calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "recal/core/error.hpp"
+#include "recal/core/pose.hpp"
+
+namespace recal {
+
+bool Calibration::is_valid_depth(std::uint16_t raw) const {
+  if (std::find(invalid_depth_values.begin(), invalid_depth_values.end(), raw) != invalid_depth_values.end()) {
+    return false;
+  }
+  if (depth_range_m) {
+    const double z = raw * depth_scale_m;
+    return z >= depth_range_m->first && z <= depth_range_m->second;
+  }
+  return true;
+}
+
+void Calibration::validate(const std::string& context) const {
+  camera.validate(context);
+  if (!std::isfinite(depth_scale_m) || depth_scale_m <= 0) {
+    throw Error(context, "depth_scale_m must be positive and finite");
+  }
+  if (depth_range_m) {
+    const auto [near, far] = *depth_range_m;
+    if (!std::isfinite(near) || !std::isfinite(far) || near < 0 || far <= near) {
+      throw Error(context, "depth_range_m must be two finite values with 0 <= near < far");
+    }
+  }
+  if (!is_rigid(T_world_camera.matrix())) {
+    throw Error(context, "T_world_camera is not a rigid transform (orthonormal rotation within 1e-6, last row 0 0 0 1)");
+  }
+  if (workspace_world && !workspace_world->valid()) {
+    throw Error(context, "workspace_world must have finite min <= max on every axis");
+  }
+}
+
+}  // namespace recal

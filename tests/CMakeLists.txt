@@ -1,0 +1,22 @@
+# Shared test helpers (real-data lookup, temporary directories, small fixtures).
+add_library(recal_test_support STATIC support/test_data.cpp)
+target_include_directories(recal_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(recal_test_support PUBLIC recal::core GTest::gtest)
+target_compile_definitions(recal_test_support PRIVATE
+                           RECAL_SHARED_DATA_DEFAULT="${RECAL_SHARED_DATA_DEFAULT}"
+                           RECAL_CLI_PATH="$<TARGET_FILE:recal>")
+recal_target_warnings(recal_test_support)
+
+# One executable per area, in dependency order.
+recal_add_test_suite(core DEPS recal::core)
+recal_add_test_suite(search DEPS recal::search)
+recal_add_test_suite(geometry DEPS recal::geometry)
+recal_add_test_suite(registration DEPS recal::registration recal::io)
+recal_add_test_suite(io DEPS recal::io)
+recal_add_test_suite(features DEPS recal::features recal::io recal::sim)
+recal_add_test_suite(sim DEPS recal::sim recal::io recal::geometry)
+recal_add_test_suite(pipeline DEPS recal::pipeline recal::sim recal::io)
+recal_add_test_suite(cli DEPS recal::io nlohmann_json::nlohmann_json)
+if(TARGET test_cli)
+  add_dependencies(test_cli recal)
+endif()

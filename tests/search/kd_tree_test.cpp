@@ -1,0 +1,99 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+#include <random>
+
+#include "recal/search/kd_tree.hpp"
+
+namespace recal {
+namespace {
+
+std::vector<Eigen::Vector3f> random_points(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<Eigen::Vector3f> points(n);
+  for (auto& p : points) p = {u(rng), u(rng), u(rng)};
+  return points;
+}
+
+std::vector<Neighbor> brute_force_knn(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& q,
+                                      std::size_t k) {
+  std::vector<Neighbor> all;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    all.push_back({static_cast<std::uint32_t>(i), (points[i] - q).squaredNorm()});
+  }
+  std::sort(all.begin(), all.end(), [](const Neighbor& a, const Neighbor& b) { return a.distance_sq < b.distance_sq; });
+  all.resize(std::min(k, all.size()));
+  return all;
+}
+
+TEST(KdTree, KnnMatchesBruteForce) {
+  const auto points = random_points(3000, 1);
+  const KdTree tree(points);
+  const auto queries = random_points(200, 2);
+  std::vector<Neighbor> found;
+  for (const auto& q : queries) {
+    for (std::size_t k : {1u, 5u, 20u}) {
+      const auto expected = brute_force_knn(points, q, k);
+      ASSERT_EQ(tree.knn(q, k, found), k);
+      for (std::size_t j = 0; j < k; ++j) {
+        EXPECT_NEAR(found[j].distance_sq, expected[j].distance_sq, 1e-6f);
+      }
+      EXPECT_EQ(found[0].index, expected[0].index);
+    }
+  }
+}
+
+TEST(KdTree, NearestHonoursMaxDistance) {
+  const auto points = random_points(1000, 3);
+  const KdTree tree(points);
+  Neighbor n;
+  const Eigen::Vector3f far(10, 10, 10);
+  EXPECT_FALSE(tree.nearest(far, n, 1.0f));
+  EXPECT_TRUE(tree.nearest(far, n));
+  EXPECT_EQ(n.index, brute_force_knn(points, far, 1)[0].index);
+}
+
+TEST(KdTree, RadiusMatchesBruteForce) {
+  const auto points = random_points(3000, 4);
+  const KdTree tree(points);
+  std::vector<Neighbor> found;
+  for (const auto& q : random_points(50, 5)) {
+    const float r = 0.2f;
+    tree.radius(q, r, found);
+    std::size_t expected = 0;
+    for (const auto& p : points) expected += (p - q).squaredNorm() < r * r;
+    EXPECT_EQ(found.size(), expected);
+    EXPECT_TRUE(std::is_sorted(found.begin(), found.end(),
+                               [](const Neighbor& a, const Neighbor& b) { return a.distance_sq < b.distance_sq; }));
+  }
+}
+
+TEST(KdTree, SkipsInvalidPointsAndReturnsOriginalIndices) {
+  PointCloud cloud;
+  cloud.width = 3;
+  cloud.height = 2;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cloud.points = {{nan, nan, nan}, {0, 0, 0}, {nan, nan, nan}, {1, 0, 0}, {5, 5, 5}, {nan, nan, nan}};
+  cloud.valid = {0, 1, 0, 1, 0, 0};  // {5,5,5} is finite but marked invalid: it must not be found
+  const KdTree tree(cloud);
+  EXPECT_EQ(tree.size(), 2u);
+  Neighbor n;
+  ASSERT_TRUE(tree.nearest({0.9f, 0, 0}, n));
+  EXPECT_EQ(n.index, 3u);
+  ASSERT_TRUE(tree.nearest({5, 5, 5}, n));
+  EXPECT_EQ(n.index, 3u);
+}
+
+TEST(KdTree, EmptyTreeFindsNothing) {
+  const KdTree tree(std::vector<Eigen::Vector3f>{});
+  Neighbor n;
+  std::vector<Neighbor> out;
+  EXPECT_FALSE(tree.nearest({0, 0, 0}, n));
+  EXPECT_EQ(tree.knn({0, 0, 0}, 3, out), 0u);
+  EXPECT_EQ(tree.radius({0, 0, 0}, 1.0f, out), 0u);
+}
+
+}  // namespace
+}  // namespace recal

@@ -1,0 +1,97 @@
+#include "test_data.hpp"
+
+#include <sys/wait.h>
+
+#include <array>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace recal::testing {
+
+namespace fs = std::filesystem;
+
+fs::path shared_data_root() {
+  if (const char* env = std::getenv("RECAL_SHARED_DATA"); env && *env) {
+    return fs::is_directory(env) ? fs::path(env) : fs::path();
+  }
+  const fs::path fallback = RECAL_SHARED_DATA_DEFAULT;
+  return fs::is_directory(fallback) ? fs::canonical(fallback) : fs::path();
+}
+
+fs::path shared_data(const std::string& relative) {
+  const fs::path root = shared_data_root();
+  if (root.empty()) return {};
+  const fs::path p = root / relative;
+  return fs::exists(p) ? p : fs::path();
+}
+
+bool in_ci() {
+  const char* ci = std::getenv("CI");
+  return ci && std::string(ci) == "true";
+}
+
+fs::path cli_path() { return RECAL_CLI_PATH; }
+
+namespace {
+
+std::string slurp_and_remove(const fs::path& p) {
+  std::string s = read_file(p);
+  fs::remove(p);
+  return s;
+}
+
+}  // namespace
+
+CliResult run_cli(const std::string& arguments) {
+  TempDir scratch;
+  const fs::path out = scratch / "stdout", err = scratch / "stderr";
+  const std::string command =
+      "'" + cli_path().string() + "' " + arguments + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  CliResult result;
+  if (WIFEXITED(status)) {
+    result.exit_code = WEXITSTATUS(status);
+    // The shell reports a child killed by a signal as 128 + signal.
+    result.signaled = result.exit_code > 128;
+  } else if (WIFSIGNALED(status)) {
+    result.exit_code = -WTERMSIG(status);
+    result.signaled = true;
+  }
+  result.out = slurp_and_remove(out);
+  result.err = slurp_and_remove(err);
+  return result;
+}
+
+TempDir::TempDir() {
+  static std::atomic<unsigned> counter{0};
+  std::random_device rd;
+  const fs::path base = fs::temp_directory_path();
+  for (;;) {
+    path_ = base / ("recal-test-" + std::to_string(rd()) + "-" + std::to_string(counter++));
+    if (fs::create_directory(path_)) break;
+  }
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+void write_file(const fs::path& path, const std::string& bytes) {
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  std::ofstream f(path, std::ios::binary);
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+}  // namespace recal::testing

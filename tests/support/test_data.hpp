@@ -1,0 +1,63 @@
+#pragma once
+// Where tests find the shared real datasets and the CLI, and a scratch directory per test.
+//
+// Real data lives outside the repository (../shared/data next to the checkout; RECAL_SHARED_DATA overrides).
+// With CI=true a missing dataset fails the test; elsewhere it skips with a message.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace recal::testing {
+
+/// Root of the shared datasets, or empty when it does not exist.
+std::filesystem::path shared_data_root();
+/// `relative` under the shared data root, or empty when it does not exist.
+std::filesystem::path shared_data(const std::string& relative);
+/// True when the environment says CI=true (missing data is then a failure, not a skip).
+bool in_ci();
+/// Path of the built `recal` executable.
+std::filesystem::path cli_path();
+
+/// Result of running the CLI: exit status (or -signal), captured stdout and stderr.
+struct CliResult {
+  int exit_code = -1;
+  bool signaled = false;
+  std::string out;
+  std::string err;
+};
+/// Runs `recal <arguments>` (arguments are passed through a shell: quote paths with spaces).
+CliResult run_cli(const std::string& arguments);
+
+/// A fresh empty directory, removed when the object goes away.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// Writes `bytes` to `path` (creating parent directories).
+void write_file(const std::filesystem::path& path, const std::string& bytes);
+/// Reads a whole file.
+std::string read_file(const std::filesystem::path& path);
+
+}  // namespace recal::testing
+
+/// Declares `const std::filesystem::path var` for a shared dataset path, or skips (fails under CI) when missing.
+#define RECAL_SHARED_DATA_OR_SKIP(var, relative)                                                          \
+  const std::filesystem::path var = ::recal::testing::shared_data(relative);                             \
+  if (var.empty()) {                                                                                      \
+    if (::recal::testing::in_ci()) {                                                                      \
+      FAIL() << "shared dataset missing under CI: " << (relative) << " (set RECAL_SHARED_DATA)";          \
+    } else {                                                                                              \
+      GTEST_SKIP() << "shared dataset not found: " << (relative) << " (set RECAL_SHARED_DATA to run it)"; \
+    }                                                                                                     \
+  }
