@@ -1,0 +1,40 @@
+#pragma once
+// Projective association for an organized target (the fast path for depth cameras; Blais & Levine 1995, Rusinkiewicz
+// & Levoy 2001 "reverse calibration"): the transformed source point is projected into the target's pixel grid with
+// the target camera's intrinsics, and paired with the target point at that pixel, or with the closest one in a small
+// window around it. No search structure: one projection and a few memory reads per point.
+//
+// The target must have the grid layout (ProblemAttributes::target_grid) and its grid must be the camera's pixel
+// grid (width x height of `intrinsics`). T_camera_target maps the target cloud's frame into the camera frame (the
+// identity when the target was backprojected and left in the camera frame).
+
+#include <Eigen/Geometry>
+
+#include "recal/core/intrinsics.hpp"
+#include "recal/registration/associator.hpp"
+#include "recal/registration/registration_problem.hpp"
+
+namespace recal {
+
+struct ProjectiveAssociationOptions {
+  Intrinsics intrinsics;  ///< the target camera (distortion is applied when present)
+  Eigen::Isometry3d T_camera_target = Eigen::Isometry3d::Identity();
+  double max_distance_m = 0.05;  ///< pairs farther apart (3D Euclidean) are not formed [m]
+  int window_radius_px = 0;      ///< 0: the projected pixel only; r: the closest in a (2r+1)^2 window
+};
+
+class ProjectiveAssociator final : public Associator {
+ public:
+  /// Throws recal::Error (kUsage) unless the target has the grid layout with the intrinsics' size. Keeps a
+  /// reference to `problem`.
+  ProjectiveAssociator(const RegistrationProblem& problem, const ProjectiveAssociationOptions& options);
+
+  std::string name() const override { return "projective"; }
+  void associate(const Eigen::Isometry3d& T_centred, int num_threads, Correspondences& out) const override;
+
+ private:
+  const RegistrationProblem& problem_;
+  ProjectiveAssociationOptions options_;
+};
+
+}  // namespace recal

@@ -1,0 +1,109 @@
+#pragma once
+// register_clouds(): the registration engine with plain-value settings, for the pipeline and the CLI.
+//
+// It turns RegistrationSettings into the loop's pieces (registration_loop.hpp), runs the optional coarse-to-fine
+// schedule and returns one RegistrationResult. Methods:
+//   icp        point-to-point (Besl & McKay 1992), closed-form update
+//   nicp       point-to-plane (Chen & Medioni 1991), needs target normals
+//   gicp       plane-to-plane (Segal et al. 2009), needs covariances or normals in both clouds
+//   ndt        point-to-distribution (Biber & Strasser 2003; Magnusson 2009), voxel Gaussians of the target
+//   symmetric  symmetric point-to-plane (Rusinkiewicz 2019), needs normals in both clouds
+// Association: kd-tree nearest neighbour (any cloud) or projective (organized target + its camera intrinsics);
+// NDT always uses its voxel lookup.
+//
+// Units: metres, radians inside; degrees only in fields named _deg. Frames: T_target_source maps source
+// coordinates into the target frame. Thread-safety: register_clouds is reentrant; results do not depend on
+// num_threads (bitwise).
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "recal/core/intrinsics.hpp"
+#include "recal/core/point_cloud.hpp"
+#include "recal/registration/convergence.hpp"
+#include "recal/registration/ndt.hpp"
+#include "recal/registration/registration_result.hpp"
+#include "recal/registration/robust_kernel.hpp"
+
+namespace recal {
+
+enum class RegistrationMethod { kIcp, kNicp, kGicp, kNdt, kSymmetric };
+
+/// "icp", "nicp", "gicp", "ndt", "symmetric".
+std::string to_string(RegistrationMethod method);
+/// Inverse of to_string; also accepts "point_to_point", "point_to_plane", "plane_to_plane". Throws recal::Error
+/// (kUsage) for other names.
+RegistrationMethod parse_registration_method(const std::string& name);
+
+enum class AssociationKind {
+  kKdTree,      ///< nearest neighbour in 3D
+  kProjective,  ///< project into the organized target's pixel grid (needs target_intrinsics)
+};
+
+/// Rejectors, applied in this order when set (see rejectors.hpp).
+struct RejectionSettings {
+  std::optional<double> max_distance_m;         ///< fixed distance
+  std::optional<double> median_factor;          ///< median distance x factor
+  double median_min_distance_m = 0.0;           ///< floor of the median gate [m]
+  bool one_to_one = false;                      ///< duplicate matches: keep the closest pair per target point
+  std::optional<double> max_normal_angle_deg;   ///< normal angle (needs normals in both clouds)
+  std::optional<double> trimmed_keep_fraction;  ///< keep the best fraction in (0, 1]
+};
+
+/// One level of a coarse-to-fine schedule; levels run in the order given, each starting from the previous result.
+struct ScheduleLevel {
+  /// Organized clouds: use every 2^pyramid_level-th pixel of both clouds in each direction (intrinsics scaled).
+  int pyramid_level = 0;
+  /// Unset: the settings' max_correspondence_distance_m.
+  std::optional<double> max_correspondence_distance_m;
+  /// Unset: criteria.max_iterations.
+  std::optional<int> max_iterations;
+  /// NDT only; unset: ndt.resolution_m. Coarse cells first widen NDT's basin (Magnusson 2009, sec. 6.3).
+  std::optional<double> ndt_resolution_m;
+};
+
+struct RegistrationSettings {
+  RegistrationMethod method = RegistrationMethod::kNicp;
+  AssociationKind association = AssociationKind::kKdTree;
+  double max_correspondence_distance_m = 0.05;  ///< association gate [m]
+  bool mutual = false;                          ///< kd-tree only: reciprocal matches only
+
+  /// Projective association: the target camera, and the target cloud's pose in it (identity when the target is in
+  /// the camera frame, as backprojection leaves it).
+  std::optional<Intrinsics> target_intrinsics;
+  Eigen::Isometry3d T_camera_target = Eigen::Isometry3d::Identity();
+  int projective_window_radius_px = 0;
+
+  NdtOptions ndt;
+  float plane_epsilon = 1e-3f;  ///< GICP: regularisation when covariances are derived from normals
+
+  RejectionSettings rejection;
+  std::string kernel;           ///< "", "huber", "cauchy", "tukey", "geman_mcclure"
+  KernelScale kernel_scale;
+  ConvergenceCriteria criteria;
+  std::vector<ScheduleLevel> schedule;  ///< empty: one level at full resolution
+  std::size_t min_correspondences = 10;
+  double degeneracy_threshold = 1e-2;   ///< relative eigenvalue below which a direction counts as unconstrained
+  int num_threads = 1;
+  bool keep_trace = false;
+
+  /// Throws recal::Error (kUsage) for inconsistent settings.
+  void validate() const;
+};
+
+/// Registers `source` onto `target` starting from `initial_T_target_source`. Throws recal::Error for bad input
+/// (a method's normals or covariances missing, projective association without an organized target or intrinsics,
+/// invalid settings); every outcome decided by the data is the result's status.
+RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
+                                   const RegistrationSettings& settings,
+                                   const Eigen::Isometry3d& initial_T_target_source = Eigen::Isometry3d::Identity());
+
+/// Every `step`-th pixel of an organized cloud in each direction (rows and columns), attributes kept: the pyramid
+/// level of a coarse-to-fine schedule. Throws recal::Error (kUsage) for an unorganized cloud or step < 1.
+PointCloud subsample_grid(const PointCloud& organized, int step);
+/// The intrinsics of subsample_grid(cloud, step): pixel (u, v) of the result is pixel (step u, step v) of the input.
+Intrinsics subsample_intrinsics(const Intrinsics& intrinsics, int step);
+
+}  // namespace recal

@@ -1,0 +1,52 @@
+#pragma once
+// The one registration loop that every method runs (docs/REGISTRATION.md, "The loop"):
+//
+//   repeat:  associate -> reject -> residual sizes -> kernel weights -> linearise (H, b in double, centred)
+//            -> update (solve and T' <- exp(xi) T', or the model's own step) -> convergence criteria
+//   then:    associate and reject once more at the final pose for the result's statistics, H, covariance and
+//            degeneracy report.
+//
+// A method is a set of pieces (associator, residual model, rejectors, kernel); adding a method means writing a
+// piece, never editing this loop. The loop allocates its buffers once per run; nothing is allocated per point.
+// Results are bitwise identical for any num_threads.
+
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "recal/registration/associator.hpp"
+#include "recal/registration/convergence.hpp"
+#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/registration_result.hpp"
+#include "recal/registration/rejectors.hpp"
+#include "recal/registration/residual_model.hpp"
+#include "recal/registration/robust_kernel.hpp"
+
+namespace recal {
+
+struct RegistrationPieces {
+  const Associator* associator = nullptr;  ///< required
+  const ResidualModel* model = nullptr;    ///< required
+  std::vector<const Rejector*> rejectors;  ///< applied in order
+  const RobustKernel* kernel = nullptr;    ///< nullptr: plain least squares
+  KernelScale kernel_scale;
+  /// Whose H the degeneracy report analyses (nullptr: the model's own). Point-to-point ICP's H constrains every
+  /// translation by construction, so callers pass a point-to-plane model when the target has normals.
+  const ResidualModel* degeneracy_model = nullptr;
+};
+
+struct LoopSettings {
+  ConvergenceCriteria criteria;
+  std::size_t min_correspondences = 10;  ///< fewer pairs after rejection stop the run (at least 6)
+  double degeneracy_threshold = 1e-2;    ///< see degeneracy.hpp
+  int num_threads = 1;
+  bool keep_trace = false;
+  int level = 0;                          ///< written into trace records
+};
+
+/// Runs the loop from `initial_T_target_source`. Throws recal::Error (kUsage) for missing pieces or invalid
+/// settings; everything the data decides is in the result's status.
+RegistrationResult run_registration_loop(const RegistrationProblem& problem, const RegistrationPieces& pieces,
+                                         const Eigen::Isometry3d& initial_T_target_source,
+                                         const LoopSettings& settings);
+
+}  // namespace recal

@@ -1,0 +1,69 @@
+#pragma once
+// The residual model piece of the registration loop: what a method minimises over the current pairs, its
+// linearisation, and how a solved step updates the estimate. Called once per iteration on the whole batch.
+//
+// Convention (every model): perturbations act on the left of the centred estimate, T' <- exp(xi) T', with
+// xi = [w; v] (rotation [rad], translation [m]) as in core/pose.hpp. A least-squares model accumulates, in double,
+//   H = sum_i w_i J_i^T J_i,   b = sum_i w_i J_i^T r_i,   cost = 1/2 sum_i w_i |r_i|^2,
+// and the default update solves H xi = -b (Gauss-Newton) and applies T' <- exp(xi) T'. A model may replace the
+// update (closed form for point-to-point, the symmetric rotation split of Rusinkiewicz 2019, Newton with a line
+// search for NDT).
+//
+// Results must not depend on num_threads: models sum fixed blocks of source elements and add the block sums in
+// block order (see the "bitwise identical for any thread count" note in docs/REGISTRATION.md).
+// A model keeps scratch memory between calls and serves one registration at a time.
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "recal/core/pose.hpp"
+#include "recal/registration/correspondences.hpp"
+#include "recal/registration/registration_problem.hpp"
+
+namespace recal {
+
+/// The linearised problem of one iteration, in the centred frame.
+struct LinearSystem {
+  Matrix6d H = Matrix6d::Zero();  ///< sum w J^T J (Gauss-Newton models) or the Hessian of the score (NDT)
+  Vector6d b = Vector6d::Zero();  ///< gradient of the cost at xi = 0
+  double cost = 0;                ///< 1/2 sum w |r|^2 (or the NDT score)
+  double num_residuals = 0;       ///< scalar residuals that entered (pairs x residual dimension)
+  std::size_t num_pairs = 0;      ///< pairs with positive weight
+};
+
+class ResidualModel {
+ public:
+  virtual ~ResidualModel() = default;
+  virtual std::string name() const = 0;
+  /// Attributes the model reads from the clouds (normals, covariances).
+  virtual ProblemAttributes attributes() const = 0;
+
+  /// Residual size per source element at pose T (0 for unmatched), the quantity robust kernels see: [m] for
+  /// point-to-point (|T s - t|), point-to-plane and symmetric (distance along the normal); standard deviations of the
+  /// combined covariance for GICP and NDT (sqrt of the Mahalanobis form).
+  virtual void residual_sizes(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                              const Correspondences& pairs, int num_threads, std::vector<double>& sizes) const = 0;
+
+  /// H, b and cost at pose T. `weights` is empty (all 1) or holds one weight per source element.
+  virtual void linearise(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                         const Correspondences& pairs, const std::vector<double>& weights, int num_threads,
+                         LinearSystem& system) const = 0;
+
+  /// The next estimate. Default: Gauss-Newton (solve_step) and T' <- exp(xi) T'. Returns false when no finite
+  /// step exists.
+  virtual bool update(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                      const LinearSystem& system, const Correspondences& pairs, const std::vector<double>& weights,
+                      int num_threads, Eigen::Isometry3d& T_next) const;
+
+  /// Covariance of xi at the solution (centred frame). Default: sigma^2 H^+ with the residual variance
+  /// sigma^2 = 2 cost / (num_residuals - 6) (Gauss-Newton / Laplace approximation). Directions the data does not
+  /// constrain get no variance here: read them from the degeneracy report.
+  virtual Matrix6d covariance(const LinearSystem& system, double length_scale_m) const;
+
+  /// Solves H xi = -b in the scale-normalised space (rotation scaled by `length_scale_m`), dropping directions whose
+  /// eigenvalue is below 1e-9 of the largest (no step where the data says nothing). False if not finite.
+  static bool solve_step(const LinearSystem& system, double length_scale_m, Vector6d& xi);
+};
+
+}  // namespace recal

@@ -1,0 +1,66 @@
+#pragma once
+// The sums every least-squares residual model accumulates (internal to the registration area), as a flat array of
+// doubles so that block sums can be stored and added in a fixed order (block_reduction.hpp):
+//   [0, 21)  upper triangle of H = sum w J^T J, row by row
+//   [21, 27) b = sum w J^T r
+//   27       cost = 1/2 sum w |r|^2
+//   28       number of scalar residuals
+//   29       number of pairs
+
+#include <Eigen/Core>
+
+#include "recal/registration/residual_model.hpp"
+
+namespace recal::detail {
+
+inline constexpr std::size_t kSystemWidth = 30;
+
+/// A scalar residual r with Jacobian J (1x6) and weight w.
+inline void add_scalar_residual(double* sums, const double* J, double r, double w) {
+  int k = 0;
+  for (int a = 0; a < 6; ++a) {
+    const double wa = w * J[a];
+    for (int c = a; c < 6; ++c) sums[k++] += wa * J[c];
+    sums[21 + a] += wa * r;
+  }
+  sums[27] += 0.5 * w * r * r;
+  sums[28] += 1;
+  sums[29] += 1;
+}
+
+/// A 3-vector residual d = T s - q with Jacobian J_d = [-[p]x, I] (p = T s) and information matrix W (the weight
+/// already folded in): H += J_d^T W J_d, b += J_d^T W d, cost += d^T W d / 2.
+inline void add_point_residual(double* sums, const Eigen::Vector3d& p, const Eigen::Vector3d& d,
+                               const Eigen::Matrix3d& W) {
+  Eigen::Matrix<double, 3, 6> J;
+  J.leftCols<3>() << 0, p.z(), -p.y(), -p.z(), 0, p.x(), p.y(), -p.x(), 0;  // -[p]x
+  J.rightCols<3>().setIdentity();
+  const Eigen::Matrix<double, 6, 3> JtW = J.transpose() * W;
+  const Eigen::Matrix<double, 6, 6> H = JtW * J;
+  const Eigen::Matrix<double, 6, 1> b = JtW * d;
+  int k = 0;
+  for (int a = 0; a < 6; ++a) {
+    for (int c = a; c < 6; ++c) sums[k++] += H(a, c);
+    sums[21 + a] += b(a);
+  }
+  sums[27] += 0.5 * d.dot(W * d);
+  sums[28] += 3;
+  sums[29] += 1;
+}
+
+inline void to_linear_system(const double* sums, LinearSystem& system) {
+  int k = 0;
+  for (int a = 0; a < 6; ++a) {
+    for (int c = a; c < 6; ++c) {
+      system.H(a, c) = sums[k];
+      system.H(c, a) = sums[k];
+      ++k;
+    }
+    system.b(a) = sums[21 + a];
+  }
+  system.cost = sums[27];
+  system.num_residuals = sums[28];
+  system.num_pairs = static_cast<std::size_t>(sums[29]);
+}
+
+}  // namespace recal::detail

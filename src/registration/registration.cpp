@@ -1,0 +1,249 @@
+#include "recal/registration/registration.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "recal/core/error.hpp"
+#include "recal/registration/kd_tree_associator.hpp"
+#include "recal/registration/plane_to_plane.hpp"
+#include "recal/registration/point_to_plane.hpp"
+#include "recal/registration/point_to_point.hpp"
+#include "recal/registration/projective_associator.hpp"
+#include "recal/registration/registration_loop.hpp"
+#include "recal/registration/symmetric_point_to_plane.hpp"
+
+namespace recal {
+
+std::string to_string(RegistrationMethod method) {
+  switch (method) {
+    case RegistrationMethod::kIcp: return "icp";
+    case RegistrationMethod::kNicp: return "nicp";
+    case RegistrationMethod::kGicp: return "gicp";
+    case RegistrationMethod::kNdt: return "ndt";
+    case RegistrationMethod::kSymmetric: return "symmetric";
+  }
+  return "unknown";
+}
+
+RegistrationMethod parse_registration_method(const std::string& name) {
+  if (name == "icp" || name == "point_to_point") return RegistrationMethod::kIcp;
+  if (name == "nicp" || name == "point_to_plane") return RegistrationMethod::kNicp;
+  if (name == "gicp" || name == "plane_to_plane") return RegistrationMethod::kGicp;
+  if (name == "ndt") return RegistrationMethod::kNdt;
+  if (name == "symmetric") return RegistrationMethod::kSymmetric;
+  throw Error("unknown registration method '" + name + "' (icp, nicp, gicp, ndt, symmetric)", ErrorKind::kUsage);
+}
+
+void RegistrationSettings::validate() const {
+  auto check = [](bool ok, const std::string& what) {
+    if (!ok) throw Error("registration settings: " + what, ErrorKind::kUsage);
+  };
+  check(max_correspondence_distance_m > 0, "max_correspondence_distance_m must be positive");
+  check(num_threads >= 1, "num_threads must be at least 1");
+  check(association != AssociationKind::kProjective || target_intrinsics.has_value(),
+        "projective association needs target_intrinsics");
+  check(projective_window_radius_px >= 0, "projective_window_radius_px must not be negative");
+  check(plane_epsilon > 0 && plane_epsilon <= 1, "plane_epsilon must be in (0, 1]");
+  for (const ScheduleLevel& level : schedule) {
+    check(level.pyramid_level >= 0 && level.pyramid_level <= 6, "pyramid_level must be in [0, 6]");
+    check(!level.max_correspondence_distance_m || *level.max_correspondence_distance_m > 0,
+          "a level's max_correspondence_distance_m must be positive");
+    check(!level.max_iterations || *level.max_iterations >= 1, "a level's max_iterations must be at least 1");
+    check(!level.ndt_resolution_m || *level.ndt_resolution_m > 0, "a level's ndt_resolution_m must be positive");
+  }
+  make_robust_kernel(kernel);  // throws for an unknown name
+  criteria.validate();
+}
+
+PointCloud subsample_grid(const PointCloud& organized, int step) {
+  if (!organized.organized()) throw Error("subsample_grid: the cloud is not organized", ErrorKind::kUsage);
+  if (step < 1) throw Error("subsample_grid: step must be at least 1", ErrorKind::kUsage);
+  organized.check_consistent("subsample_grid");
+  const std::size_t s = static_cast<std::size_t>(step);
+  const std::size_t width = (organized.width + s - 1) / s, height = (organized.height + s - 1) / s;
+  std::vector<std::size_t> indices;
+  indices.reserve(width * height);
+  for (std::size_t v = 0; v < organized.height; v += s) {
+    for (std::size_t u = 0; u < organized.width; u += s) indices.push_back(v * organized.width + u);
+  }
+  PointCloud out = select(organized, indices);
+  out.valid.reserve(indices.size());
+  for (std::size_t i : indices) out.valid.push_back(organized.valid[i]);
+  out.width = width;
+  out.height = height;
+  return out;
+}
+
+Intrinsics subsample_intrinsics(const Intrinsics& intrinsics, int step) {
+  if (step < 1) throw Error("subsample_intrinsics: step must be at least 1", ErrorKind::kUsage);
+  Intrinsics out = intrinsics;
+  out.width = (intrinsics.width + step - 1) / step;
+  out.height = (intrinsics.height + step - 1) / step;
+  out.fx /= step;
+  out.fy /= step;
+  out.cx /= step;
+  out.cy /= step;
+  return out;
+}
+
+namespace {
+
+// The pieces of one level, owned together (they reference the problem and each other).
+struct LevelPieces {
+  std::unique_ptr<NdtVoxelMap> voxels;
+  std::unique_ptr<ResidualModel> model;
+  std::unique_ptr<ResidualModel> geometry_model;
+  std::unique_ptr<Associator> associator;
+  std::vector<std::unique_ptr<Rejector>> rejectors;
+  std::unique_ptr<RobustKernel> kernel;
+
+  RegistrationPieces view(const KernelScale& scale) const {
+    RegistrationPieces pieces;
+    pieces.associator = associator.get();
+    pieces.model = model.get();
+    for (const auto& rejector : rejectors) pieces.rejectors.push_back(rejector.get());
+    pieces.kernel = kernel.get();
+    pieces.kernel_scale = scale;
+    pieces.degeneracy_model = geometry_model ? geometry_model.get() : nullptr;
+    return pieces;
+  }
+};
+
+std::unique_ptr<ResidualModel> make_point_model(RegistrationMethod method) {
+  switch (method) {
+    case RegistrationMethod::kIcp: return std::make_unique<PointToPointModel>();
+    case RegistrationMethod::kNicp: return std::make_unique<PointToPlaneModel>();
+    case RegistrationMethod::kGicp: return std::make_unique<PlaneToPlaneModel>();
+    case RegistrationMethod::kSymmetric: return std::make_unique<SymmetricPointToPlaneModel>();
+    case RegistrationMethod::kNdt: break;
+  }
+  return nullptr;
+}
+
+ProblemAttributes attributes_for(const RegistrationSettings& settings, const PointCloud& target) {
+  ProblemAttributes a;
+  if (settings.method != RegistrationMethod::kNdt) a = make_point_model(settings.method)->attributes();
+  a.plane_epsilon = settings.plane_epsilon;
+  a.target_grid = settings.association == AssociationKind::kProjective && settings.method != RegistrationMethod::kNdt;
+  // Target normals, when present, also serve the degeneracy report (point-to-plane information).
+  if (target.has_normals() && settings.method != RegistrationMethod::kNdt) a.target.normals = true;
+  if (settings.rejection.max_normal_angle_deg) {
+    a.source.normals = true;
+    a.target.normals = true;
+  }
+  return a;
+}
+
+LevelPieces make_level_pieces(const RegistrationSettings& settings, const ScheduleLevel& level,
+                              const RegistrationProblem& problem, const std::optional<Intrinsics>& intrinsics) {
+  LevelPieces pieces;
+  const double max_distance_m = level.max_correspondence_distance_m.value_or(settings.max_correspondence_distance_m);
+  if (settings.method == RegistrationMethod::kNdt) {
+    NdtOptions ndt = settings.ndt;
+    if (level.ndt_resolution_m) ndt.resolution_m = *level.ndt_resolution_m;
+    pieces.voxels = std::make_unique<NdtVoxelMap>(problem.target(), ndt);
+    pieces.model = std::make_unique<NdtModel>(*pieces.voxels, ndt);
+    pieces.associator = std::make_unique<NdtAssociator>(problem, *pieces.voxels, settings.ndt.search_neighbours);
+  } else {
+    pieces.model = make_point_model(settings.method);
+    if (settings.method != RegistrationMethod::kNicp && problem.target().has_normals()) {
+      pieces.geometry_model = std::make_unique<PointToPlaneModel>();
+    }
+    if (settings.association == AssociationKind::kProjective) {
+      ProjectiveAssociationOptions options;
+      options.intrinsics = *intrinsics;
+      options.T_camera_target = settings.T_camera_target;
+      options.max_distance_m = max_distance_m;
+      options.window_radius_px = settings.projective_window_radius_px;
+      pieces.associator = std::make_unique<ProjectiveAssociator>(problem, options);
+    } else {
+      KdTreeAssociationOptions options;
+      options.max_distance_m = max_distance_m;
+      options.mutual = settings.mutual;
+      pieces.associator = std::make_unique<KdTreeAssociator>(problem, options);
+    }
+  }
+  const RejectionSettings& r = settings.rejection;
+  if (r.max_distance_m) pieces.rejectors.push_back(std::make_unique<DistanceRejector>(*r.max_distance_m));
+  if (r.median_factor) {
+    pieces.rejectors.push_back(std::make_unique<MedianDistanceRejector>(*r.median_factor, r.median_min_distance_m));
+  }
+  if (r.one_to_one) {
+    const std::size_t elements = pieces.voxels ? pieces.voxels->size() : problem.target().size();
+    pieces.rejectors.push_back(std::make_unique<OneToOneRejector>(elements));
+  }
+  if (r.max_normal_angle_deg) {
+    if (settings.method == RegistrationMethod::kNdt) {
+      throw Error("registration settings: the normal angle rejector needs point pairs; NDT pairs points with voxels",
+                  ErrorKind::kUsage);
+    }
+    pieces.rejectors.push_back(std::make_unique<NormalAngleRejector>(problem, *r.max_normal_angle_deg));
+  }
+  if (r.trimmed_keep_fraction) pieces.rejectors.push_back(std::make_unique<TrimmedRejector>(*r.trimmed_keep_fraction));
+  pieces.kernel = make_robust_kernel(settings.kernel);
+  return pieces;
+}
+
+}  // namespace
+
+RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
+                                   const RegistrationSettings& settings,
+                                   const Eigen::Isometry3d& initial_T_target_source) {
+  settings.validate();
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<ScheduleLevel> levels =
+      settings.schedule.empty() ? std::vector<ScheduleLevel>{ScheduleLevel{}} : settings.schedule;
+
+  RegistrationResult result;
+  Eigen::Isometry3d T = initial_T_target_source;
+  int iterations = 0;
+  std::vector<IterationRecord> trace;
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    const ScheduleLevel& level = levels[k];
+    const PointCloud* level_source = &source;
+    const PointCloud* level_target = &target;
+    std::optional<Intrinsics> intrinsics = settings.target_intrinsics;
+    PointCloud subsampled_source, subsampled_target;
+    if (level.pyramid_level > 0) {
+      const int step = 1 << level.pyramid_level;
+      if (source.organized()) {
+        subsampled_source = subsample_grid(source, step);
+        level_source = &subsampled_source;
+      }
+      if (!target.organized()) {
+        throw Error("registration settings: pyramid levels need an organized target", ErrorKind::kUsage);
+      }
+      subsampled_target = subsample_grid(target, step);
+      level_target = &subsampled_target;
+      if (intrinsics) intrinsics = subsample_intrinsics(*intrinsics, step);
+    }
+    const RegistrationProblem problem(*level_source, *level_target,
+                                      attributes_for(settings, *level_target));
+    const LevelPieces pieces = make_level_pieces(settings, level, problem, intrinsics);
+
+    LoopSettings loop;
+    loop.criteria = settings.criteria;
+    if (level.max_iterations) loop.criteria.max_iterations = *level.max_iterations;
+    loop.min_correspondences = settings.min_correspondences;
+    loop.degeneracy_threshold = settings.degeneracy_threshold;
+    loop.num_threads = settings.num_threads;
+    loop.keep_trace = settings.keep_trace;
+    loop.level = static_cast<int>(k);
+    result = run_registration_loop(problem, pieces.view(settings.kernel_scale), T, loop);
+    iterations += result.iterations;
+    trace.insert(trace.end(), result.trace.begin(), result.trace.end());
+    T = result.T_target_source;
+    // A level that lost its pairs or left the bound leaves nothing for finer levels to refine.
+    if (result.status == RegistrationStatus::kDiverged ||
+        result.status == RegistrationStatus::kTooFewCorrespondences) {
+      break;
+    }
+  }
+  result.iterations = iterations;
+  result.trace = std::move(trace);
+  result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace recal

@@ -1,0 +1,215 @@
+#include "recal/registration/registration_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "recal/core/error.hpp"
+
+namespace recal {
+
+std::string to_string(RegistrationStatus status) {
+  switch (status) {
+    case RegistrationStatus::kConverged: return "converged";
+    case RegistrationStatus::kMaxIterations: return "max_iterations";
+    case RegistrationStatus::kDiverged: return "diverged";
+    case RegistrationStatus::kTooFewCorrespondences: return "too_few_correspondences";
+    case RegistrationStatus::kDegenerate: return "degenerate";
+  }
+  return "unknown";
+}
+
+namespace {
+
+struct PairStatistics {
+  std::size_t count = 0;
+  double mean_sq = 0;  // mean squared distance [m^2]
+};
+
+PairStatistics statistics(const Correspondences& pairs) {
+  PairStatistics s;
+  double sum = 0;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    if (!pairs.matched(i)) continue;
+    ++s.count;
+    sum += pairs.distance_sq[i];
+  }
+  s.mean_sq = s.count > 0 ? sum / static_cast<double>(s.count) : 0.0;
+  return s;
+}
+
+RegistrationStatus status_for(StopCriterion criterion) {
+  switch (criterion) {
+    case StopCriterion::kAbsoluteMse:
+    case StopCriterion::kRelativeTransformation:
+    case StopCriterion::kRelativeMse:
+    case StopCriterion::kMaxSimilarIterations: return RegistrationStatus::kConverged;
+    case StopCriterion::kMaxIterations: return RegistrationStatus::kMaxIterations;
+    case StopCriterion::kAbsoluteTransformation:
+    case StopCriterion::kSolverFailure: return RegistrationStatus::kDiverged;
+    case StopCriterion::kNone:
+    case StopCriterion::kTooFewCorrespondences: break;
+  }
+  return RegistrationStatus::kTooFewCorrespondences;
+}
+
+// Rounding in repeated compositions slowly de-orthonormalises R; project back every iteration.
+Eigen::Isometry3d reorthonormalised(const Eigen::Isometry3d& T) {
+  Eigen::Isometry3d out = T;
+  out.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
+  return out;
+}
+
+// The loop's buffers, allocated once per run and reused by every iteration.
+struct Workspace {
+  Correspondences pairs;
+  std::vector<double> sizes;
+  std::vector<double> weights;
+  std::vector<double> matched_sizes;
+};
+
+// Kernel weights for the current pairs; returns the scale used (0 without a kernel, weights left empty).
+double compute_weights(const RegistrationProblem& problem, const RegistrationPieces& pieces,
+                       const Eigen::Isometry3d& T, int num_threads, Workspace& ws) {
+  ws.weights.clear();
+  if (pieces.kernel == nullptr) return 0.0;
+  pieces.model->residual_sizes(problem, T, ws.pairs, num_threads, ws.sizes);
+  double scale = pieces.kernel_scale.value;
+  if (pieces.kernel_scale.adaptive) {
+    ws.matched_sizes.clear();
+    for (std::size_t i = 0; i < ws.pairs.size(); ++i) {
+      if (ws.pairs.matched(i)) ws.matched_sizes.push_back(std::abs(ws.sizes[i]));
+    }
+    double median = 0;
+    if (!ws.matched_sizes.empty()) {
+      const auto middle = ws.matched_sizes.begin() + static_cast<std::ptrdiff_t>(ws.matched_sizes.size() / 2);
+      std::nth_element(ws.matched_sizes.begin(), middle, ws.matched_sizes.end());
+      median = *middle;
+    }
+    // 1.4826 x median |r|: the standard deviation of zero-mean Gaussian residuals, estimated robustly.
+    scale = std::max(pieces.kernel_scale.mad_factor * 1.4826 * median, pieces.kernel_scale.min_value);
+  }
+  ws.weights.resize(ws.pairs.size());
+  pieces.kernel->weights(ws.sizes.data(), ws.sizes.size(), scale, ws.weights.data());
+  return scale;
+}
+
+void validate(const RegistrationPieces& pieces, const LoopSettings& settings) {
+  if (pieces.associator == nullptr || pieces.model == nullptr) {
+    throw Error("registration loop: an associator and a residual model are required", ErrorKind::kUsage);
+  }
+  for (const Rejector* rejector : pieces.rejectors) {
+    if (rejector == nullptr) throw Error("registration loop: null rejector", ErrorKind::kUsage);
+  }
+  if (pieces.kernel != nullptr && !pieces.kernel_scale.adaptive && !(pieces.kernel_scale.value > 0)) {
+    throw Error("registration loop: a fixed kernel scale must be positive", ErrorKind::kUsage);
+  }
+  if (settings.min_correspondences < 3) {
+    throw Error("registration loop: min_correspondences must be at least 3", ErrorKind::kUsage);
+  }
+  if (settings.num_threads < 1) throw Error("registration loop: num_threads must be at least 1", ErrorKind::kUsage);
+  if (!(settings.degeneracy_threshold >= 0 && settings.degeneracy_threshold < 1)) {
+    throw Error("registration loop: degeneracy_threshold must be in [0, 1)", ErrorKind::kUsage);
+  }
+  settings.criteria.validate();
+}
+
+}  // namespace
+
+RegistrationResult run_registration_loop(const RegistrationProblem& problem, const RegistrationPieces& pieces,
+                                         const Eigen::Isometry3d& initial_T_target_source,
+                                         const LoopSettings& settings) {
+  validate(pieces, settings);
+  const auto start = std::chrono::steady_clock::now();
+  const int threads = settings.num_threads;
+  RegistrationResult result;
+  result.num_source_points = problem.source().size();
+
+  Workspace ws;
+  LinearSystem system;
+  Eigen::Isometry3d T = problem.to_centred(initial_T_target_source);
+  ConvergenceMonitor monitor(settings.criteria, T);
+  StopCriterion stop = StopCriterion::kNone;
+  int iterations = 0;
+  while (stop == StopCriterion::kNone) {
+    pieces.associator->associate(T, threads, ws.pairs);                     // 1. associate
+    const PairStatistics associated = statistics(ws.pairs);                // eq. (32) over the associated pairs
+    for (const Rejector* rejector : pieces.rejectors) rejector->reject(T, threads, ws.pairs);  // 2. reject
+    const std::size_t inliers = ws.pairs.count_matched();
+    if (inliers < settings.min_correspondences) {
+      stop = StopCriterion::kTooFewCorrespondences;
+      break;
+    }
+    const double scale = compute_weights(problem, pieces, T, threads, ws);  // robust kernel (IRLS)
+    pieces.model->linearise(problem, T, ws.pairs, ws.weights, threads, system);  // 3. linearise
+    Eigen::Isometry3d T_next;
+    if (!pieces.model->update(problem, T, system, ws.pairs, ws.weights, threads, T_next) ||  // 4. solve, update
+        !T_next.matrix().allFinite()) {
+      stop = StopCriterion::kSolverFailure;
+      break;
+    }
+    T_next = reorthonormalised(T_next);
+    ++iterations;
+    stop = monitor.check(iterations, T, T_next, associated.mean_sq);  // 5. criteria
+    if (settings.keep_trace) {
+      IterationRecord record;
+      record.level = settings.level;
+      record.iteration = iterations;
+      record.num_correspondences = associated.count;
+      record.num_inliers = inliers;
+      record.mse_m2 = associated.mean_sq;
+      record.cost = system.cost;
+      record.kernel_scale = scale;
+      record.step_translation_m = translation_distance_m(T_next, T);
+      record.step_rotation_deg = rad_to_deg(rotation_distance_rad(T_next, T));
+      record.T_target_source = problem.from_centred(T_next);
+      result.trace.push_back(record);
+    }
+    T = T_next;
+  }
+  result.iterations = iterations;
+  result.criterion = stop;
+  result.status = status_for(stop);
+  result.T_target_source = problem.from_centred(T);
+
+  // Statistics, H and covariance at the pose actually returned.
+  pieces.associator->associate(T, threads, ws.pairs);
+  const PairStatistics final_pairs = statistics(ws.pairs);
+  result.num_correspondences = final_pairs.count;
+  result.mse_m2 = final_pairs.mean_sq;
+  for (const Rejector* rejector : pieces.rejectors) rejector->reject(T, threads, ws.pairs);
+  const PairStatistics final_inliers = statistics(ws.pairs);
+  result.num_inliers = final_inliers.count;
+  result.inlier_rmse_m = std::sqrt(final_inliers.mean_sq);
+  result.fitness = result.num_source_points > 0
+                       ? static_cast<double>(result.num_inliers) / static_cast<double>(result.num_source_points)
+                       : 0.0;
+  if (result.num_inliers >= settings.min_correspondences) {
+    compute_weights(problem, pieces, T, threads, ws);
+    pieces.model->linearise(problem, T, ws.pairs, ws.weights, threads, system);
+    const Matrix6d A = problem.centred_to_target_tangent();
+    const Matrix6d A_inverse = A.inverse();
+    result.hessian = A_inverse.transpose() * system.H * A_inverse;
+    result.gradient = A_inverse.transpose() * system.b;
+    result.final_cost = system.cost;
+    result.residual_variance = system.num_residuals > 6 ? 2.0 * system.cost / (system.num_residuals - 6.0) : 0.0;
+    result.covariance = A * pieces.model->covariance(system, problem.length_scale_m()) * A.transpose();
+    Matrix6d H_geometry = system.H;
+    if (pieces.degeneracy_model != nullptr && pieces.degeneracy_model != pieces.model) {
+      LinearSystem geometry;
+      pieces.degeneracy_model->linearise(problem, T, ws.pairs, ws.weights, threads, geometry);
+      H_geometry = geometry.H;
+    }
+    result.degeneracy = analyse_degeneracy(H_geometry, problem.length_scale_m(), settings.degeneracy_threshold);
+    if ((result.status == RegistrationStatus::kConverged || result.status == RegistrationStatus::kMaxIterations) &&
+        result.degeneracy.degenerate_dofs > 0) {
+      result.status = RegistrationStatus::kDegenerate;
+    }
+  } else if (result.status != RegistrationStatus::kDiverged) {
+    result.status = RegistrationStatus::kTooFewCorrespondences;
+  }
+  result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace recal

@@ -1,0 +1,59 @@
+#include "recal/registration/robust_kernel.hpp"
+
+#include <cmath>
+
+#include "recal/core/error.hpp"
+
+namespace recal {
+
+// Each kernel: rho(r; c) and w(r; c) = rho'(r) / r, written for r >= 0 (they are even in r).
+
+double HuberKernel::rho(double r, double c) const {
+  const double a = std::abs(r);
+  return a <= c ? 0.5 * r * r : c * a - 0.5 * c * c;
+}
+double HuberKernel::weight(double r, double c) const {
+  const double a = std::abs(r);
+  return a <= c ? 1.0 : c / a;
+}
+
+double CauchyKernel::rho(double r, double c) const {
+  const double u = r / c;
+  return 0.5 * c * c * std::log1p(u * u);
+}
+double CauchyKernel::weight(double r, double c) const {
+  const double u = r / c;
+  return 1.0 / (1.0 + u * u);
+}
+
+double TukeyKernel::rho(double r, double c) const {
+  if (std::abs(r) >= c) return c * c / 6.0;
+  const double v = 1.0 - (r / c) * (r / c);
+  return c * c / 6.0 * (1.0 - v * v * v);
+}
+double TukeyKernel::weight(double r, double c) const {
+  if (std::abs(r) >= c) return 0.0;
+  const double v = 1.0 - (r / c) * (r / c);
+  return v * v;
+}
+
+double GemanMcClureKernel::rho(double r, double c) const {
+  const double u = r / c;
+  return 0.5 * r * r / (1.0 + u * u);
+}
+double GemanMcClureKernel::weight(double r, double c) const {
+  const double u = r / c;
+  const double d = 1.0 + u * u;
+  return 1.0 / (d * d);
+}
+
+std::unique_ptr<RobustKernel> make_robust_kernel(const std::string& name) {
+  if (name.empty() || name == "none") return nullptr;
+  if (name == "huber") return std::make_unique<HuberKernel>();
+  if (name == "cauchy") return std::make_unique<CauchyKernel>();
+  if (name == "tukey") return std::make_unique<TukeyKernel>();
+  if (name == "geman_mcclure" || name == "geman-mcclure" || name == "gm") return std::make_unique<GemanMcClureKernel>();
+  throw Error("unknown robust kernel '" + name + "' (none, huber, cauchy, tukey, geman_mcclure)", ErrorKind::kUsage);
+}
+
+}  // namespace recal
