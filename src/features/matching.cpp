@@ -1,0 +1,105 @@
+#include "recal/features/matching.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/features2d.hpp>
+#include <opencv2/flann.hpp>
+
+#include "recal/core/error.hpp"
+
+namespace recal {
+namespace {
+
+// Seeds OpenCV's per-thread RNG (which FLANN's index construction draws from) for the lifetime of the object.
+class ScopedRngSeed {
+ public:
+  explicit ScopedRngSeed(std::uint64_t seed) : saved_(cv::theRNG()) { cv::theRNG() = cv::RNG(seed); }
+  ~ScopedRngSeed() { cv::theRNG() = saved_; }
+  ScopedRngSeed(const ScopedRngSeed&) = delete;
+  ScopedRngSeed& operator=(const ScopedRngSeed&) = delete;
+
+ private:
+  cv::RNG saved_;
+};
+
+cv::Ptr<cv::DescriptorMatcher> make_matcher(const Features& features, const MatchOptions& options) {
+  if (options.matcher == MatcherType::kBruteForce) return cv::BFMatcher::create(features.norm_type(), false);
+  if (features.kind == DescriptorKind::kBinary) {
+    return cv::makePtr<cv::FlannBasedMatcher>(
+        cv::makePtr<cv::flann::LshIndexParams>(options.lsh_tables, options.lsh_key_bits, options.lsh_multi_probe),
+        cv::makePtr<cv::flann::SearchParams>(options.flann_checks));
+  }
+  return cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::KDTreeIndexParams>(options.kd_trees),
+                                            cv::makePtr<cv::flann::SearchParams>(options.flann_checks));
+}
+
+// k nearest train descriptors of every query row (k = 2 for the ratio test). An LSH query can come back with fewer
+// than k when its buckets are nearly empty.
+std::vector<std::vector<cv::DMatch>> knn(const Features& query, const Features& train, int k,
+                                         const MatchOptions& options) {
+  std::vector<std::vector<cv::DMatch>> result;
+  const ScopedRngSeed seed(options.seed);
+  const cv::Ptr<cv::DescriptorMatcher> matcher = make_matcher(train, options);
+  matcher->knnMatch(query.descriptors, train.descriptors, result, std::min(k, train.descriptors.rows));
+  result.resize(static_cast<std::size_t>(query.descriptors.rows));
+  return result;
+}
+
+}  // namespace
+
+void MatchOptions::validate() const {
+  if (!std::isfinite(ratio)) throw Error("matching: ratio must be finite", ErrorKind::kUsage);
+  if (!(max_distance >= 0)) throw Error("matching: max_distance must be >= 0", ErrorKind::kUsage);
+  if (lsh_tables < 1 || lsh_key_bits < 1 || lsh_key_bits > 32 || lsh_multi_probe < 0 || kd_trees < 1 ||
+      flann_checks < 1) {
+    throw Error("matching: FLANN parameters out of range", ErrorKind::kUsage);
+  }
+}
+
+std::vector<cv::DMatch> match_features(const Features& query, const Features& train, const MatchOptions& options) {
+  options.validate();
+  if (query.kind == DescriptorKind::kNone || train.kind == DescriptorKind::kNone) {
+    throw Error("matching: features without descriptors cannot be matched", ErrorKind::kUsage);
+  }
+  if (query.kind != train.kind) throw Error("matching: binary and float descriptors cannot be compared", ErrorKind::kUsage);
+  if (query.descriptors.rows == 0 || train.descriptors.rows == 0) return {};
+  if (query.descriptors.cols != train.descriptors.cols || query.descriptors.type() != train.descriptors.type()) {
+    throw Error("matching: descriptors of different lengths (" + std::to_string(query.descriptors.cols) + " and " +
+                    std::to_string(train.descriptors.cols) + ")",
+                ErrorKind::kUsage);
+  }
+  const bool ratio_test = options.ratio > 0 && options.ratio < 1;
+  const std::vector<std::vector<cv::DMatch>> forward = knn(query, train, ratio_test ? 2 : 1, options);
+
+  std::vector<int> best_query_of_train;  // mutual check: each train row's nearest query row
+  if (options.mutual) {
+    const std::vector<std::vector<cv::DMatch>> backward = knn(train, query, 1, options);
+    best_query_of_train.assign(backward.size(), -1);
+    for (std::size_t t = 0; t < backward.size(); ++t) {
+      if (!backward[t].empty()) best_query_of_train[t] = backward[t][0].trainIdx;
+    }
+  }
+
+  std::vector<cv::DMatch> matches;
+  for (std::size_t q = 0; q < forward.size(); ++q) {
+    const std::vector<cv::DMatch>& candidates = forward[q];
+    if (candidates.empty()) continue;
+    const cv::DMatch& best = candidates[0];
+    if (best.distance > options.max_distance) continue;
+    // With no second neighbour (one train row, or a sparse LSH bucket) there is nothing to be confused with.
+    if (ratio_test && candidates.size() > 1 && !(best.distance < options.ratio * candidates[1].distance)) continue;
+    if (options.mutual && best_query_of_train[static_cast<std::size_t>(best.trainIdx)] != static_cast<int>(q)) continue;
+    matches.push_back(best);
+  }
+  return matches;
+}
+
+std::string to_string(MatcherType type) { return type == MatcherType::kFlann ? "flann" : "bf"; }
+
+MatcherType matcher_type_from_string(const std::string& name) {
+  if (name == "bf" || name == "brute-force" || name == "bruteforce") return MatcherType::kBruteForce;
+  if (name == "flann") return MatcherType::kFlann;
+  throw Error("matching: unknown matcher '" + name + "' (bf, flann)", ErrorKind::kUsage);
+}
+
+}  // namespace recal

@@ -1,0 +1,158 @@
+#include "recal/features/tone_map.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <cmath>
+#include <set>
+
+#include "feature_test_images.hpp"
+#include "recal/core/error.hpp"
+#include "recal/features/cv_view.hpp"
+#include "recal/features/evaluation.hpp"
+#include "recal/features/feature_extractor.hpp"
+#include "support/test_data.hpp"
+
+namespace recal {
+namespace {
+
+// A ramp 1..10000 with a few hot pixels at 65535: percentiles must ignore the hot pixels.
+cv::Mat ramp_with_hot_pixels() {
+  cv::Mat ir(100, 100, CV_16UC1);
+  for (int i = 0; i < 10000; ++i) ir.at<std::uint16_t>(i / 100, i % 100) = static_cast<std::uint16_t>(i + 1);
+  for (int i = 0; i < 20; ++i) ir.at<std::uint16_t>(0, i) = 65535;
+  return ir;
+}
+
+TEST(ToneMap, PercentileClippingIgnoresHotPixelsAndZeros) {
+  cv::Mat ir = ramp_with_hot_pixels();
+  ir.at<std::uint16_t>(99, 99) = 0;  // no return
+  ToneMapOptions options;
+  options.curve = ToneCurve::kLinear;
+  options.low_percentile = 1.0;
+  options.high_percentile = 99.0;
+  ToneMapRange range;
+  const cv::Mat out = tone_map(ir, options, &range);
+  ASSERT_EQ(out.type(), CV_8UC1);
+  // 1% and 99% of the 9999 measured pixels: about 100 and 9900, far below the hot pixels.
+  // Measured: 21..10000 (the first 20 ramp values are the hot pixels) and 20 x 65535; 9999 pixels.
+  EXPECT_NEAR(range.low, 120, 1);
+  EXPECT_NEAR(range.high, 9919, 1);
+  EXPECT_EQ(out.at<std::uint8_t>(99, 99), 0);   // no return stays black
+  EXPECT_EQ(out.at<std::uint8_t>(0, 0), 255);   // hot pixel clipped
+  // Mid-range maps to the middle of 0..255 with the linear curve.
+  const std::uint16_t mid = static_cast<std::uint16_t>((range.low + range.high) / 2);
+  cv::Mat with_range = ir.clone();
+  with_range.at<std::uint16_t>(50, 50) = mid;
+  EXPECT_NEAR(tone_map(with_range, options).at<std::uint8_t>(50, 50), 128, 1);
+}
+
+TEST(ToneMap, CurvesAreMonotoneAndGammaAndLogLiftDarkValues) {
+  const cv::Mat ir = ramp_with_hot_pixels();
+  for (ToneCurve curve : {ToneCurve::kLinear, ToneCurve::kGamma, ToneCurve::kLog}) {
+    ToneMapOptions options;
+    options.curve = curve;
+    const cv::Mat out = tone_map(ir, options);
+    int previous = -1;
+    for (int i = 20; i < 10000; ++i) {  // the ramp, in increasing raw order
+      const int value = out.at<std::uint8_t>(i / 100, i % 100);
+      ASSERT_GE(value, previous) << to_string(curve) << " not monotone at " << i;
+      previous = value;
+    }
+  }
+  ToneMapOptions linear;
+  linear.curve = ToneCurve::kLinear;
+  ToneMapOptions gamma;  // default: gamma 2.2
+  ToneMapOptions log;
+  log.curve = ToneCurve::kLog;
+  const int at = 20 * 100 + 50;  // a dark value, 20% into the ramp
+  const int l = tone_map(ir, linear).at<std::uint8_t>(at / 100, at % 100);
+  EXPECT_GT(tone_map(ir, gamma).at<std::uint8_t>(at / 100, at % 100), l + 40);
+  EXPECT_GT(tone_map(ir, log).at<std::uint8_t>(at / 100, at % 100), l + 40);
+}
+
+TEST(ToneMap, ClaheRaisesContrastInDarkRegions) {
+  // A smooth random texture, dim on the left half and bright on the right: a global map leaves the left flat.
+  cv::Mat ir(200, 200, CV_16UC1);
+  for (int v = 0; v < 200; ++v) {
+    for (int u = 0; u < 200; ++u) {
+      const double texture = 0.5 + 0.4 * std::sin(u / 3.0) * std::sin(v / 3.0);
+      ir.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>((u < 100 ? 800 : 20000) * texture);
+    }
+  }
+  ToneMapOptions global;
+  global.curve = ToneCurve::kLinear;
+  ToneMapOptions local = global;
+  local.clahe = true;
+  cv::Scalar mean_global, std_global, mean_local, std_local;
+  const cv::Rect dark(10, 10, 80, 180);
+  cv::meanStdDev(tone_map(ir, global)(dark), mean_global, std_global);
+  cv::meanStdDev(tone_map(ir, local)(dark), mean_local, std_local);
+  EXPECT_GT(std_local[0], 2.0 * std_global[0]);
+}
+
+TEST(ToneMap, ImageOverloadMatchesMatOverload) {
+  const cv::Mat ir = ramp_with_hot_pixels();
+  const Image<std::uint16_t> image = to_image16(ir);
+  const GrayImage out = tone_map(image, ToneMapOptions{});
+  const cv::Mat reference = tone_map(ir, ToneMapOptions{});
+  EXPECT_EQ(cv::countNonZero(cv_view(out) != reference), 0);
+}
+
+TEST(ToneMap, RejectsBadInputAndOptions) {
+  EXPECT_THROW(tone_map(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), ToneMapOptions{}), Error);
+  ToneMapOptions bad;
+  bad.low_percentile = 60;
+  bad.high_percentile = 40;
+  EXPECT_THROW(tone_map(cv::Mat(10, 10, CV_16UC1, cv::Scalar(5)), bad), Error);
+  ToneMapOptions bad_gamma;
+  bad_gamma.gamma = 0;
+  EXPECT_THROW(bad_gamma.validate(), Error);
+  EXPECT_THROW(tone_curve_from_string("sqrt"), Error);
+  // An image with no measurement at all is black, not an error.
+  EXPECT_EQ(cv::countNonZero(tone_map(cv::Mat(10, 10, CV_16UC1, cv::Scalar(0)), ToneMapOptions{})), 0);
+}
+
+// The per-detector defaults against a naive fixed scaling (raw / 256) on 16-bit IR synthesised from real images:
+// the default finds keypoints over the whole frame (not only near the image centre, where the illumination is
+// strongest) and they repeat between two noise realisations of the same scene at least as well.
+TEST(ToneMap, DefaultsBeatFixedScalingOnSyntheticIrFromRealImages) {
+  const std::vector<cv::Mat> images = testing::real_test_images();
+  if (images.empty()) GTEST_SKIP() << "no shared images";
+  for (const std::string detector : {"orb", "surf", "fast", "sift"}) {
+    double coverage_default = 0, coverage_fixed = 0, repeat_default = 0, repeat_fixed = 0;
+    for (const cv::Mat& albedo : images) {
+      const cv::Mat ir_a = testing::synthetic_ir(albedo, cv::Mat(), 11);
+      const cv::Mat ir_b = testing::synthetic_ir(albedo, cv::Mat(), 12);
+      FeatureConfig config = parse_feature_config(detector + ":max=500");
+      const auto extractor = make_feature_extractor(config);
+      auto fixed = [](const cv::Mat& ir) {
+        cv::Mat out;
+        ir.convertTo(out, CV_8U, 1.0 / 256.0);
+        return out;
+      };
+      const Features da = extractor->extract_ir(ir_a), db = extractor->extract_ir(ir_b);
+      const Features fa = extractor->extract(fixed(ir_a)), fb = extractor->extract(fixed(ir_b));
+      // Coverage: share of the cells of an 8 x 8 grid that hold a keypoint.
+      auto coverage = [&](const Features& f) {
+        std::set<int> cells;
+        for (const cv::KeyPoint& k : f.keypoints) {
+          cells.insert(static_cast<int>(k.pt.y * 8 / albedo.rows) * 8 + static_cast<int>(k.pt.x * 8 / albedo.cols));
+        }
+        return cells.size() / 64.0;
+      };
+      coverage_default += coverage(da);
+      coverage_fixed += coverage(fa);
+      const cv::Matx33d identity = cv::Matx33d::eye();
+      repeat_default += repeatability(da.keypoints, db.keypoints, identity, albedo.size(), albedo.size(), 2.0).rate();
+      repeat_fixed += repeatability(fa.keypoints, fb.keypoints, identity, albedo.size(), albedo.size(), 2.0).rate();
+    }
+    const double n = static_cast<double>(images.size());
+    EXPECT_GT(coverage_default / n, coverage_fixed / n + 0.1) << detector;
+    EXPECT_GE(repeat_default / n, repeat_fixed / n - 0.02) << detector;
+    EXPECT_GT(coverage_default / n, 0.45) << detector;
+  }
+}
+
+}  // namespace
+}  // namespace recal
