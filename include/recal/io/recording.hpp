@@ -1,6 +1,7 @@
 #pragma once
 // Recording format v1 (docs/FORMATS.md): a directory with calibration.json, depth/NNNNNN.png (16-bit),
-// optional ir/NNNNNN.png (16-bit) and color/NNNNNN.png (8-bit), optional ground_truth.json.
+// optional ir/NNNNNN.png (16-bit) and color/NNNNNN.png (8-bit), optional ground_truth.json, optional
+// timestamps.csv ("index,timestamp_s" per frame, seconds) and masks/NNNNNN.png (8-bit, 255 = set).
 //
 // Readers validate everything they read and throw recal::Error naming the file and the problem: a missing
 // calibration, a PNG that is not 16-bit, an IR image whose size differs from the depth image, a calibration whose
@@ -8,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -66,6 +68,7 @@ class RecordingReader {
   std::vector<int> indices_;
   bool has_ir_ = false;
   bool has_color_ = false;
+  std::map<int, double> timestamps_;  ///< [s] from timestamps.csv
 };
 
 class RecordingWriter {
@@ -73,7 +76,9 @@ class RecordingWriter {
   /// Creates `directory` (and depth/, ir/, color/ as frames need them) and writes calibration.json.
   RecordingWriter(const std::filesystem::path& directory, const Calibration& calibration);
 
-  /// Writes the frame's images as <index>.png; sizes must match the calibration.
+  /// Writes the frame's images as <index>.png (IR and colour before depth, each file replaced atomically, so a
+  /// reader of a growing recording never sees a partial frame); sizes must match the calibration. A non-zero
+  /// timestamp_s is recorded in timestamps.csv.
   void write_frame(const Frame& frame);
   /// Writes a mask (255 = set) as masks/<index>.png and returns its path relative to the recording.
   std::string write_mask(int index, const GrayImage& mask);
@@ -84,6 +89,7 @@ class RecordingWriter {
  private:
   std::filesystem::path directory_;
   Calibration calibration_;
+  std::map<int, double> timestamps_;
 };
 
 /// File name of frame `index` inside depth/, ir/, color/ or masks/: six digits and ".png".

@@ -1,0 +1,226 @@
+#include "recal/io/calibration_io.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "json_fields.hpp"
+#include "pose_json.hpp"
+#include "recal/core/error.hpp"
+#include "recal/core/log.hpp"
+#include "recal/core/pose.hpp"
+#include "recal/io/atomic_file.hpp"
+
+namespace recal {
+namespace {
+
+using nlohmann::json;
+using namespace io_detail;
+
+constexpr const char* kFormat = "recal-calibration/1";
+
+void warn_unknown_fields(const json& object, std::initializer_list<const char*> known, const std::string& prefix,
+                         const std::string& context) {
+  for (const auto& [key, value] : object.items()) {
+    if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
+      log(LogLevel::kWarning, context + ": ignoring unknown field " + prefix + key);
+    }
+  }
+}
+
+Distortion parse_distortion(const json& j, const std::string& context) {
+  require_object(j, "camera.distortion", context);
+  if (const auto model = j.find("model"); model != j.end()) {
+    const std::string name = string_value(*model, "camera.distortion.model", context);
+    if (name != "brown_conrady") {
+      throw Error(context, "camera.distortion.model must be \"brown_conrady\", got \"" + name + "\"");
+    }
+  }
+  Distortion d;
+  auto required = [&](const char* key) {
+    return finite_number(require_field(j, key, std::string("camera.distortion.") + key, context),
+                         std::string("camera.distortion.") + key, context);
+  };
+  auto optional = [&](const char* key) {
+    const auto it = j.find(key);
+    return it == j.end() ? 0.0 : finite_number(*it, std::string("camera.distortion.") + key, context);
+  };
+  d.k1 = required("k1");
+  d.k2 = required("k2");
+  d.p1 = required("p1");
+  d.p2 = required("p2");
+  d.k3 = required("k3");
+  d.k4 = optional("k4");
+  d.k5 = optional("k5");
+  d.k6 = optional("k6");
+  warn_unknown_fields(j, {"model", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"}, "camera.distortion.", context);
+  return d;
+}
+
+Intrinsics parse_camera(const json& j, const std::string& context) {
+  require_object(j, "camera", context);
+  if (const auto model = j.find("model"); model != j.end()) {
+    const std::string name = string_value(*model, "camera.model", context);
+    if (name != "pinhole") throw Error(context, "camera.model must be \"pinhole\", got \"" + name + "\"");
+  }
+  Intrinsics k;
+  auto number = [&](const char* key) {
+    const std::string field = std::string("camera.") + key;
+    return finite_number(require_field(j, key, field, context), field, context);
+  };
+  auto size = [&](const char* key) {
+    const std::string field = std::string("camera.") + key;
+    return static_cast<int>(integer(require_field(j, key, field, context), field, context, 1, 1 << 16));
+  };
+  k.width = size("width");
+  k.height = size("height");
+  k.fx = number("fx");
+  k.fy = number("fy");
+  k.cx = number("cx");
+  k.cy = number("cy");
+  if (const auto d = j.find("distortion"); d != j.end()) k.distortion = parse_distortion(*d, context);
+  warn_unknown_fields(j, {"model", "width", "height", "fx", "fy", "cx", "cy", "distortion"}, "camera.", context);
+  k.validate(context);
+  return k;
+}
+
+json distortion_to_json(const Distortion& d) {
+  json j = {{"model", "brown_conrady"}, {"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2}, {"k3", d.k3}};
+  // The rational terms appear only when used, so a plain Brown–Conrady file stays as DESIGN.md shows it.
+  if (d.k4 != 0 || d.k5 != 0 || d.k6 != 0) {
+    j["k4"] = d.k4;
+    j["k5"] = d.k5;
+    j["k6"] = d.k6;
+  }
+  return j;
+}
+
+json vector_to_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+}  // namespace
+
+namespace io_detail {
+
+Eigen::Isometry3d parse_pose(const json& j, const std::string& field, const std::string& context) {
+  if (!j.is_array() || j.size() != 4) {
+    throw Error(context, field + " must be a 4x4 matrix (an array of 4 rows of 4 numbers)");
+  }
+  Eigen::Matrix4d M;
+  for (int r = 0; r < 4; ++r) {
+    const json& row = j[static_cast<std::size_t>(r)];
+    if (!row.is_array() || row.size() != 4) {
+      throw Error(context, field + " row " + std::to_string(r) + " must be an array of 4 numbers");
+    }
+    for (int c = 0; c < 4; ++c) {
+      M(r, c) = finite_number(row[static_cast<std::size_t>(c)],
+                              field + "[" + std::to_string(r) + "][" + std::to_string(c) + "]", context);
+    }
+  }
+  if (!is_rigid(M)) {
+    const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+    const double orthogonality = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    throw Error(context, field + " is not a rigid transform (need an orthonormal rotation with det +1 within 1e-6 and "
+                                 "last row 0 0 0 1; |R^T R - I| = " +
+                             std::to_string(orthogonality) + ", det R = " + std::to_string(R.determinant()) + ")");
+  }
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = M.topLeftCorner<3, 3>();
+  T.translation() = M.topRightCorner<3, 1>();
+  return T;
+}
+
+Eigen::Vector3d parse_vector3(const json& j, const std::string& field, const std::string& context) {
+  if (!j.is_array() || j.size() != 3) throw Error(context, field + " must be an array of 3 numbers");
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) {
+    v[i] = finite_number(j[static_cast<std::size_t>(i)], field + "[" + std::to_string(i) + "]", context);
+  }
+  return v;
+}
+
+}  // namespace io_detail
+
+Eigen::Isometry3d pose_from_json(const json& j, const std::string& context) {
+  return parse_pose(j, "pose", context);
+}
+
+json pose_to_json(const Eigen::Isometry3d& T) {
+  const Eigen::Matrix4d M = T.matrix();
+  json rows = json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back(json::array({M(r, 0), M(r, 1), M(r, 2), M(r, 3)}));
+  return rows;
+}
+
+Calibration calibration_from_json(const json& j, const std::string& context) {
+  require_object(j, "the calibration", context);
+  const std::string format = string_value(require_field(j, "format", "format", context), "format", context);
+  if (format != kFormat) {
+    throw Error(context, "unknown format \"" + format + "\" (this version of recal reads \"" + kFormat + "\")");
+  }
+  Calibration c;
+  c.camera = parse_camera(require_field(j, "camera", "camera", context), context);
+  c.depth_scale_m = finite_number(require_field(j, "depth_scale_m", "depth_scale_m", context), "depth_scale_m", context);
+  if (c.depth_scale_m <= 0) throw Error(context, "depth_scale_m must be positive");
+  if (const auto it = j.find("invalid_depth_values"); it != j.end()) {
+    if (!it->is_array()) throw Error(context, "invalid_depth_values must be an array of integers in [0, 65535]");
+    c.invalid_depth_values.clear();
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      c.invalid_depth_values.push_back(static_cast<std::uint16_t>(
+          integer((*it)[i], "invalid_depth_values[" + std::to_string(i) + "]", context, 0, 65535)));
+    }
+  }
+  if (const auto it = j.find("depth_range_m"); it != j.end()) {
+    if (!it->is_array() || it->size() != 2) throw Error(context, "depth_range_m must be [near, far] in metres");
+    c.depth_range_m = std::make_pair(finite_number((*it)[0], "depth_range_m[0]", context),
+                                     finite_number((*it)[1], "depth_range_m[1]", context));
+  }
+  c.T_world_camera = parse_pose(require_field(j, "T_world_camera", "T_world_camera", context), "T_world_camera", context);
+  if (const auto it = j.find("workspace_world"); it != j.end()) {
+    require_object(*it, "workspace_world", context);
+    AlignedBox box;
+    box.min = parse_vector3(require_field(*it, "min", "workspace_world.min", context), "workspace_world.min", context);
+    box.max = parse_vector3(require_field(*it, "max", "workspace_world.max", context), "workspace_world.max", context);
+    c.workspace_world = box;
+  }
+  if (const auto it = j.find("keypoint_detector"); it != j.end()) {
+    c.keypoint_detector = string_value(*it, "keypoint_detector", context);
+    if (c.keypoint_detector->empty()) throw Error(context, "keypoint_detector must not be empty");
+  }
+  warn_unknown_fields(j,
+                      {"format", "camera", "depth_scale_m", "invalid_depth_values", "depth_range_m", "T_world_camera",
+                       "workspace_world", "keypoint_detector"},
+                      "", context);
+  c.validate(context);
+  return c;
+}
+
+json calibration_to_json(const Calibration& c) {
+  json camera = {{"model", "pinhole"}, {"width", c.camera.width}, {"height", c.camera.height},
+                 {"fx", c.camera.fx},  {"fy", c.camera.fy},       {"cx", c.camera.cx},
+                 {"cy", c.camera.cy},  {"distortion", distortion_to_json(c.camera.distortion)}};
+  json j = {{"format", kFormat},
+            {"camera", camera},
+            {"depth_scale_m", c.depth_scale_m},
+            {"invalid_depth_values", c.invalid_depth_values},
+            {"T_world_camera", pose_to_json(c.T_world_camera)}};
+  if (c.depth_range_m) j["depth_range_m"] = json::array({c.depth_range_m->first, c.depth_range_m->second});
+  if (c.workspace_world) {
+    j["workspace_world"] = {{"min", vector_to_json(c.workspace_world->min)},
+                            {"max", vector_to_json(c.workspace_world->max)}};
+  }
+  if (c.keypoint_detector) j["keypoint_detector"] = *c.keypoint_detector;
+  return j;
+}
+
+Calibration read_calibration(const std::filesystem::path& file) {
+  return calibration_from_json(read_json_file(file), file.string());
+}
+
+void write_calibration(const std::filesystem::path& file, const Calibration& calibration) {
+  // Refuse to write what could not be read back.
+  calibration.validate(file.string());
+  write_file_atomically(file, calibration_to_json(calibration).dump(2) + "\n");
+}
+
+}  // namespace recal

@@ -1,0 +1,242 @@
+#include "recal/io/image_io.hpp"
+
+#include <array>
+#include <cstring>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string_view>
+#include <vector>
+
+#include "file_bytes.hpp"
+#include "recal/core/error.hpp"
+#include "recal/io/atomic_file.hpp"
+
+namespace recal {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::array<unsigned char, 8> kPngSignature = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+// CRC-32 of the PNG specification (ISO 3309 polynomial, reflected), over chunk type and data.
+std::uint32_t crc32(const unsigned char* data, std::size_t size, std::uint32_t crc = 0xffffffffu) {
+  static const std::array<std::uint32_t, 256> table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t n = 0; n < 256; ++n) {
+      std::uint32_t c = n;
+      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xedb88320u ^ (c >> 1) : c >> 1;
+      t[n] = c;
+    }
+    return t;
+  }();
+  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xffu] ^ (crc >> 8);
+  return crc;
+}
+
+std::uint32_t big_endian_u32(const unsigned char* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
+}
+
+// Walks every chunk so that a damaged file is reported here, in words, instead of by libpng on stderr.
+PngHeader check_png(const std::string& bytes, const std::string& name) {
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  if (bytes.size() < kPngSignature.size() || std::memcmp(data, kPngSignature.data(), kPngSignature.size()) != 0) {
+    throw Error(name, bytes.empty() ? "empty file, expected a PNG image" : "not a PNG file (bad signature)");
+  }
+  PngHeader header;
+  std::size_t offset = kPngSignature.size();
+  bool first = true, seen_idat = false, seen_iend = false;
+  while (offset < bytes.size()) {
+    if (seen_iend) break;  // bytes after IEND are ignored, as decoders do
+    if (bytes.size() - offset < 12) throw Error(name, "truncated PNG (incomplete chunk header at byte " +
+                                                          std::to_string(offset) + ")");
+    const std::uint32_t length = big_endian_u32(data + offset);
+    const std::string type(bytes.data() + offset + 4, 4);
+    if (length > 0x7fffffffu || bytes.size() - offset - 12 < length) {
+      throw Error(name, "truncated PNG (chunk " + type + " at byte " + std::to_string(offset) +
+                            " extends past the end of the file)");
+    }
+    const std::uint32_t stored_crc = big_endian_u32(data + offset + 8 + length);
+    if ((crc32(data + offset + 4, length + 4) ^ 0xffffffffu) != stored_crc) {
+      throw Error(name, "corrupt PNG (CRC mismatch in chunk " + type + " at byte " + std::to_string(offset) + ")");
+    }
+    if (first) {
+      if (type != "IHDR" || length != 13) throw Error(name, "corrupt PNG (first chunk is not a 13-byte IHDR)");
+      const unsigned char* ihdr = data + offset + 8;
+      header.width = static_cast<int>(big_endian_u32(ihdr));
+      header.height = static_cast<int>(big_endian_u32(ihdr + 4));
+      header.bit_depth = ihdr[8];
+      header.color_type = ihdr[9];
+      if (header.width <= 0 || header.height <= 0) throw Error(name, "corrupt PNG (zero or negative image size)");
+      first = false;
+    }
+    if (type == "IDAT") seen_idat = true;
+    if (type == "IEND") seen_iend = true;
+    offset += 12 + length;
+  }
+  if (first) throw Error(name, "truncated PNG (no IHDR chunk)");
+  if (!seen_idat) throw Error(name, "truncated PNG (no image data)");
+  if (!seen_iend) throw Error(name, "truncated PNG (no IEND chunk: the file was cut short)");
+  return header;
+}
+
+std::string describe(const PngHeader& h) {
+  static const char* const kinds[] = {"grey", "?", "RGB", "palette", "grey+alpha", "?", "RGBA"};
+  const char* kind = h.color_type >= 0 && h.color_type <= 6 ? kinds[h.color_type] : "?";
+  return std::to_string(h.bit_depth) + "-bit " + kind;
+}
+
+cv::Mat decode(const std::string& bytes, const std::string& name) {
+  try {
+    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
+                         const_cast<char*>(bytes.data()));  // imdecode only reads the buffer
+    cv::Mat image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+    if (image.empty()) throw Error(name, "cannot decode the image");
+    return image;
+  } catch (const cv::Exception& e) {
+    throw Error(name, std::string("cannot decode the image: ") + e.what());
+  }
+}
+
+std::string encode(const cv::Mat& image, const char* what) {
+  std::vector<unsigned char> buffer;
+  // Level 3 of zlib: within a few percent of the smallest size for depth images at a fraction of the time of 9.
+  const std::vector<int> parameters = {cv::IMWRITE_PNG_COMPRESSION, 3};
+  try {
+    if (!cv::imencode(".png", image, buffer, parameters)) throw Error(std::string("cannot encode ") + what + " as PNG");
+  } catch (const cv::Exception& e) {
+    throw Error(std::string("cannot encode ") + what + " as PNG: " + e.what(), ErrorKind::kRuntime);
+  }
+  return std::string(buffer.begin(), buffer.end());
+}
+
+template <typename Pixel>
+void check_not_empty(const Image<Pixel>& image, const char* what) {
+  if (image.width <= 0 || image.height <= 0 || image.pixels.size() != image.size() ||
+      image.pixels.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height)) {
+    throw Error(std::string("cannot encode ") + what + ": empty image or pixel count != width x height",
+                ErrorKind::kUsage);
+  }
+}
+
+bool is_jpeg(const std::string& bytes) {
+  return bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xff &&
+         static_cast<unsigned char>(bytes[1]) == 0xd8 && static_cast<unsigned char>(bytes[2]) == 0xff;
+}
+
+}  // namespace
+
+int PngHeader::channels() const {
+  switch (color_type) {
+    case 0: return 1;
+    case 2: return 3;
+    case 3: return 3;
+    case 4: return 2;
+    case 6: return 4;
+    default: return 0;
+  }
+}
+
+PngHeader inspect_png(const fs::path& file) { return check_png(io_detail::read_file_bytes(file), file.string()); }
+
+Image<std::uint16_t> read_png16(const fs::path& file, const std::string& role) {
+  const std::string name = file.string();
+  const std::string bytes = io_detail::read_file_bytes(file);
+  const PngHeader header = check_png(bytes, name);
+  if (header.bit_depth != 16 || header.color_type != 0) {
+    throw Error(name, "expected a 16-bit single-channel PNG for " + role + ", got " + describe(header) +
+                          (header.bit_depth == 8 ? " (an 8-bit image cannot hold raw depth or IR values)" : ""));
+  }
+  const cv::Mat mat = decode(bytes, name);
+  if (mat.type() != CV_16UC1 || mat.cols != header.width || mat.rows != header.height) {
+    throw Error(name, "decoded image is not 16-bit single-channel");
+  }
+  Image<std::uint16_t> image(mat.cols, mat.rows);
+  for (int v = 0; v < mat.rows; ++v) {
+    std::memcpy(&image.pixels[image.index(0, v)], mat.ptr<std::uint16_t>(v),
+                static_cast<std::size_t>(mat.cols) * sizeof(std::uint16_t));
+  }
+  return image;
+}
+
+ColorImage read_color_image(const fs::path& file) {
+  const std::string name = file.string();
+  const std::string bytes = io_detail::read_file_bytes(file);
+  if (is_jpeg(bytes)) {
+    // A JPEG ends with the EOI marker; a file cut short would make libjpeg warn on stderr and fill in grey.
+    if (bytes.size() < 4 || static_cast<unsigned char>(bytes[bytes.size() - 2]) != 0xff ||
+        static_cast<unsigned char>(bytes[bytes.size() - 1]) != 0xd9) {
+      throw Error(name, "truncated JPEG (no end-of-image marker)");
+    }
+  } else {
+    const PngHeader header = check_png(bytes, name);
+    if (header.bit_depth != 8) {
+      throw Error(name, "expected an 8-bit colour image, got " + describe(header));
+    }
+  }
+  cv::Mat mat = decode(bytes, name);
+  if (mat.depth() != CV_8U) throw Error(name, "expected an 8-bit colour image");
+  cv::Mat rgb;
+  switch (mat.channels()) {
+    case 1: cv::cvtColor(mat, rgb, cv::COLOR_GRAY2RGB); break;
+    case 3: cv::cvtColor(mat, rgb, cv::COLOR_BGR2RGB); break;
+    case 4: cv::cvtColor(mat, rgb, cv::COLOR_BGRA2RGB); break;
+    default: throw Error(name, "expected 1, 3 or 4 channels, got " + std::to_string(mat.channels()));
+  }
+  ColorImage image(rgb.cols, rgb.rows);
+  for (int v = 0; v < rgb.rows; ++v) {
+    std::memcpy(image.pixels[image.index(0, v)].data(), rgb.ptr<std::uint8_t>(v), static_cast<std::size_t>(rgb.cols) * 3);
+  }
+  return image;
+}
+
+GrayImage read_gray_png(const fs::path& file) {
+  const std::string name = file.string();
+  const std::string bytes = io_detail::read_file_bytes(file);
+  const PngHeader header = check_png(bytes, name);
+  if (header.bit_depth != 8 || header.color_type != 0) {
+    throw Error(name, "expected an 8-bit single-channel PNG, got " + describe(header));
+  }
+  const cv::Mat mat = decode(bytes, name);
+  if (mat.type() != CV_8UC1) throw Error(name, "decoded image is not 8-bit single-channel");
+  GrayImage image(mat.cols, mat.rows);
+  for (int v = 0; v < mat.rows; ++v) {
+    std::memcpy(&image.pixels[image.index(0, v)], mat.ptr<std::uint8_t>(v), static_cast<std::size_t>(mat.cols));
+  }
+  return image;
+}
+
+std::string encode_png16(const Image<std::uint16_t>& image) {
+  check_not_empty(image, "a 16-bit image");
+  const cv::Mat mat(image.height, image.width, CV_16UC1, const_cast<std::uint16_t*>(image.pixels.data()));
+  return encode(mat, "a 16-bit image");
+}
+
+std::string encode_color_png(const ColorImage& image) {
+  check_not_empty(image, "a colour image");
+  const cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<Rgb8*>(image.pixels.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  return encode(bgr, "a colour image");
+}
+
+std::string encode_gray_png(const GrayImage& image) {
+  check_not_empty(image, "a grey image");
+  const cv::Mat mat(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+  return encode(mat, "a grey image");
+}
+
+void write_png16(const fs::path& file, const Image<std::uint16_t>& image, bool durable) {
+  write_file_atomically(file, encode_png16(image), durable);
+}
+
+void write_color_png(const fs::path& file, const ColorImage& image, bool durable) {
+  write_file_atomically(file, encode_color_png(image), durable);
+}
+
+void write_gray_png(const fs::path& file, const GrayImage& image, bool durable) {
+  write_file_atomically(file, encode_gray_png(image), durable);
+}
+
+}  // namespace recal

@@ -1,0 +1,88 @@
+#include "json_fields.hpp"
+
+#include <cmath>
+
+#include "file_bytes.hpp"
+#include "recal/core/error.hpp"
+
+namespace recal::io_detail {
+namespace {
+
+std::string type_name(const nlohmann::json& json) {
+  if (json.is_null()) return "null (JSON has no NaN or infinity; null often stands for one)";
+  return json.type_name();
+}
+
+}  // namespace
+
+nlohmann::json read_json_file(const std::filesystem::path& file) {
+  const std::string text = read_file_bytes(file);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // nlohmann reports a byte offset; a line and column are what an editor shows.
+    const std::size_t byte = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i < byte; ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    const std::string where = text.empty() ? "empty file" : "line " + std::to_string(line) + ", column " +
+                                                                std::to_string(column);
+    throw Error(file.string(), "not valid JSON (" + where +
+                                   "; NaN, Infinity, comments and trailing commas are not JSON)");
+  }
+}
+
+void require_object(const nlohmann::json& json, const std::string& field, const std::string& context) {
+  if (!json.is_object()) throw Error(context, field + " must be an object, got " + type_name(json));
+}
+
+const nlohmann::json& require_field(const nlohmann::json& object, const char* key, const std::string& field,
+                                    const std::string& context) {
+  const auto it = object.find(key);
+  if (it == object.end()) throw Error(context, "missing field " + field);
+  return *it;
+}
+
+double finite_number(const nlohmann::json& json, const std::string& field, const std::string& context) {
+  if (!json.is_number()) throw Error(context, field + " must be a number, got " + type_name(json));
+  const double value = json.get<double>();
+  if (!std::isfinite(value)) throw Error(context, field + " must be finite");
+  return value;
+}
+
+long long integer(const nlohmann::json& json, const std::string& field, const std::string& context, long long min,
+                  long long max) {
+  if (!json.is_number_integer()) {
+    if (json.is_number_float()) {
+      const double value = json.get<double>();
+      if (std::isfinite(value) && value == std::floor(value) && std::abs(value) < 9e15) {
+        const auto rounded = static_cast<long long>(value);
+        if (rounded >= min && rounded <= max) return rounded;
+      }
+    }
+    throw Error(context, field + " must be an integer, got " + type_name(json));
+  }
+  if (json.is_number_unsigned() && json.get<unsigned long long>() > static_cast<unsigned long long>(max)) {
+    throw Error(context, field + " must be in [" + std::to_string(min) + ", " + std::to_string(max) + "], got " +
+                             std::to_string(json.get<unsigned long long>()));
+  }
+  const long long value = json.get<long long>();
+  if (value < min || value > max) {
+    throw Error(context, field + " must be in [" + std::to_string(min) + ", " + std::to_string(max) + "], got " +
+                             std::to_string(value));
+  }
+  return value;
+}
+
+std::string string_value(const nlohmann::json& json, const std::string& field, const std::string& context) {
+  if (!json.is_string()) throw Error(context, field + " must be a string, got " + type_name(json));
+  return json.get<std::string>();
+}
+
+}  // namespace recal::io_detail

@@ -1,0 +1,26 @@
+#pragma once
+// Typed, validated access to JSON fields for the io readers (internal to recal_io). Every error names the file
+// (`context`) and the field path ("camera.fx").
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace recal::io_detail {
+
+/// Parses a whole JSON file; a syntax error names the file, line and column.
+nlohmann::json read_json_file(const std::filesystem::path& file);
+
+/// json[key] of an object; throws "missing field <field>" when absent. `field` is the full path for messages.
+const nlohmann::json& require_field(const nlohmann::json& object, const char* key, const std::string& field,
+                                    const std::string& context);
+/// Throws unless `json` is an object.
+void require_object(const nlohmann::json& json, const std::string& field, const std::string& context);
+/// A finite number (integers accepted; booleans, strings and null are not).
+double finite_number(const nlohmann::json& json, const std::string& field, const std::string& context);
+/// An integer in [min, max].
+long long integer(const nlohmann::json& json, const std::string& field, const std::string& context,
+                  long long min, long long max);
+std::string string_value(const nlohmann::json& json, const std::string& field, const std::string& context);
+
+}  // namespace recal::io_detail
