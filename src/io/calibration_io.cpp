@@ -220,7 +220,7 @@ Calibration read_calibration(const std::filesystem::path& file) {
 void write_calibration(const std::filesystem::path& file, const Calibration& calibration) {
   // Refuse to write what could not be read back.
   calibration.validate(file.string());
-  write_file_atomically(file, calibration_to_json(calibration).dump(2) + "\n");
+  write_file_atomically(file, pretty_json(calibration_to_json(calibration)));
 }
 
 }  // namespace recal

@@ -1,5 +1,6 @@
 #include "json_fields.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "file_bytes.hpp"
@@ -83,6 +84,62 @@ long long integer(const nlohmann::json& json, const std::string& field, const st
 std::string string_value(const nlohmann::json& json, const std::string& field, const std::string& context) {
   if (!json.is_string()) throw Error(context, field + " must be a string, got " + type_name(json));
   return json.get<std::string>();
+}
+
+namespace {
+
+// Numbers (a matrix row, a box corner) read best on one line; strings (notes) one per line.
+bool all_scalars(const nlohmann::json& array) {
+  return std::all_of(array.begin(), array.end(), [](const nlohmann::json& e) {
+    return e.is_number() || e.is_boolean() || e.is_null();
+  });
+}
+
+void pretty(const nlohmann::json& j, int indent, std::string& out) {
+  const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
+  const std::string close(static_cast<std::size_t>(indent), ' ');
+  if (j.is_object()) {
+    if (j.empty()) {
+      out += "{}";
+      return;
+    }
+    out += "{\n";
+    bool first = true;
+    auto member = [&](const std::string& key, const nlohmann::json& value) {
+      if (!first) out += ",\n";
+      first = false;
+      out += pad + nlohmann::json(key).dump() + ": ";
+      pretty(value, indent + 2, out);
+    };
+    // "format" first, so that a reader sees what the file is before anything else; the rest sorted.
+    if (const auto format = j.find("format"); format != j.end()) member("format", *format);
+    for (const auto& [key, value] : j.items()) {
+      if (key != "format") member(key, value);
+    }
+    out += "\n" + close + "}";
+  } else if (j.is_array() && !j.empty() && !all_scalars(j)) {
+    out += "[\n";
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (i) out += ",\n";
+      out += pad;
+      pretty(j[i], indent + 2, out);
+    }
+    out += "\n" + close + "]";
+  } else if (j.is_array()) {
+    out += "[";
+    for (std::size_t i = 0; i < j.size(); ++i) out += (i ? ", " : "") + j[i].dump();
+    out += "]";
+  } else {
+    out += j.dump();
+  }
+}
+
+}  // namespace
+
+std::string pretty_json(const nlohmann::json& json) {
+  std::string out;
+  pretty(json, 0, out);
+  return out + "\n";
 }
 
 }  // namespace recal::io_detail

@@ -21,6 +21,10 @@ double finite_number(const nlohmann::json& json, const std::string& field, const
 /// An integer in [min, max].
 long long integer(const nlohmann::json& json, const std::string& field, const std::string& context,
                   long long min, long long max);
+/// Indented JSON with arrays of scalars on one line (a 4x4 pose reads as four rows); numbers are printed exactly
+/// as nlohmann::json prints them (shortest text that reads back bit for bit). Ends with a newline.
+std::string pretty_json(const nlohmann::json& json);
+
 std::string string_value(const nlohmann::json& json, const std::string& field, const std::string& context);
 
 }  // namespace recal::io_detail

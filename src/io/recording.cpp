@@ -165,7 +165,7 @@ void write_ground_truth(const fs::path& file, const GroundTruth& truth) {
   const json scenario = truth.scenario.is_null() ? json::object() : truth.scenario;
   if (!scenario.is_object()) throw Error(file.string(), "scenario must be a JSON object", ErrorKind::kUsage);
   const json j = {{"format", kGroundTruthFormat}, {"frames", frames}, {"scenario", scenario}};
-  write_file_atomically(file, j.dump(2) + "\n");
+  write_file_atomically(file, pretty_json(j));
 }
 
 RecordingReader::RecordingReader(const fs::path& directory) : directory_(directory) {

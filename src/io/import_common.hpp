@@ -1,0 +1,85 @@
+#pragma once
+// Pieces shared by the dataset importers (internal to recal_io).
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "recal/core/calibration.hpp"
+#include "recal/io/importers.hpp"
+#include "recal/io/recording.hpp"
+
+namespace recal::io_detail {
+
+/// Builds a recording in a temporary directory beside `output` and moves it into place on commit(); an import
+/// that fails leaves nothing behind.
+class StagedOutput {
+ public:
+  explicit StagedOutput(const std::filesystem::path& output);
+  ~StagedOutput();
+  StagedOutput(const StagedOutput&) = delete;
+  StagedOutput& operator=(const StagedOutput&) = delete;
+
+  const std::filesystem::path& path() const { return staging_; }
+  void commit();
+
+ private:
+  std::filesystem::path output_, staging_;
+  bool committed_ = false;
+};
+
+/// Camera-to-world matrices from datasets are written with few digits; they are made exactly rigid here.
+/// A rotation further than kMaxRepair from orthonormal is not a rotation and is rejected naming `context`.
+class PoseRepair {
+ public:
+  static constexpr double kMaxRepair = 1e-2;
+
+  Eigen::Isometry3d operator()(const Eigen::Matrix4d& M, const std::string& context);
+  /// A note such as "re-orthonormalised 25 rotations (largest |R^T R - I| was 1.6e-04)", or empty.
+  std::string note() const;
+
+ private:
+  std::size_t repaired_ = 0;
+  double largest_error_ = 0;
+};
+
+/// Pose from TUM's "tx ty tz qx qy qz qw" (the quaternion normalised; a zero quaternion is an error).
+Eigen::Isometry3d pose_from_tum(const double values[7], const std::string& context);
+
+/// The whitespace-separated numbers of a text file's lines; '#' starts a comment. Errors name the file and line.
+struct NumberLine {
+  std::size_t line = 0;
+  std::vector<std::string> tokens;
+};
+std::vector<NumberLine> read_table(const std::filesystem::path& file);
+double to_number(const std::string& token, const std::filesystem::path& file, std::size_t line);
+
+/// A 3x3 camera matrix K as 9 numbers in a text file (row-major), validated: zero skew, last row 0 0 1.
+Intrinsics read_camera_matrix_text(const std::filesystem::path& file, int width, int height);
+/// Intrinsics from K, validated: zero skew, last row 0 0 1, positive focal lengths.
+Intrinsics intrinsics_from_matrix(const Eigen::Matrix3d& K, int width, int height, const std::string& context);
+
+/// The common tail of every importer: options.intrinsics replaces the camera (same size required).
+void apply_intrinsics_override(Calibration& calibration, const ImportOptions& options, ImportResult& result);
+
+/// Frames the options allow from `available`.
+std::size_t frame_limit(std::size_t available, const ImportOptions& options);
+
+/// Each importer: reads `input`, writes a recording into `output` (an empty staging directory).
+ImportResult import_tum(const std::filesystem::path& input, const std::filesystem::path& output,
+                        const ImportOptions& options);
+ImportResult import_tum_pair(const std::filesystem::path& input, const std::filesystem::path& output,
+                             const ImportOptions& options);
+ImportResult import_seven_scenes(const std::filesystem::path& input, const std::filesystem::path& output,
+                                 const ImportOptions& options);
+ImportResult import_redwood(const std::filesystem::path& input, const std::filesystem::path& output,
+                            const ImportOptions& options);
+ImportResult import_azure_mkv(const std::filesystem::path& input, const std::filesystem::path& output,
+                              const ImportOptions& options);
+
+/// Where 7-Scenes frames live: `input` itself or its one subfolder holding frame-*.depth.png; empty if neither.
+std::filesystem::path seven_scenes_frame_folder(const std::filesystem::path& input);
+
+}  // namespace recal::io_detail

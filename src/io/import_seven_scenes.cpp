@@ -1,0 +1,132 @@
+// Microsoft 7-Scenes (Shotton et al., CVPR 2013) and the 3DMatch RGB-D layout: frame-XXXXXX.depth.png (16-bit mm,
+// 65535 or 0 = no data), frame-XXXXXX.color.png (not registered to depth in raw 7-Scenes), frame-XXXXXX.pose.txt
+// (4x4 camera to world, KinectFusion tracking, written with ~1e-4 orthogonality error) and camera-intrinsics.txt (K).
+#include <algorithm>
+#include <regex>
+
+#include "import_common.hpp"
+#include "recal/core/error.hpp"
+#include "recal/io/image_io.hpp"
+
+namespace recal::io_detail {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SceneFrame {
+  int number = 0;
+  fs::path depth, pose;
+};
+
+std::vector<SceneFrame> list_scene_frames(const fs::path& folder) {
+  static const std::regex kName(R"(frame-(\d{1,9})\.depth\.png)");
+  std::vector<SceneFrame> frames;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    std::smatch m;
+    const std::string name = entry.path().filename().string();
+    if (!std::regex_match(name, m, kName)) continue;
+    SceneFrame f;
+    f.number = std::stoi(m[1].str());
+    f.depth = entry.path();
+    f.pose = folder / ("frame-" + m[1].str() + ".pose.txt");
+    frames.push_back(f);
+  }
+  std::sort(frames.begin(), frames.end(), [](const SceneFrame& a, const SceneFrame& b) { return a.number < b.number; });
+  return frames;
+}
+
+Eigen::Matrix4d read_matrix4(const fs::path& file) {
+  std::vector<double> values;
+  for (const NumberLine& line : read_table(file)) {
+    for (const std::string& t : line.tokens) values.push_back(to_number(t, file, line.line));
+  }
+  if (values.size() != 16) {
+    throw Error(file.string(), "expected a 4x4 matrix (16 numbers), found " + std::to_string(values.size()));
+  }
+  Eigen::Matrix4d M;
+  for (int i = 0; i < 16; ++i) M(i / 4, i % 4) = values[static_cast<std::size_t>(i)];
+  return M;
+}
+
+}  // namespace
+
+fs::path seven_scenes_frame_folder(const fs::path& input) {
+  std::error_code ec;
+  if (!fs::is_directory(input, ec)) return {};
+  if (!list_scene_frames(input).empty()) return input;
+  fs::path found;
+  for (const auto& entry : fs::directory_iterator(input, ec)) {
+    if (entry.is_directory() && !list_scene_frames(entry.path()).empty()) {
+      if (!found.empty()) return {};  // several sequences: the user must pick one
+      found = entry.path();
+    }
+  }
+  return found;
+}
+
+ImportResult import_seven_scenes(const fs::path& input, const fs::path& output, const ImportOptions& options) {
+  ImportResult result;
+  const fs::path folder = seven_scenes_frame_folder(input);
+  if (folder.empty()) {
+    throw Error(input.string(), "no frame-XXXXXX.depth.png here or in exactly one subfolder");
+  }
+  const std::vector<SceneFrame> frames = list_scene_frames(folder);
+  const std::size_t n = frame_limit(frames.size(), options);
+  const DepthImage first = read_png16(frames[0].depth, "depth");
+
+  Calibration calibration;
+  std::error_code ec;
+  fs::path intrinsics = folder / "camera-intrinsics.txt";
+  if (!fs::exists(intrinsics, ec)) intrinsics = folder.parent_path() / "camera-intrinsics.txt";
+  if (fs::exists(intrinsics, ec)) {
+    calibration.camera = read_camera_matrix_text(intrinsics, first.width, first.height);
+    result.notes.push_back("intrinsics from " + intrinsics.string() + " (no distortion given)");
+  } else {
+    calibration.camera.width = first.width;
+    calibration.camera.height = first.height;
+    calibration.camera.fx = calibration.camera.fy = 585.0;
+    calibration.camera.cx = 320.0;
+    calibration.camera.cy = 240.0;
+    result.notes.push_back("no camera-intrinsics.txt: used 7-Scenes' approximate depth intrinsics fx = fy = 585, "
+                           "cx = 320, cy = 240");
+  }
+  calibration.depth_scale_m = 0.001;
+  calibration.invalid_depth_values = {0, 65535};
+  result.notes.push_back("colour images were not imported: raw 7-Scenes colour is not registered to depth");
+
+  GroundTruth truth;
+  PoseRepair repair;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (fs::exists(frames[i].pose, ec)) {
+      truth.frames.push_back({static_cast<int>(i), repair(read_matrix4(frames[i].pose), frames[i].pose.string()),
+                              std::nullopt, std::nullopt});
+    }
+  }
+  if (const std::string note = repair.note(); !note.empty()) result.notes.push_back(note);
+  if (!truth.frames.empty()) {
+    calibration.T_world_camera = truth.frames.front().T_world_camera;
+    result.notes.push_back("T_world_camera of calibration.json is the pose of frame " +
+                           std::to_string(truth.frames.front().index) +
+                           " (7-Scenes poses come from KinectFusion tracking, not motion capture)");
+  }
+  apply_intrinsics_override(calibration, options, result);
+
+  RecordingWriter writer(output, calibration);
+  nlohmann::json sources = nlohmann::json::array();
+  for (std::size_t i = 0; i < n; ++i) {
+    Frame frame;
+    frame.index = static_cast<int>(i);
+    frame.depth = i == 0 ? first : read_png16(frames[i].depth, "depth");
+    writer.write_frame(frame);
+    sources.push_back(frames[i].depth.filename().string());
+  }
+  truth.scenario = {{"source", "7scenes"}, {"source_path", fs::absolute(input).string()},
+                    {"source_frames", sources}, {"notes", result.notes}};
+  if (!truth.frames.empty()) writer.write_ground_truth(truth);
+  result.frames = n;
+  result.frames_with_ground_truth = truth.frames.size();
+  return result;
+}
+
+}  // namespace recal::io_detail

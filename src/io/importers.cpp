@@ -1,0 +1,185 @@
+#include "recal/io/importers.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <opencv2/core.hpp>
+#include <opencv2/core/persistence.hpp>
+
+#include "file_bytes.hpp"
+#include "import_common.hpp"
+#include "recal/core/error.hpp"
+#include "recal/io/calibration_io.hpp"
+
+namespace recal {
+
+namespace fs = std::filesystem;
+using namespace io_detail;
+
+namespace {
+
+struct FormatName {
+  DatasetFormat format;
+  const char* name;
+};
+constexpr FormatName kFormatNames[] = {
+    {DatasetFormat::kAuto, "auto"},          {DatasetFormat::kTum, "tum"},
+    {DatasetFormat::kTumPair, "tum-pair"},   {DatasetFormat::kSevenScenes, "7scenes"},
+    {DatasetFormat::kRedwood, "redwood"},    {DatasetFormat::kAzureMkv, "azure-mkv"},
+};
+
+bool has_redwood_camera_json(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("camera", 0) == 0 && entry.path().extension() == ".json") return true;
+  }
+  return false;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+}  // namespace
+
+std::string to_string(DatasetFormat format) {
+  for (const FormatName& f : kFormatNames) {
+    if (f.format == format) return f.name;
+  }
+  return "?";
+}
+
+DatasetFormat dataset_format_from_string(std::string_view name) {
+  std::string known;
+  for (const FormatName& f : kFormatNames) {
+    if (name == f.name) return f.format;
+    known += known.empty() ? f.name : std::string(", ") + f.name;
+  }
+  throw Error("unknown dataset format \"" + std::string(name) + "\" (known: " + known + ")", ErrorKind::kUsage);
+}
+
+DatasetFormat detect_dataset_format(const fs::path& input) {
+  std::error_code ec;
+  if (!fs::exists(input, ec)) throw Error(input.string(), "does not exist");
+  if (fs::is_regular_file(input, ec)) {
+    if (lower(input.extension().string()) == ".mkv") return DatasetFormat::kAzureMkv;
+    throw Error(input.string(), "cannot tell the dataset format of this file (recal converts Azure Kinect .mkv files "
+                                "and dataset directories; see --format)");
+  }
+  auto has = [&](const char* name) { return fs::exists(input / name, ec); };
+  if (has("calibration.json") && fs::is_directory(input / "depth", ec)) {
+    throw Error(input.string(), "is already a recal recording");
+  }
+  if (has("rgb.txt") && has("depth.txt")) return DatasetFormat::kTum;
+  if (has("dep_prev.png") && has("dep_curr.png")) return DatasetFormat::kTumPair;
+  if (!seven_scenes_frame_folder(input).empty()) return DatasetFormat::kSevenScenes;
+  if (fs::is_directory(input / "depth", ec) &&
+      (has("trajectory.log") || has("rgbd.match") || has_redwood_camera_json(input))) {
+    return DatasetFormat::kRedwood;
+  }
+  throw Error(input.string(), "cannot tell the dataset layout (expected TUM rgb.txt + depth.txt, a TUM pair "
+                              "dep_prev.png + dep_curr.png, 7-Scenes frame-*.depth.png, or Redwood depth/ + "
+                              "trajectory.log); see --format");
+}
+
+ImportResult import_dataset(const fs::path& input, const fs::path& output, const ImportOptions& options) {
+  const DatasetFormat format =
+      options.format == DatasetFormat::kAuto ? detect_dataset_format(input) : options.format;
+  std::error_code ec;
+  if (!fs::exists(input, ec)) throw Error(input.string(), "does not exist");
+  if (options.max_frames && *options.max_frames == 0) {
+    throw Error("--max-frames must be at least 1", ErrorKind::kUsage);
+  }
+  StagedOutput staged(output);
+  ImportResult result;
+  switch (format) {
+    case DatasetFormat::kTum: result = import_tum(input, staged.path(), options); break;
+    case DatasetFormat::kTumPair: result = import_tum_pair(input, staged.path(), options); break;
+    case DatasetFormat::kSevenScenes: result = import_seven_scenes(input, staged.path(), options); break;
+    case DatasetFormat::kRedwood: result = import_redwood(input, staged.path(), options); break;
+    case DatasetFormat::kAzureMkv: result = import_azure_mkv(input, staged.path(), options); break;
+    case DatasetFormat::kAuto: break;
+  }
+  result.format = format;
+  // The result must be what RecordingReader accepts; a failure here is a bug in an importer, caught before the
+  // recording is put in place.
+  const RecordingReader check(staged.path());
+  if (check.frame_count() != result.frames) {
+    throw Error(output.string(), "import wrote " + std::to_string(check.frame_count()) + " frames, expected " +
+                                     std::to_string(result.frames), ErrorKind::kRuntime);
+  }
+  staged.commit();
+  return result;
+}
+
+Intrinsics read_iai_kinect2_intrinsics(const fs::path& file, std::optional<int> width, std::optional<int> height) {
+  const std::string context = file.string();
+  const std::string text = read_file_bytes(file);  // names a missing file in recal's words
+  cv::Mat K, D;
+  try {
+    cv::FileStorage storage(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    if (!storage.isOpened()) throw Error(context, "not an OpenCV FileStorage YAML file");
+    const cv::FileNode k = storage["cameraMatrix"];
+    const cv::FileNode d = storage["distortionCoefficients"];
+    if (k.empty()) throw Error(context, "missing field cameraMatrix");
+    if (d.empty()) throw Error(context, "missing field distortionCoefficients");
+    k >> K;
+    d >> D;
+  } catch (const cv::Exception& e) {
+    throw Error(context, "not a valid OpenCV FileStorage YAML file (" + std::string(e.err) + ")");
+  }
+  if (K.rows != 3 || K.cols != 3 || K.channels() != 1) throw Error(context, "cameraMatrix must be a 3x3 matrix");
+  const std::size_t nd = D.total();
+  if (D.channels() != 1 || (nd != 4 && nd != 5 && nd != 8)) {
+    throw Error(context, "distortionCoefficients must hold 4, 5 or 8 values (k1 k2 p1 p2 [k3 [k4 k5 k6]])");
+  }
+  K.convertTo(K, CV_64F);
+  D.convertTo(D, CV_64F);
+  const std::string name = file.filename().string();
+  int w = 0, h = 0;
+  if (name.find("color") != std::string::npos) {
+    w = 1920, h = 1080;
+  } else if (name.find("ir") != std::string::npos || name.find("depth") != std::string::npos) {
+    w = 512, h = 424;
+  }
+  w = width.value_or(w);
+  h = height.value_or(h);
+  if (w <= 0 || h <= 0) {
+    throw Error(context, "the image size is not in the file and cannot be told from its name (calib_ir.yaml, "
+                         "calib_color.yaml); give it explicitly");
+  }
+  Eigen::Matrix3d Ke;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) Ke(r, c) = K.at<double>(r, c);
+  }
+  Intrinsics intrinsics = intrinsics_from_matrix(Ke, w, h, context + ": cameraMatrix");
+  const auto* dv = D.ptr<double>();
+  Distortion& dist = intrinsics.distortion;
+  dist.k1 = dv[0];
+  dist.k2 = dv[1];
+  dist.p1 = dv[2];
+  dist.p2 = dv[3];
+  if (nd >= 5) dist.k3 = dv[4];
+  if (nd == 8) {
+    dist.k4 = dv[5];
+    dist.k5 = dv[6];
+    dist.k6 = dv[7];
+  }
+  intrinsics.validate(context);
+  if (intrinsics.cx < 0 || intrinsics.cx >= w || intrinsics.cy < 0 || intrinsics.cy >= h) {
+    throw Error(context, "principal point lies outside the " + std::to_string(w) + "x" + std::to_string(h) +
+                             " image: wrong image size for this file?");
+  }
+  return intrinsics;
+}
+
+Intrinsics read_intrinsics_file(const fs::path& file) {
+  const std::string ext = lower(file.extension().string());
+  if (ext == ".yaml" || ext == ".yml") return read_iai_kinect2_intrinsics(file);
+  if (ext == ".json") return read_calibration(file).camera;
+  throw Error(file.string(), "unknown intrinsics file type (an iai_kinect2 .yaml or a recal calibration.json)",
+              ErrorKind::kUsage);
+}
+
+}  // namespace recal
