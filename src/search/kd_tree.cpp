@@ -44,6 +44,63 @@ class RadiusCollector {
   std::vector<Neighbor>& out_;
 };
 
+// Collects the k nearest straight into recal::Neighbor, closest first (insertion into a sorted array, as k is
+// small), so no index/distance side arrays and no heap buffers for any k.
+class KnnCollector {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+  KnnCollector(std::size_t k, Neighbor* out) : k_(k), out_(out) {}
+  std::size_t size() const { return count_; }
+  bool full() const { return count_ == k_; }
+  bool addPoint(float distance_sq, std::uint32_t index) {
+    std::size_t i = count_;
+    // Ties keep the point found first; the traversal order is fixed, so results are reproducible.
+    for (; i > 0 && out_[i - 1].distance_sq > distance_sq; --i) {
+      if (i < k_) out_[i] = out_[i - 1];
+    }
+    if (i < k_) out_[i] = {index, distance_sq};
+    if (count_ < k_) ++count_;
+    return true;
+  }
+  float worstDist() const {
+    return count_ < k_ ? std::numeric_limits<float>::max() : out_[k_ - 1].distance_sq;
+  }
+
+ private:
+  std::size_t k_;
+  Neighbor* out_;
+  std::size_t count_ = 0;
+};
+
+// The single nearest point within a bound: the bound prunes the traversal from the start, which is what makes
+// gated association queries (max_distance_sq of a few centimetres) cheap.
+class NearestCollector {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+  // The leaf test is "distance < worst", so start just above the bound to include points exactly on it.
+  explicit NearestCollector(float max_distance_sq)
+      : best_(std::nextafter(max_distance_sq, std::numeric_limits<float>::infinity())) {}
+  std::size_t size() const { return found_ ? 1 : 0; }
+  bool full() const { return true; }
+  bool addPoint(float distance_sq, std::uint32_t index) {
+    if (distance_sq < best_) {
+      best_ = distance_sq;
+      index_ = index;
+      found_ = true;
+    }
+    return true;
+  }
+  float worstDist() const { return best_; }
+  Neighbor result() const { return {index_, best_}; }
+
+ private:
+  float best_;
+  std::uint32_t index_ = 0;
+  bool found_ = false;
+};
+
 }  // namespace
 
 struct KdTree::Impl {
@@ -93,40 +150,24 @@ std::size_t KdTree::size() const { return impl_->data.points.size(); }
 
 bool KdTree::nearest(const Eigen::Vector3f& query, Neighbor& out, float max_distance_sq) const {
   if (!impl_->index) return false;
-  std::uint32_t i = 0;
-  float d = 0;
-  nanoflann::KNNResultSet<float, std::uint32_t> result(1);
-  result.init(&i, &d);
-  impl_->index->findNeighbors(result, query.data(), nanoflann::SearchParams());
-  if (result.size() == 0 || !(d <= max_distance_sq)) return false;
-  out = {impl_->original_index[i], d};
+  if (!(max_distance_sq >= 0)) return false;
+  NearestCollector collector(max_distance_sq);
+  impl_->index->findNeighbors(collector, query.data(), nanoflann::SearchParams());
+  if (collector.size() == 0) return false;
+  out = collector.result();
+  out.index = impl_->original_index[out.index];
   return true;
 }
 
 std::size_t KdTree::knn(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbor>& out) const {
   out.clear();
   if (!impl_->index || k == 0) return 0;
-  // Small fixed buffers on the stack for the usual k; heap only for unusually large k.
-  constexpr std::size_t kStack = 64;
-  std::uint32_t stack_indices[kStack];
-  float stack_distances[kStack];
-  std::vector<std::uint32_t> heap_indices;
-  std::vector<float> heap_distances;
-  std::uint32_t* indices = stack_indices;
-  float* distances = stack_distances;
-  if (k > kStack) {
-    heap_indices.resize(k);
-    heap_distances.resize(k);
-    indices = heap_indices.data();
-    distances = heap_distances.data();
-  }
-  nanoflann::KNNResultSet<float, std::uint32_t> result(k);
-  result.init(indices, distances);
-  impl_->index->findNeighbors(result, query.data(), nanoflann::SearchParams());
-  const std::size_t n = result.size();
-  out.resize(n);
-  for (std::size_t j = 0; j < n; ++j) out[j] = {impl_->original_index[indices[j]], distances[j]};
-  return n;
+  out.resize(std::min(k, impl_->data.points.size()));
+  KnnCollector collector(out.size(), out.data());
+  impl_->index->findNeighbors(collector, query.data(), nanoflann::SearchParams());
+  out.resize(collector.size());
+  for (Neighbor& n : out) n.index = impl_->original_index[n.index];
+  return out.size();
 }
 
 std::size_t KdTree::radius(const Eigen::Vector3f& query, float radius, std::vector<Neighbor>& out,

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -45,6 +46,50 @@ TEST(KdTree, KnnMatchesBruteForce) {
   }
 }
 
+TEST(KdTree, KnnWithLargeKMatchesBruteForce) {
+  const auto points = random_points(2000, 11);
+  const KdTree tree(points);
+  std::vector<Neighbor> found;
+  for (const auto& q : random_points(30, 12)) {
+    for (std::size_t k : {65u, 100u, 257u}) {
+      const auto expected = brute_force_knn(points, q, k);
+      ASSERT_EQ(tree.knn(q, k, found), k);
+      ASSERT_EQ(found.size(), k);
+      for (std::size_t j = 0; j < k; ++j) {
+        ASSERT_NEAR(found[j].distance_sq, expected[j].distance_sq, 1e-6f) << j;
+        ASSERT_NEAR(found[j].distance_sq, (points[found[j].index] - q).squaredNorm(), 1e-6f);
+      }
+    }
+  }
+  // More neighbours asked for than there are points: all of them, closest first.
+  const auto few = random_points(10, 13);
+  const KdTree small(few);
+  ASSERT_EQ(small.knn({0, 0, 0}, 50, found), 10u);
+  const auto expected = brute_force_knn(few, {0, 0, 0}, 10);
+  for (std::size_t j = 0; j < 10; ++j) EXPECT_EQ(found[j].index, expected[j].index);
+}
+
+TEST(KdTree, NearestWithinBoundMatchesBruteForce) {
+  const auto points = random_points(3000, 14);
+  const KdTree tree(points);
+  const float bound_sq = 0.05f * 0.05f;
+  for (const auto& q : random_points(300, 15)) {
+    const Neighbor expected = brute_force_knn(points, q, 1)[0];
+    Neighbor n;
+    const bool found = tree.nearest(q, n, bound_sq);
+    ASSERT_EQ(found, expected.distance_sq <= bound_sq);
+    if (found) {
+      EXPECT_EQ(n.index, expected.index);
+      EXPECT_FLOAT_EQ(n.distance_sq, expected.distance_sq);
+    }
+  }
+  // A point exactly on the bound is within it.
+  const KdTree one(std::vector<Eigen::Vector3f>{{0.5f, 0, 0}});
+  Neighbor n;
+  EXPECT_TRUE(one.nearest({0, 0, 0}, n, 0.25f));
+  EXPECT_FALSE(one.nearest({0, 0, 0}, n, std::nextafter(0.25f, 0.0f)));
+}
+
 TEST(KdTree, NearestHonoursMaxDistance) {
   const auto points = random_points(1000, 3);
   const KdTree tree(points);
@@ -67,6 +112,29 @@ TEST(KdTree, RadiusMatchesBruteForce) {
     EXPECT_EQ(found.size(), expected);
     EXPECT_TRUE(std::is_sorted(found.begin(), found.end(),
                                [](const Neighbor& a, const Neighbor& b) { return a.distance_sq < b.distance_sq; }));
+  }
+}
+
+TEST(KdTree, UnsortedRadiusFindsTheSameSet) {
+  const auto points = random_points(3000, 6);
+  const KdTree tree(points);
+  std::vector<Neighbor> unsorted, sorted;
+  for (const auto& q : random_points(50, 7)) {
+    const float r = 0.25f;
+    tree.radius(q, r, unsorted, false);
+    tree.radius(q, r, sorted, true);
+    std::vector<std::uint32_t> expected;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if ((points[i] - q).squaredNorm() < r * r) expected.push_back(static_cast<std::uint32_t>(i));
+    }
+    std::vector<std::uint32_t> got;
+    for (const Neighbor& n : unsorted) {
+      got.push_back(n.index);
+      EXPECT_FLOAT_EQ(n.distance_sq, (points[n.index] - q).squaredNorm());
+    }
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, expected);
+    EXPECT_EQ(sorted.size(), unsorted.size());
   }
 }
 
