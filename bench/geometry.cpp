@@ -102,6 +102,64 @@ BENCHMARK_CAPTURE(BM_Covariances, organized, organized_cloud)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Covariances, knn, unorganized_cloud)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Voxel grid on the 217k-point frame; argument: voxel edge [mm].
+void BM_VoxelGrid(benchmark::State& state) {
+  const PointCloud& cloud = unorganized_cloud();
+  const float voxel_m = static_cast<float>(state.range(0)) * 1e-3f;
+  std::size_t voxels = 0;
+  for (auto _ : state) {
+    const PointCloud out = voxel_grid(cloud, voxel_m);
+    voxels = out.size();
+    benchmark::DoNotOptimize(out.points.data());
+  }
+  state.counters["points"] = static_cast<double>(cloud.size());
+  state.counters["voxels"] = static_cast<double>(voxels);
+}
+BENCHMARK(BM_VoxelGrid)->Arg(5)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond);
+
+// The same on the organized frame straight from backprojection (invalid pixels skipped, intensities averaged).
+void BM_VoxelGridOrganized(benchmark::State& state) {
+  const PointCloud& cloud = organized_cloud();
+  for (auto _ : state) {
+    const PointCloud out = voxel_grid(cloud, 0.01f);
+    benchmark::DoNotOptimize(out.points.data());
+  }
+}
+BENCHMARK(BM_VoxelGridOrganized)->Unit(benchmark::kMillisecond);
+
+void BM_CropBoxWorkspace(benchmark::State& state) {
+  const Calibration& calibration = scene().calibration;
+  for (auto _ : state) {
+    const PointCloud out = crop_box(organized_cloud(), *calibration.workspace_world, calibration.T_world_camera);
+    benchmark::DoNotOptimize(out.points.data());
+  }
+}
+BENCHMARK(BM_CropBoxWorkspace)->Unit(benchmark::kMillisecond);
+
+void BM_StatisticalOutlierRemoval(benchmark::State& state) {
+  for (auto _ : state) {
+    const PointCloud out = statistical_outlier_removal(unorganized_cloud(), 20, 1.0f, static_cast<int>(state.range(0)));
+    benchmark::DoNotOptimize(out.points.data());
+  }
+}
+BENCHMARK(BM_StatisticalOutlierRemoval)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RadiusOutlierRemoval(benchmark::State& state) {
+  for (auto _ : state) {
+    const PointCloud out = radius_outlier_removal(unorganized_cloud(), 0.01f, 5, static_cast<int>(state.range(0)));
+    benchmark::DoNotOptimize(out.points.data());
+  }
+}
+BENCHMARK(BM_RadiusOutlierRemoval)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_MedianFilterDepth(benchmark::State& state) {
+  for (auto _ : state) {
+    const DepthImage out = median_filter_depth(scene().depth, scene().calibration);
+    benchmark::DoNotOptimize(out.pixels.data());
+  }
+}
+BENCHMARK(BM_MedianFilterDepth)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace recal
 
