@@ -2,6 +2,19 @@
 // Robust pose from putative 3D-3D correspondences (keypoint matches, FPFH matches, flow tracks): RANSAC with the
 // 3-point Umeyama solver (Fischler & Bolles 1981), edge-length consistency pre-check on each sample (a rigid motion
 // preserves distances), then least squares on the inliers. Deterministic for a seed.
+//
+// The loop (see ransac.cpp for the equations):
+//  1. draw 3 distinct correspondences (std::mt19937_64 with an unbiased bounded draw, so the sequence is the same on
+//     every platform and standard library);
+//  2. skip the sample unless its three edges have the same length in source and target (within
+//     edge_length_tolerance x inlier_threshold_m) and its points are spread (min_sample_spread_m) in both clouds;
+//  3. solve the pose of the 3 pairs in closed form (Umeyama 1991) and count inliers (|T s - t| < threshold);
+//  4. on a new best hypothesis, re-estimate by least squares on all its inliers and re-collect the inliers with the
+//     refined pose, refinement_rounds times (local optimisation, Chum, Matas & Kittler 2003, LO-RANSAC);
+//  5. stop when max_iterations draws were made or when, at the best inlier ratio w seen so far, the probability of
+//     never having drawn an all-inlier sample drops below 1 - confidence: N = log(1 - p) / log(1 - w^3).
+//
+// Thread-safety: a pure function of its arguments; concurrent calls are safe.
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -14,22 +27,31 @@ struct RansacOptions {
   /// Reject a sample unless every pair of its edges agrees: |(|s_i - s_j| - |t_i - t_j|)| <= this factor x
   /// inlier_threshold_m.
   double edge_length_tolerance = 2.0;
-  double min_sample_spread_m = 0.01;  ///< samples whose points lie closer together than this are skipped
-  int max_iterations = 10000;
+  /// Samples whose points lie closer together than this are skipped [m]: in source and in target, each point of a
+  /// sample must lie at least this far from the line through the other two (so also from each of them). A nearly
+  /// collinear sample leaves the rotation about its line undetermined.
+  double min_sample_spread_m = 0.01;
+  int max_iterations = 10000;         ///< samples drawn at most (skipped ones included)
   double confidence = 0.999;          ///< stop early once this probability of having seen an all-inlier sample
-  int min_inliers = 6;
+  int min_inliers = 6;                ///< fewer agreeing correspondences: success = false (at least 3)
   std::uint64_t seed = 1;
+  /// Least-squares re-estimation rounds on the inliers of each new best hypothesis (at least 1): solve on the
+  /// inliers, re-collect the inliers with the refined pose, repeat while the set keeps growing.
+  int refinement_rounds = 2;
 };
 
 struct RansacResult {
   bool success = false;                     ///< false: fewer than min_inliers agree on any pose
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
-  std::vector<std::uint32_t> inliers;       ///< indices into the correspondence arrays
-  int iterations = 0;
-  double inlier_rmse_m = 0;
+  std::vector<std::uint32_t> inliers;       ///< indices into the correspondence arrays, ascending
+  int iterations = 0;                       ///< samples drawn
+  double inlier_rmse_m = 0;                 ///< RMS of |T s - t| over the inliers [m]
+  int hypotheses = 0;                       ///< samples that passed the pre-checks and were scored
 };
 
-/// source[i] corresponds to target[i].
+/// source[i] corresponds to target[i]. Throws recal::Error (kUsage) when the arrays differ in length or an option
+/// is out of range; too few or inconsistent correspondences are success = false, never an exception. Points must be
+/// finite (a non-finite pair is never an inlier).
 RansacResult ransac_pose(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
                          const RansacOptions& options = {});
 

@@ -1,0 +1,214 @@
+#include "recal/registration/ransac.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "recal/core/error.hpp"
+#include "recal/registration/umeyama.hpp"
+
+namespace recal {
+
+namespace {
+
+// Uniform integer in [0, n), n >= 1, without the implementation-defined algorithm of
+// std::uniform_int_distribution: reject the lowest 2^64 mod n raw values, so the accepted range is a whole
+// number of copies of [0, n).
+std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n) {
+  const std::uint64_t reject_below = (0 - n) % n;  // = 2^64 mod n
+  std::uint64_t x = rng();
+  while (x < reject_below) x = rng();
+  return x % n;
+}
+
+// Distance of a from the line through b and c [m]; 0 when b and c coincide.
+double distance_to_line(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d bc = c - b;
+  const double length = bc.norm();
+  if (!(length > 0)) return 0;
+  return bc.cross(a - b).norm() / length;
+}
+
+// Smallest altitude of the triangle (p0, p1, p2) [m]; it is also at most its shortest edge.
+double triangle_spread(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
+  return std::min({distance_to_line(p0, p1, p2), distance_to_line(p1, p2, p0), distance_to_line(p2, p0, p1)});
+}
+
+void check_options(const RansacOptions& o) {
+  auto fail = [](const std::string& what) { throw Error("ransac_pose: " + what, ErrorKind::kUsage); };
+  if (!(o.inlier_threshold_m > 0) || !std::isfinite(o.inlier_threshold_m)) {
+    fail("inlier_threshold_m must be positive and finite");
+  }
+  if (!(o.edge_length_tolerance > 0)) fail("edge_length_tolerance must be positive");
+  if (!(o.min_sample_spread_m >= 0)) fail("min_sample_spread_m must be >= 0");
+  if (o.max_iterations < 1) fail("max_iterations must be >= 1");
+  if (!(o.confidence > 0 && o.confidence < 1)) fail("confidence must lie in (0, 1)");
+  if (o.min_inliers < 3) fail("min_inliers must be >= 3");
+  if (o.refinement_rounds < 1) fail("refinement_rounds must be >= 1");
+}
+
+// Draws needed so that an all-inlier sample of 3 was seen with probability `confidence` at inlier ratio w:
+// N = log(1 - p) / log(1 - w^3) (Fischler & Bolles 1981, sec. II-B).
+long long adaptive_iterations(double inlier_ratio, double confidence, int max_iterations) {
+  const double w3 = inlier_ratio * inlier_ratio * inlier_ratio;
+  if (!(w3 > 0)) return max_iterations;
+  if (w3 >= 1) return 1;
+  const double n = std::log(1 - confidence) / std::log1p(-w3);
+  if (!(n < max_iterations)) return max_iterations;
+  return std::max(1LL, static_cast<long long>(std::ceil(n)));
+}
+
+class Scorer {
+ public:
+  Scorer(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target, double threshold)
+      : source_(source), target_(target), threshold_sq_(threshold * threshold) {}
+
+  // Number of inliers and their sum of squared residuals [m^2].
+  std::size_t count(const Eigen::Isometry3d& T, double& sse) const {
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    std::size_t n = 0;
+    sse = 0;
+    for (std::size_t i = 0; i < source_.size(); ++i) {
+      const double r2 = (R * source_[i] + t - target_[i]).squaredNorm();
+      if (r2 < threshold_sq_) {
+        ++n;
+        sse += r2;
+      }
+    }
+    return n;
+  }
+
+  void collect(const Eigen::Isometry3d& T, std::vector<std::uint32_t>& inliers, double& sse) const {
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    inliers.clear();
+    sse = 0;
+    for (std::size_t i = 0; i < source_.size(); ++i) {
+      const double r2 = (R * source_[i] + t - target_[i]).squaredNorm();
+      if (r2 < threshold_sq_) {
+        inliers.push_back(static_cast<std::uint32_t>(i));
+        sse += r2;
+      }
+    }
+  }
+
+  bool solve(const std::vector<std::uint32_t>& inliers, Eigen::Isometry3d& T) const {
+    UmeyamaAccumulator accumulator;
+    for (const std::uint32_t i : inliers) accumulator.add(source_[i], target_[i]);
+    return accumulator.solve(T);
+  }
+
+ private:
+  const std::vector<Eigen::Vector3d>& source_;
+  const std::vector<Eigen::Vector3d>& target_;
+  double threshold_sq_;
+};
+
+struct Hypothesis {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  std::size_t inliers = 0;
+  double sse = 0;  // [m^2], over the inliers
+
+  // More inliers wins; among equals, the tighter fit.
+  bool better_than(const Hypothesis& other) const {
+    return inliers > other.inliers || (inliers == other.inliers && sse < other.sse);
+  }
+};
+
+}  // namespace
+
+RansacResult ransac_pose(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
+                         const RansacOptions& options) {
+  if (source.size() != target.size()) {
+    throw Error("ransac_pose: " + std::to_string(source.size()) + " source points but " +
+                    std::to_string(target.size()) + " target points",
+                ErrorKind::kUsage);
+  }
+  if (source.size() > std::numeric_limits<std::uint32_t>::max()) {
+    throw Error("ransac_pose: too many correspondences", ErrorKind::kUsage);
+  }
+  check_options(options);
+
+  RansacResult result;
+  const std::size_t n = source.size();
+  if (n < 3 || n < static_cast<std::size_t>(options.min_inliers)) return result;
+
+  const Scorer scorer(source, target, options.inlier_threshold_m);
+  const double edge_tolerance = options.edge_length_tolerance * options.inlier_threshold_m;
+  std::mt19937_64 rng(options.seed);
+
+  Hypothesis best;
+  std::vector<std::uint32_t> inliers;
+  inliers.reserve(n);
+  long long needed = options.max_iterations;
+
+  // Least squares on the inliers of `h`, re-collected with each refined pose (LO-RANSAC); keeps a round unless it
+  // loses inliers (the minimal pose fits its own 3 points exactly, so its residual sum is no fair comparison).
+  auto refine = [&](Hypothesis& h) {
+    double sse = 0;
+    scorer.collect(h.T, inliers, sse);
+    for (int round = 0; round < options.refinement_rounds; ++round) {
+      Hypothesis refined;
+      if (!scorer.solve(inliers, refined.T)) break;
+      refined.inliers = scorer.count(refined.T, refined.sse);
+      if (refined.inliers < h.inliers) break;
+      const bool grew = refined.inliers > h.inliers;
+      h = refined;
+      scorer.collect(h.T, inliers, sse);
+      if (!grew) break;
+    }
+  };
+
+  for (long long iteration = 0; iteration < needed; ++iteration) {
+    result.iterations = static_cast<int>(iteration + 1);
+    std::size_t idx[3];
+    idx[0] = uniform_below(rng, n);
+    do {
+      idx[1] = uniform_below(rng, n);
+    } while (idx[1] == idx[0]);
+    do {
+      idx[2] = uniform_below(rng, n);
+    } while (idx[2] == idx[0] || idx[2] == idx[1]);
+
+    // A rigid motion preserves distances: each edge must have the same length in both clouds (written so that a
+    // NaN fails the test).
+    bool consistent = true;
+    for (int e = 0; e < 3 && consistent; ++e) {
+      const std::size_t a = idx[e], b = idx[(e + 1) % 3];
+      const double difference = (source[a] - source[b]).norm() - (target[a] - target[b]).norm();
+      consistent = std::abs(difference) <= edge_tolerance;
+    }
+    if (!consistent) continue;
+    if (!(triangle_spread(source[idx[0]], source[idx[1]], source[idx[2]]) >= options.min_sample_spread_m) ||
+        !(triangle_spread(target[idx[0]], target[idx[1]], target[idx[2]]) >= options.min_sample_spread_m)) {
+      continue;
+    }
+
+    UmeyamaAccumulator minimal;
+    for (const std::size_t i : idx) minimal.add(source[i], target[i]);
+    Hypothesis h;
+    if (!minimal.solve(h.T)) continue;
+    ++result.hypotheses;
+    h.inliers = scorer.count(h.T, h.sse);
+    if (!h.better_than(best)) continue;
+
+    refine(h);
+    if (h.better_than(best)) best = h;
+    needed = std::min<long long>(needed, adaptive_iterations(static_cast<double>(best.inliers) / n,
+                                                             options.confidence, options.max_iterations));
+  }
+
+  if (best.inliers < static_cast<std::size_t>(options.min_inliers)) return result;
+  double sse = 0;
+  scorer.collect(best.T, inliers, sse);
+  result.success = true;
+  result.T_target_source = best.T;
+  result.inliers = inliers;
+  result.inlier_rmse_m = std::sqrt(sse / static_cast<double>(inliers.size()));
+  return result;
+}
+
+}  // namespace recal
