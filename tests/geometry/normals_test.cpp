@@ -53,34 +53,56 @@ TEST(Normals, KnnOnTiltedPlaneFarFromOriginAreExactAndFaceTheViewpoint) {
   }
 }
 
-TEST(Normals, ClosedFormEigenSolverIsAccurateOnNearlyPlanarPatches) {
-  // Micrometre noise on a centimetre patch: eigenvalues 1e-12 against 1e-4. The estimate must agree with the
-  // iterative solver on the same covariance, i.e. the closed form loses nothing on flat patches.
-  const Eigen::Vector3d n = Eigen::Vector3d(-0.2, 0.1, 1.0).normalized();
-  PointCloud cloud = noisy_plane(Eigen::Vector3d(0.1, 0.2, 2.0), n, 0.01, 1e-6, 500, 2);
-  NormalOptions options;
-  options.k = 30;
-  estimate_normals(cloud, options);
+// The smallest-eigenvalue direction of the 1/n covariance of the k nearest neighbours of each sampled point, from
+// Eigen's iterative (QR) solver on a brute-force neighbourhood: the reference for the closed-form estimate.
+void expect_matches_iterative_solver(const PointCloud& cloud, int k, double tolerance_rad) {
+  const auto kk = static_cast<std::size_t>(k);
   for (std::size_t i = 0; i < cloud.size(); i += 17) {
     ASSERT_TRUE(cloud.normals[i].allFinite());
-    // Reference: iterative QR solver on the same neighbourhood, brute force.
     std::vector<std::pair<float, std::size_t>> by_distance;
     for (std::size_t j = 0; j < cloud.size(); ++j) {
       by_distance.push_back({(cloud.points[j] - cloud.points[i]).squaredNorm(), j});
     }
-    std::partial_sort(by_distance.begin(), by_distance.begin() + 30, by_distance.end());
+    std::partial_sort(by_distance.begin(), by_distance.begin() + k, by_distance.end());
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (int j = 0; j < 30; ++j) mean += cloud.points[by_distance[j].second].cast<double>();
-    mean /= 30;
+    for (std::size_t j = 0; j < kk; ++j) mean += cloud.points[by_distance[j].second].cast<double>();
+    mean /= k;
     Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    for (int j = 0; j < 30; ++j) {
+    for (std::size_t j = 0; j < kk; ++j) {
       const Eigen::Vector3d d = cloud.points[by_distance[j].second].cast<double>() - mean;
       C += d * d.transpose();
     }
     const Eigen::Vector3d reference = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvectors().col(0);
     const double angle = angle_between(cloud.normals[i], reference);
-    EXPECT_LT(std::min(angle, kPi - angle), 1e-6) << i;
+    EXPECT_LT(std::min(angle, kPi - angle), tolerance_rad) << i;
   }
+}
+
+TEST(Normals, ClosedFormEigenSolverIsAccurateOnNearlyPlanarPatches) {
+  // Micrometre noise on a centimetre patch: eigenvalues 1e-12 against 1e-4. The closed form must lose nothing on
+  // flat patches, where the smallest root is close to 0.
+  const Eigen::Vector3d n = Eigen::Vector3d(-0.2, 0.1, 1.0).normalized();
+  PointCloud cloud = noisy_plane(Eigen::Vector3d(0.1, 0.2, 2.0), n, 0.01, 1e-6, 500, 2);
+  NormalOptions options;
+  options.k = 30;
+  estimate_normals(cloud, options);
+  expect_matches_iterative_solver(cloud, 30, 1e-6);
+}
+
+TEST(Normals, ClosedFormEigenSolverIsAccurateOnThickNeighbourhoods) {
+  // A rotated Gaussian blob with axes 5 : 3 : 2 cm: the smallest root is far from 0 and all three are distinct.
+  std::mt19937 rng(21);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::Matrix3d R = make_pose_rpy(0.4, -0.7, 1.1, Eigen::Vector3d::Zero()).linear();
+  PointCloud cloud;
+  for (int i = 0; i < 600; ++i) {
+    const Eigen::Vector3d local(0.05 * g(rng), 0.03 * g(rng), 0.02 * g(rng));
+    cloud.push_back((Eigen::Vector3d(0, 0, 1.5) + R * local).cast<float>());
+  }
+  NormalOptions options;
+  options.k = 40;
+  estimate_normals(cloud, options);
+  expect_matches_iterative_solver(cloud, 40, 1e-6);
 }
 
 TEST(Normals, KnnOnSpherePointsRadiallyTowardsAnInsideViewpoint) {
