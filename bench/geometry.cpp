@@ -1,9 +1,12 @@
 // Geometry micro-benchmarks on a Kinect-v2-like 512x424 frame (bench/kinect_scene.hpp): backprojection, normals
 // and covariances (organized window and k-NN), filters.
 // Run: build/bench/bench_geometry [--benchmark_out=geometry.csv --benchmark_out_format=csv]
-// Thread counts are the benchmark argument where one applies.
+// Thread counts are the benchmark argument where one applies. Sizes go into the label (CSV-safe: the CSV reporter
+// needs the same user counters in every run).
 
 #include <benchmark/benchmark.h>
+
+#include <string>
 
 #include "kinect_scene.hpp"
 #include "recal/geometry/backproject.hpp"
@@ -41,8 +44,7 @@ void BM_Backproject(benchmark::State& state) {
     benchmark::DoNotOptimize(cloud.points.data());
     benchmark::ClobberMemory();
   }
-  state.counters["points"] = static_cast<double>(cloud.size());
-  state.counters["valid"] = static_cast<double>(cloud.count_valid());
+  state.SetLabel(std::to_string(cloud.size()) + " pixels, " + std::to_string(cloud.count_valid()) + " valid");
 }
 BENCHMARK(BM_Backproject)->Unit(benchmark::kMicrosecond);
 
@@ -80,7 +82,7 @@ void BM_Normals(benchmark::State& state, const PointCloud& (*input)()) {
     estimate_normals(cloud, options);
     benchmark::DoNotOptimize(cloud.normals.data());
   }
-  state.counters["points"] = static_cast<double>(cloud.count_valid());
+  state.SetLabel(std::to_string(cloud.count_valid()) + " points");
 }
 BENCHMARK_CAPTURE(BM_Normals, organized, organized_cloud)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Normals, knn, unorganized_cloud)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -112,8 +114,7 @@ void BM_VoxelGrid(benchmark::State& state) {
     voxels = out.size();
     benchmark::DoNotOptimize(out.points.data());
   }
-  state.counters["points"] = static_cast<double>(cloud.size());
-  state.counters["voxels"] = static_cast<double>(voxels);
+  state.SetLabel(std::to_string(cloud.size()) + " points -> " + std::to_string(voxels) + " voxels");
 }
 BENCHMARK(BM_VoxelGrid)->Arg(5)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond);
 

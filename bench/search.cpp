@@ -5,6 +5,8 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <string>
+
 #include "kinect_scene.hpp"
 #include "recal/geometry/backproject.hpp"
 #include "recal/search/kd_tree.hpp"
@@ -39,7 +41,7 @@ void BM_KdTreeBuild(benchmark::State& state) {
     KdTree t(target(), static_cast<int>(state.range(0)));
     benchmark::DoNotOptimize(t.size());
   }
-  state.counters["points"] = static_cast<double>(target().size());
+  state.SetLabel(std::to_string(target().size()) + " points");
 }
 BENCHMARK(BM_KdTreeBuild)->Arg(8)->Arg(12)->Arg(20)->Unit(benchmark::kMillisecond);
 
