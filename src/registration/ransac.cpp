@@ -60,39 +60,37 @@ long long adaptive_iterations(double inlier_ratio, double confidence, int max_it
   return std::max(1LL, static_cast<long long>(std::ceil(n)));
 }
 
+struct Hypothesis {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  std::size_t inliers = 0;
+  double inlier_sse = 0;                               // sum of r^2 over the inliers [m^2]
+  double cost = std::numeric_limits<double>::infinity();  // MSAC cost [m^2]
+
+  bool better_than(const Hypothesis& other) const { return cost < other.cost; }
+};
+
 class Scorer {
  public:
   Scorer(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target, double threshold)
       : source_(source), target_(target), threshold_sq_(threshold * threshold) {}
 
-  // Number of inliers and their sum of squared residuals [m^2].
-  std::size_t count(const Eigen::Isometry3d& T, double& sse) const {
-    const Eigen::Matrix3d R = T.linear();
-    const Eigen::Vector3d t = T.translation();
-    std::size_t n = 0;
-    sse = 0;
+  // MSAC (Torr & Zisserman 2000, eq. (4)): cost = sum_i min(r_i^2, threshold^2), so that among poses with the
+  // same number of inliers the tighter fit wins. When `inliers` is given it receives the inlier indices.
+  void score(Hypothesis& h, std::vector<std::uint32_t>* inliers = nullptr) const {
+    const Eigen::Matrix3d R = h.T.linear();
+    const Eigen::Vector3d t = h.T.translation();
+    if (inliers) inliers->clear();
+    h.inliers = 0;
+    h.inlier_sse = 0;
     for (std::size_t i = 0; i < source_.size(); ++i) {
       const double r2 = (R * source_[i] + t - target_[i]).squaredNorm();
-      if (r2 < threshold_sq_) {
-        ++n;
-        sse += r2;
+      if (r2 < threshold_sq_) {  // false for NaN
+        ++h.inliers;
+        h.inlier_sse += r2;
+        if (inliers) inliers->push_back(static_cast<std::uint32_t>(i));
       }
     }
-    return n;
-  }
-
-  void collect(const Eigen::Isometry3d& T, std::vector<std::uint32_t>& inliers, double& sse) const {
-    const Eigen::Matrix3d R = T.linear();
-    const Eigen::Vector3d t = T.translation();
-    inliers.clear();
-    sse = 0;
-    for (std::size_t i = 0; i < source_.size(); ++i) {
-      const double r2 = (R * source_[i] + t - target_[i]).squaredNorm();
-      if (r2 < threshold_sq_) {
-        inliers.push_back(static_cast<std::uint32_t>(i));
-        sse += r2;
-      }
-    }
+    h.cost = h.inlier_sse + static_cast<double>(source_.size() - h.inliers) * threshold_sq_;
   }
 
   bool solve(const std::vector<std::uint32_t>& inliers, Eigen::Isometry3d& T) const {
@@ -105,17 +103,6 @@ class Scorer {
   const std::vector<Eigen::Vector3d>& source_;
   const std::vector<Eigen::Vector3d>& target_;
   double threshold_sq_;
-};
-
-struct Hypothesis {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  std::size_t inliers = 0;
-  double sse = 0;  // [m^2], over the inliers
-
-  // More inliers wins; among equals, the tighter fit.
-  bool better_than(const Hypothesis& other) const {
-    return inliers > other.inliers || (inliers == other.inliers && sse < other.sse);
-  }
 };
 
 }  // namespace
@@ -141,24 +128,22 @@ RansacResult ransac_pose(const std::vector<Eigen::Vector3d>& source, const std::
   std::mt19937_64 rng(options.seed);
 
   Hypothesis best;
-  std::vector<std::uint32_t> inliers;
+  std::vector<std::uint32_t> inliers, scratch;
   inliers.reserve(n);
+  scratch.reserve(n);
   long long needed = options.max_iterations;
 
-  // Least squares on the inliers of `h`, re-collected with each refined pose (LO-RANSAC); keeps a round unless it
-  // loses inliers (the minimal pose fits its own 3 points exactly, so its residual sum is no fair comparison).
+  // Least squares on the inliers of `h`, re-collected with each refined pose, while the cost keeps dropping
+  // (local optimisation, Chum et al. 2003).
   auto refine = [&](Hypothesis& h) {
-    double sse = 0;
-    scorer.collect(h.T, inliers, sse);
+    scorer.score(h, &inliers);
     for (int round = 0; round < options.refinement_rounds; ++round) {
       Hypothesis refined;
       if (!scorer.solve(inliers, refined.T)) break;
-      refined.inliers = scorer.count(refined.T, refined.sse);
-      if (refined.inliers < h.inliers) break;
-      const bool grew = refined.inliers > h.inliers;
+      scorer.score(refined, &scratch);
+      if (!refined.better_than(h)) break;
       h = refined;
-      scorer.collect(h.T, inliers, sse);
-      if (!grew) break;
+      inliers.swap(scratch);
     }
   };
 
@@ -192,7 +177,7 @@ RansacResult ransac_pose(const std::vector<Eigen::Vector3d>& source, const std::
     Hypothesis h;
     if (!minimal.solve(h.T)) continue;
     ++result.hypotheses;
-    h.inliers = scorer.count(h.T, h.sse);
+    scorer.score(h);
     if (!h.better_than(best)) continue;
 
     refine(h);
@@ -202,12 +187,10 @@ RansacResult ransac_pose(const std::vector<Eigen::Vector3d>& source, const std::
   }
 
   if (best.inliers < static_cast<std::size_t>(options.min_inliers)) return result;
-  double sse = 0;
-  scorer.collect(best.T, inliers, sse);
+  scorer.score(best, &result.inliers);
   result.success = true;
   result.T_target_source = best.T;
-  result.inliers = inliers;
-  result.inlier_rmse_m = std::sqrt(sse / static_cast<double>(inliers.size()));
+  result.inlier_rmse_m = std::sqrt(best.inlier_sse / static_cast<double>(best.inliers));
   return result;
 }
 

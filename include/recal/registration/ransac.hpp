@@ -8,9 +8,12 @@
 //     every platform and standard library);
 //  2. skip the sample unless its three edges have the same length in source and target (within
 //     edge_length_tolerance x inlier_threshold_m) and its points are spread (min_sample_spread_m) in both clouds;
-//  3. solve the pose of the 3 pairs in closed form (Umeyama 1991) and count inliers (|T s - t| < threshold);
+//  3. solve the pose of the 3 pairs in closed form (Umeyama 1991) and score it with the truncated quadratic
+//     sum_i min(|T s_i - t_i|^2, threshold^2) (MSAC, Torr & Zisserman 2000): inliers (|T s - t| < threshold) count
+//     by their residual, outliers by the threshold, so among poses with as many inliers the tighter one wins;
 //  4. on a new best hypothesis, re-estimate by least squares on all its inliers and re-collect the inliers with the
-//     refined pose, refinement_rounds times (local optimisation, Chum, Matas & Kittler 2003, LO-RANSAC);
+//     refined pose, up to refinement_rounds times while the score improves (local optimisation, Chum, Matas &
+//     Kittler 2003, LO-RANSAC);
 //  5. stop when max_iterations draws were made or when, at the best inlier ratio w seen so far, the probability of
 //     never having drawn an all-inlier sample drops below 1 - confidence: N = log(1 - p) / log(1 - w^3).
 //
@@ -36,12 +39,12 @@ struct RansacOptions {
   int min_inliers = 6;                ///< fewer agreeing correspondences: success = false (at least 3)
   std::uint64_t seed = 1;
   /// Least-squares re-estimation rounds on the inliers of each new best hypothesis (at least 1): solve on the
-  /// inliers, re-collect the inliers with the refined pose, repeat while the set keeps growing.
+  /// inliers, re-collect the inliers with the refined pose, repeat while the score improves.
   int refinement_rounds = 2;
 };
 
 struct RansacResult {
-  bool success = false;                     ///< false: fewer than min_inliers agree on any pose
+  bool success = false;                     ///< false: fewer than min_inliers agree on the best pose
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
   std::vector<std::uint32_t> inliers;       ///< indices into the correspondence arrays, ascending
   int iterations = 0;                       ///< samples drawn
