@@ -8,6 +8,7 @@
 
 #include "recal/core/error.hpp"
 #include "recal/registration/umeyama.hpp"
+#include "recal/search/kd_tree.hpp"
 
 namespace recal {
 
@@ -47,6 +48,7 @@ void check_options(const RansacOptions& o) {
   if (!(o.confidence > 0 && o.confidence < 1)) fail("confidence must lie in (0, 1)");
   if (o.min_inliers < 3) fail("min_inliers must be >= 3");
   if (o.refinement_rounds < 1) fail("refinement_rounds must be >= 1");
+  if (!(o.max_false_alarms >= 0)) fail("max_false_alarms must be >= 0");
 }
 
 // Draws needed so that an all-inlier sample of 3 was seen with probability `confidence` at inlier ratio w:
@@ -104,6 +106,45 @@ class Scorer {
   const std::vector<Eigen::Vector3d>& target_;
   double threshold_sq_;
 };
+
+// log10 of P(X >= m) for X ~ Poisson(lambda): the terms e^-lambda lambda^x / x! summed from x = m in log space
+// until they no longer count (they fall off geometrically once x > lambda).
+double log10_poisson_tail(double lambda, double m) {
+  if (m <= 0) return 0;
+  if (!(lambda > 0)) return -std::numeric_limits<double>::infinity();
+  if (m <= lambda) return 0;  // the tail is then above ~0.4: call it certain, which only makes the check stricter
+  double log_sum = -std::numeric_limits<double>::infinity();
+  for (double x = m; x < m + 1000; x += 1) {
+    const double log_term = -lambda + x * std::log(lambda) - std::lgamma(x + 1);
+    const double hi = std::max(log_sum, log_term), lo = std::min(log_sum, log_term);
+    log_sum = hi + std::log1p(std::exp(lo - hi));
+    if (log_term < log_sum - 40) break;  // below 1e-17 of the sum
+  }
+  return std::min(0.0, log_sum / std::log(10.0));
+}
+
+// The a-contrario significance of a consensus (after Moisan & Stival 2004): if the matches were pairs of unrelated
+// points, match i would agree with T by chance with probability p_i = c_i / M, c_i being the number of the M target
+// points within the threshold of T s_i. Its inlier count would then be about Poisson(lambda = sum p_i), and the
+// expected number of consensus sets as large as the one found among `tests` scored hypotheses is
+// NFA = tests x P(X >= inliers - 3) (the 3 sample pairs agree by construction).
+void significance(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
+                  const Eigen::Isometry3d& T, double threshold, std::size_t inliers, int tests,
+                  RansacResult& result) {
+  std::vector<Eigen::Vector3f> target_f(target.size());
+  for (std::size_t i = 0; i < target.size(); ++i) target_f[i] = target[i].cast<float>();
+  const KdTree tree(target_f);
+  std::vector<Neighbor> hits;
+  double lambda = 0;
+  for (const Eigen::Vector3d& s : source) {
+    const Eigen::Vector3f q = (T * s).cast<float>();
+    if (q.allFinite()) lambda += static_cast<double>(tree.radius(q, static_cast<float>(threshold), hits, false));
+  }
+  lambda /= static_cast<double>(source.size());
+  result.chance_inliers = lambda;
+  result.log10_false_alarms = std::log10(static_cast<double>(std::max(1, tests))) +
+                              log10_poisson_tail(lambda, static_cast<double>(inliers) - 3);
+}
 
 }  // namespace
 
@@ -187,6 +228,10 @@ RansacResult ransac_pose(const std::vector<Eigen::Vector3d>& source, const std::
   }
 
   if (best.inliers < static_cast<std::size_t>(options.min_inliers)) return result;
+  if (options.max_false_alarms > 0) {
+    significance(source, target, best.T, options.inlier_threshold_m, best.inliers, result.hypotheses, result);
+    if (!(result.log10_false_alarms <= std::log10(options.max_false_alarms))) return result;
+  }
   scorer.score(best, &result.inliers);
   result.success = true;
   result.T_target_source = best.T;

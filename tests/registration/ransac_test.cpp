@@ -152,6 +152,36 @@ TEST(Ransac, FailsOnPureNoise) {
   EXPECT_EQ(r.iterations, options.max_iterations);
 }
 
+TEST(Ransac, SignificanceCheckRejectsChanceConsensusInDenseClutter) {
+  // 600 unrelated pairs packed into a 10 cm cube: with a 1 cm threshold some pose always collects a dozen chance
+  // agreements, more than any fixed min_inliers would forbid for real data.
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(0, 0.1);
+  std::vector<Eigen::Vector3d> source, target;
+  for (int i = 0; i < 600; ++i) {
+    source.emplace_back(u(rng), u(rng), u(rng));
+    target.emplace_back(u(rng), u(rng), u(rng));
+  }
+  RansacOptions options;
+  options.inlier_threshold_m = 0.01;
+  options.max_iterations = 20000;
+  options.min_inliers = 8;
+  const RansacResult unchecked = ransac_pose(source, target, options);
+  EXPECT_TRUE(unchecked.success);  // what a bare inlier count accepts
+  options.max_false_alarms = 1e-6;
+  const RansacResult checked = ransac_pose(source, target, options);
+  EXPECT_FALSE(checked.success);
+  EXPECT_GT(checked.chance_inliers, 0.5);
+  EXPECT_GT(checked.log10_false_alarms, -6);
+
+  // A real consensus passes the same check by a wide margin.
+  const Matches m = make_matches(kTruth, 300, 0.8, 0.002, 13);
+  const RansacResult real = ransac_pose(m.source, m.target, options);
+  ASSERT_TRUE(real.success);
+  EXPECT_LT(real.log10_false_alarms, -20);
+  EXPECT_LT(translation_distance_m(real.T_target_source, kTruth), 0.003);
+}
+
 TEST(Ransac, TooFewMatchesIsAStatusNotAnError) {
   const Matches m = make_matches(kTruth, 5, 0.0, 0.0, 6);
   RansacOptions options;  // min_inliers = 6
@@ -187,6 +217,7 @@ TEST(Ransac, MisuseThrows) {
   EXPECT_THROW(ransac_pose(m.source, m.target, with([](RansacOptions& o) { o.min_inliers = 2; })), Error);
   EXPECT_THROW(ransac_pose(m.source, m.target, with([](RansacOptions& o) { o.max_iterations = 0; })), Error);
   EXPECT_THROW(ransac_pose(m.source, m.target, with([](RansacOptions& o) { o.refinement_rounds = 0; })), Error);
+  EXPECT_THROW(ransac_pose(m.source, m.target, with([](RansacOptions& o) { o.max_false_alarms = -1; })), Error);
 }
 
 }  // namespace

@@ -15,7 +15,11 @@
 //     refined pose, up to refinement_rounds times while the score improves (local optimisation, Chum, Matas &
 //     Kittler 2003, LO-RANSAC);
 //  5. stop when max_iterations draws were made or when, at the best inlier ratio w seen so far, the probability of
-//     never having drawn an all-inlier sample drops below 1 - confidence: N = log(1 - p) / log(1 - w^3).
+//     never having drawn an all-inlier sample drops below 1 - confidence: N = log(1 - p) / log(1 - w^3);
+//  6. optionally (max_false_alarms > 0) accept the best consensus only when chance would not explain it: the
+//     expected number of equally large consensus sets among unrelated pairs, over all hypotheses tried (a-contrario
+//     number of false alarms, after Moisan & Stival 2004), must stay below max_false_alarms. Dense clutter lets a
+//     few random matches agree on some pose; a minimum inlier count alone cannot tell that from a real match.
 //
 // Thread-safety: a pure function of its arguments; concurrent calls are safe.
 
@@ -41,6 +45,9 @@ struct RansacOptions {
   /// Least-squares re-estimation rounds on the inliers of each new best hypothesis (at least 1): solve on the
   /// inliers, re-collect the inliers with the refined pose, repeat while the score improves.
   int refinement_rounds = 2;
+  /// Significance check (step 6): success needs NFA <= this. 0 disables it (only min_inliers decides). Real
+  /// consensus sets score NFA < 1e-20 where random ones score 1e-3 or more, so 1e-6 is a safe choice.
+  double max_false_alarms = 0;
 };
 
 struct RansacResult {
@@ -50,6 +57,10 @@ struct RansacResult {
   int iterations = 0;                       ///< samples drawn
   double inlier_rmse_m = 0;                 ///< RMS of |T s - t| over the inliers [m]
   int hypotheses = 0;                       ///< samples that passed the pre-checks and were scored
+  /// Significance check only (max_false_alarms > 0): inliers the best pose would collect from unrelated pairs, and
+  /// log10 of the number of false alarms (more negative = more significant).
+  double chance_inliers = 0;
+  double log10_false_alarms = 0;
 };
 
 /// source[i] corresponds to target[i]. Throws recal::Error (kUsage) when the arrays differ in length or an option
