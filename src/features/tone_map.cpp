@@ -92,9 +92,10 @@ cv::Mat tone_map(const cv::Mat& ir16, const ToneMapOptions& options, ToneMapRang
     const std::uint16_t* row = ir16.ptr<std::uint16_t>(v);
     for (int u = 0; u < ir16.cols; ++u) ++histogram[row[u]];
   }
-  std::uint64_t total = 0;
-  for (int v = options.ignore_zero ? 1 : 0; v < kLevels; ++v) total += histogram[static_cast<std::size_t>(v)];
   if (options.ignore_zero) histogram[0] = 0;
+  if (options.ignore_saturated) histogram[kLevels - 1] = 0;
+  std::uint64_t total = 0;
+  for (int v = 0; v < kLevels; ++v) total += histogram[static_cast<std::size_t>(v)];
   if (total == 0) {
     if (range) *range = {};
     return out;  // no measured pixel: an all-black image, honest and harmless to the detectors
@@ -127,15 +128,12 @@ cv::Mat equalize_if_requested(const cv::Mat& gray8, const ToneMapOptions& option
 }
 
 ToneMapOptions default_tone_map(const std::string& detector) {
-  // Chosen by matched keypoints under a small motion on synthetic 16-bit IR from real images (docs/FEATURES.md).
-  ToneMapOptions options;  // percentile clipping 1 - 99.5 %, gamma 2.2
-  if (detector == "fast" || detector == "brisk") return options;  // they compare raw pixels: CLAHE's noise hurts
+  // Chosen on the real Azure Kinect IR frame (coverage, repeatability) and on synthetic IR from real images (correct
+  // matches under a small motion); docs/FEATURES.md has both measurements.
+  ToneMapOptions options;  // percentile clipping 1 - 99.5 % without zeros and saturation, log curve
   options.clahe = true;
-  if (detector == "harris") {
-    options.curve = ToneCurve::kLog;  // quality is relative to the strongest corner: lift the dark regions most
-  } else if (detector != "orb") {
-    options.clahe_clip_limit = 4.0;  // sift, surf, akaze, kaze smooth before detecting and take stronger equalising
-  }
+  const bool corner = detector == "harris" || detector == "fast" || detector == "orb" || detector == "brisk";
+  options.clahe_clip_limit = corner ? 2.0 : 4.0;
   return options;
 }
 

@@ -4,6 +4,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "recal/features/cv_view.hpp"
+#include "recal/io/importers.hpp"
+#include "recal/io/recording.hpp"
 #include "support/test_data.hpp"
 
 namespace recal::testing {
@@ -28,6 +31,16 @@ std::vector<cv::Mat> real_test_images() {
     if (!image.empty()) images.push_back(image);
   }
   return images;
+}
+
+AzureFrame azure_kinect_frame(const std::filesystem::path& scratch) {
+  const std::filesystem::path mkv = shared_data("azure_kinect_pyk4a_recording/recording.mkv");
+  if (mkv.empty()) return {};
+  const std::filesystem::path recording = scratch / "azure";
+  if (!std::filesystem::exists(recording)) import_dataset(mkv, recording);
+  const RecordingReader reader(recording);
+  const Frame frame = reader.read_frame(reader.frame_indices().front());
+  return {cv_view(*frame.ir).clone(), cv_view(frame.depth).clone()};
 }
 
 cv::Mat add_noise(const cv::Mat& gray8, double sigma, std::uint64_t seed) {

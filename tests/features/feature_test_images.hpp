@@ -20,6 +20,13 @@ cv::Mat load_gray_ir_size(const std::filesystem::path& file);
 /// Grey images of the real datasets present: TUM fr1_xyz, 7-Scenes, Redwood (shared data); empty when none is.
 std::vector<cv::Mat> real_test_images();
 
+/// The IR frame (CV_16UC1, 640 x 576) and depth (CV_16UC1, mm) of the real Azure Kinect recording in the shared
+/// data, imported into `scratch`; empty when the recording is missing.
+struct AzureFrame {
+  cv::Mat ir16, depth16;
+};
+AzureFrame azure_kinect_frame(const std::filesystem::path& scratch);
+
 /// Adds zero-mean Gaussian noise of `sigma` grey levels (seeded), saturating.
 cv::Mat add_noise(const cv::Mat& gray8, double sigma, std::uint64_t seed);
 

@@ -35,15 +35,23 @@ TEST(ToneMap, PercentileClippingIgnoresHotPixelsAndZeros) {
   const cv::Mat out = tone_map(ir, options, &range);
   ASSERT_EQ(out.type(), CV_8UC1);
   // 1% and 99% of the 9999 measured pixels: about 100 and 9900, far below the hot pixels.
-  // Measured: 21..10000 (the first 20 ramp values are the hot pixels) and 20 x 65535; 9999 pixels.
+  // Measured: 21..9999 (the first 20 ramp values are the hot pixels, the last is "no return"); 9979 pixels.
   EXPECT_NEAR(range.low, 120, 1);
-  EXPECT_NEAR(range.high, 9919, 1);
+  EXPECT_NEAR(range.high, 9900, 1);
+  // Counting saturation as a measurement drags the high percentile up.
+  options.ignore_saturated = false;
+  options.high_percentile = 99.9;
+  ToneMapRange with_saturation;
+  tone_map(ir, options, &with_saturation);
+  EXPECT_EQ(with_saturation.high, 65535);
   EXPECT_EQ(out.at<std::uint8_t>(99, 99), 0);   // no return stays black
   EXPECT_EQ(out.at<std::uint8_t>(0, 0), 255);   // hot pixel clipped
   // Mid-range maps to the middle of 0..255 with the linear curve.
   const std::uint16_t mid = static_cast<std::uint16_t>((range.low + range.high) / 2);
   cv::Mat with_range = ir.clone();
   with_range.at<std::uint16_t>(50, 50) = mid;
+  options.ignore_saturated = true;
+  options.high_percentile = 99.0;
   EXPECT_NEAR(tone_map(with_range, options).at<std::uint8_t>(50, 50), 128, 1);
 }
 
@@ -62,9 +70,10 @@ TEST(ToneMap, CurvesAreMonotoneAndGammaAndLogLiftDarkValues) {
   }
   ToneMapOptions linear;
   linear.curve = ToneCurve::kLinear;
-  ToneMapOptions gamma;  // default: gamma 2.2
-  ToneMapOptions log;
-  log.curve = ToneCurve::kLog;
+  ToneMapOptions gamma;
+  gamma.curve = ToneCurve::kGamma;  // 2.2
+  ToneMapOptions log;  // the default curve
+  EXPECT_EQ(log.curve, ToneCurve::kLog);
   const int at = 20 * 100 + 50;  // a dark value, 20% into the ramp
   const int l = tone_map(ir, linear).at<std::uint8_t>(at / 100, at % 100);
   EXPECT_GT(tone_map(ir, gamma).at<std::uint8_t>(at / 100, at % 100), l + 40);
@@ -151,6 +160,67 @@ TEST(ToneMap, DefaultsBeatFixedScalingOnSyntheticIrFromRealImages) {
     EXPECT_GT(coverage_default / n, coverage_fixed / n + 0.1) << detector;
     EXPECT_GE(repeat_default / n, repeat_fixed / n - 0.02) << detector;
     EXPECT_GT(coverage_default / n, 0.45) << detector;
+  }
+}
+
+// The real Azure Kinect IR frame: most of the room lies between 64 and 1024, a mug in front reaches 30000 and 3 %
+// of the pixels saturate. A fixed scaling (raw / 256) leaves the room black, so the detectors fire on the mug only;
+// the default maps put the measured pixels in the middle of the 8-bit range and the keypoints over the scene, and
+// they repeat under a small rotation.
+TEST(ToneMap, DefaultsOnARealAzureKinectIrFrame) {
+  const testing::TempDir scratch;
+  const testing::AzureFrame azure = testing::azure_kinect_frame(scratch.path());
+  if (azure.ir16.empty()) {
+    if (testing::in_ci()) FAIL() << "Azure Kinect recording missing under CI";
+    GTEST_SKIP() << "Azure Kinect recording not found";
+  }
+  const cv::Mat measured = azure.ir16 > 0;
+  auto median_of_measured = [&](const cv::Mat& gray8) {
+    std::vector<int> values;
+    for (int v = 0; v < gray8.rows; ++v) {
+      for (int u = 0; u < gray8.cols; ++u) {
+        if (measured.at<std::uint8_t>(v, u)) values.push_back(gray8.at<std::uint8_t>(v, u));
+      }
+    }
+    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
+    return values[values.size() / 2];
+  };
+  // Share of the 8 x 8 grid cells holding measured pixels that hold a keypoint.
+  std::set<int> measured_cells;
+  for (int v = 0; v < measured.rows; ++v) {
+    for (int u = 0; u < measured.cols; ++u) {
+      if (measured.at<std::uint8_t>(v, u)) measured_cells.insert(v * 8 / measured.rows * 8 + u * 8 / measured.cols);
+    }
+  }
+  auto coverage = [&](const Features& f) {
+    std::set<int> cells;
+    for (const cv::KeyPoint& k : f.keypoints) {
+      cells.insert(static_cast<int>(k.pt.y * 8 / measured.rows) * 8 + static_cast<int>(k.pt.x * 8 / measured.cols));
+    }
+    return static_cast<double>(cells.size()) / static_cast<double>(measured_cells.size());
+  };
+  cv::Mat fixed;
+  azure.ir16.convertTo(fixed, CV_8U, 1.0 / 256.0);
+  EXPECT_LT(median_of_measured(fixed), 5);
+  const cv::Matx33d H = rotation_scale_homography({320, 288}, 4, 1.02);
+  cv::Mat turned16;
+  cv::warpPerspective(azure.ir16, turned16, cv::Mat(H), azure.ir16.size(), cv::INTER_LINEAR);
+  // Keypoints on the edge of the measured region (the hexagon of the NFOV mode) are not scene texture.
+  cv::Mat mask_a = overlap_mask(azure.ir16.size(), H.inv(), azure.ir16.size(), 8) & measured;
+  cv::Mat mask_b = overlap_mask(azure.ir16.size(), H, azure.ir16.size(), 8) & (turned16 > 0);
+  cv::erode(mask_a, mask_a, cv::Mat(), cv::Point(-1, -1), 4);
+  cv::erode(mask_b, mask_b, cv::Mat(), cv::Point(-1, -1), 4);
+  for (const std::string detector : {"harris", "fast", "sift", "surf", "orb", "brisk", "akaze", "kaze"}) {
+    SCOPED_TRACE(detector);
+    const int median = median_of_measured(tone_map(azure.ir16, default_tone_map(detector)));
+    EXPECT_GT(median, 40);
+    EXPECT_LT(median, 215);
+    const auto extractor = make_feature_extractor(detector + ":max=500");
+    const Features a = extractor->extract_ir(azure.ir16, mask_a), b = extractor->extract_ir(turned16, mask_b);
+    const Features on_fixed = extractor->extract(fixed, mask_a);
+    EXPECT_GT(a.size(), 100u);
+    EXPECT_GT(coverage(a), 1.5 * coverage(on_fixed));
+    EXPECT_GT(repeatability(a.keypoints, b.keypoints, H, azure.ir16.size(), azure.ir16.size(), 2.0).rate(), 0.45);
   }
 }
 

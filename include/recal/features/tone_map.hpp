@@ -26,7 +26,10 @@ struct ToneMapOptions {
   double low_percentile = 1.0;    ///< [%] of the measured pixels mapped to 0
   double high_percentile = 99.5;  ///< [%] mapped to 1 (255)
   bool ignore_zero = true;        ///< 0 means "no return" on ToF sensors: left out of the percentiles, stays 0
-  ToneCurve curve = ToneCurve::kGamma;
+  /// 65535 is saturation (retro-reflectors, specular spots): left out of the percentiles, maps to 255. Real Azure
+  /// Kinect frames have a few percent of saturated pixels, enough to drag the high percentile onto them.
+  bool ignore_saturated = true;
+  ToneCurve curve = ToneCurve::kLog;
   double gamma = 2.2;             ///< y = x^(1/gamma), > 0
   double log_gain = 100.0;        ///< y = log(1 + g x) / log(1 + g), > 0
   bool clahe = false;
@@ -50,14 +53,11 @@ GrayImage tone_map(const Image<std::uint16_t>& ir, const ToneMapOptions& options
 /// Applies only the CLAHE step of `options` (when enabled) to an 8-bit image, for colour/grey input.
 cv::Mat equalize_if_requested(const cv::Mat& gray8, const ToneMapOptions& options);
 
-/// The tone map recal uses for `detector` (a name as in FeatureConfig::detector), chosen by the number of correct
-/// matches under a small motion on synthetic 16-bit IR made from real images (docs/FEATURES.md):
-///   fast, brisk           percentile + gamma 2.2 (they compare raw pixels; CLAHE's amplified noise costs matches)
-///   orb                   percentile + gamma 2.2 + CLAHE (clip 2)
-///   harris                percentile + log + CLAHE (clip 2): its threshold is relative to the strongest corner
-///   sift, surf, akaze, kaze  percentile + gamma 2.2 + CLAHE (clip 4): absolute thresholds, smoothing before
-///                         detection tolerates the stronger equalisation
-/// Unknown names get the percentile + gamma map.
+/// The tone map recal uses for `detector` (a name as in FeatureConfig::detector): percentile clipping, the log curve
+/// and CLAHE - clip limit 2 for the corner detectors (harris, fast, orb, brisk), 4 for the scale-space detectors
+/// (sift, surf, akaze, kaze), which smooth before detecting and take the stronger equalisation. On a real Azure Kinect
+/// IR frame (a near object 30x brighter than the room) CLAHE is what lets the absolute thresholds fire outside the
+/// brightest object; docs/FEATURES.md has the measurements. Unknown names get the scale-space setting.
 ToneMapOptions default_tone_map(const std::string& detector);
 
 std::string to_string(ToneCurve curve);
