@@ -10,7 +10,7 @@ recal_target_warnings(recal_test_support)
 # One executable per area, in dependency order.
 recal_add_test_suite(core DEPS recal::core)
 recal_add_test_suite(search DEPS recal::search)
-recal_add_test_suite(geometry DEPS recal::geometry)
+recal_add_test_suite(geometry DEPS recal::geometry recal::io)
 recal_add_test_suite(registration DEPS recal::registration recal::io)
 recal_add_test_suite(io DEPS recal::io)
 recal_add_test_suite(features DEPS recal::features recal::io recal::sim)
