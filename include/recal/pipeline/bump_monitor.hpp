@@ -1,0 +1,93 @@
+#pragma once
+// The bump monitor: a cheap per-frame decision whether the camera or the bench moved relative to the reference.
+//
+// At construction it samples the reference on a grid (every `stride`-th pixel) where the reference has a point and
+// a normal. Per frame it reads the current depth at the same pixels and
+//   1. counts, at the identity pose, how many samples agree with the reference surface, lie in front of it
+//      (people, new objects: ignored) or behind it (the camera or the bench moved, or an object left);
+//   2. estimates the small motion that explains the differences with the registration loop itself
+//      (point-to-plane, each sample paired with its own pixel, Tukey kernel with the sensor's noise scale), so a
+//      person covering part of the view pulls nothing, and reads the motion's uncertainty from the loop's covariance.
+// A frame is `moved` when the motion is both above the floor (min_translation_m / min_rotation_deg) and
+// significant (z-score above `significance`), or when so much of the scene lies behind the reference that the
+// motion is too large for the linear estimate. A move is confirmed after `confirm_frames` moved frames in a row;
+// after that, the scene is `settled` once `quiet_frames` consecutive frames agree with each other, and that frame
+// is the one to recalibrate on.
+//
+// Frames: the motion is T_reference_current (current camera -> reference camera) [m, deg].
+// Thread-safety: observe() changes the monitor's state; one monitor per stream.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "recal/core/frame.hpp"
+#include "recal/pipeline/depth_consistency.hpp"
+#include "recal/pipeline/reference_model.hpp"
+
+namespace recal {
+
+struct MonitorOptions {
+  int stride = 4;                   ///< sample every stride-th pixel in each direction
+  double min_translation_m = 0.001; ///< motions below both floors count as static [m]
+  double min_rotation_deg = 0.05;   ///< [deg]
+  double significance = 6.0;        ///< z-score of the motion estimate needed to call it real
+  /// Fraction of compared samples behind the reference surface beyond which the frame counts as moved even if the
+  /// linear estimate cannot say by how much.
+  double max_behind_fraction = 0.15;
+  /// Fraction of samples that must be comparable (valid in both, not hidden by something in front) for a decision;
+  /// fewer: `occluded`, which is never a move.
+  double min_visible_fraction = 0.2;
+  int confirm_frames = 2;           ///< moved frames in a row that confirm a move
+  int quiet_frames = 2;             ///< frames in a row that agree with each other after a move: settled
+  double quiet_agreement = 0.9;     ///< fraction of samples whose depth is unchanged frame to frame
+  ConsistencyOptions consistency;   ///< tau of the comparisons
+};
+
+enum class MonitorState {
+  kStatic,    ///< the scene agrees with the reference
+  kSuspect,   ///< this frame moved, not confirmed yet
+  kMoved,     ///< a move is confirmed and the scene is still moving (or not yet quiet)
+  kSettled,   ///< after a confirmed move, the scene has been quiet for quiet_frames: recalibrate now
+  kOccluded,  ///< too little of the reference is visible to decide
+};
+std::string to_string(MonitorState state);
+
+struct MonitorObservation {
+  int frame_index = 0;
+  bool moved = false;                ///< this frame differs from the reference by a real motion
+  MonitorState state = MonitorState::kStatic;
+  bool event = false;                ///< the move was confirmed at this frame
+  double translation_m = 0;          ///< estimated motion, T_reference_current [m]
+  double rotation_deg = 0;           ///< [deg]
+  double z_score = 0;                ///< size of the motion in standard deviations of its estimate
+  std::size_t samples = 0;           ///< reference samples
+  ConsistencyCounts counts;          ///< at the identity pose
+  double time_ms = 0;
+};
+
+class BumpMonitor {
+ public:
+  /// Keeps a reference to `reference`, which must outlive the monitor.
+  BumpMonitor(const ReferenceModel& reference, MonitorOptions options = {});
+
+  /// Decides for one frame; frames are expected in time order. Throws recal::Error when the frame's size differs
+  /// from the calibration.
+  MonitorObservation observe(const Frame& frame);
+  /// Forgets the move history (after a recalibration, with a new monitor on the new reference, or to re-arm).
+  void reset();
+
+  std::size_t samples() const { return pixels_.size(); }
+
+ private:
+  const ReferenceModel& reference_;
+  MonitorOptions options_;
+  std::vector<std::uint32_t> pixels_;  ///< sampled pixel indices
+  PointCloud target_;                  ///< the reference at the samples, with normals (unorganized)
+  std::vector<float> previous_depth_m_;  ///< last frame's depth at the samples (NaN: none), for quietness
+  int moved_run_ = 0;
+  int quiet_run_ = 0;
+  bool confirmed_ = false;
+};
+
+}  // namespace recal

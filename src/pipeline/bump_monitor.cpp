@@ -1,0 +1,221 @@
+#include "recal/pipeline/bump_monitor.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "recal/core/error.hpp"
+#include "recal/features/depth_noise.hpp"
+#include "recal/registration/associator.hpp"
+#include "recal/registration/point_to_plane.hpp"
+#include "recal/registration/registration_loop.hpp"
+#include "recal/registration/registration_problem.hpp"
+
+namespace recal {
+
+namespace {
+
+// Pairs each current sample with the reference sample of the same pixel: at the small motions the monitor looks
+// for, a pixel sees the same surface point to within a fraction of a pixel.
+class SamePixelAssociator final : public Associator {
+ public:
+  SamePixelAssociator(const RegistrationProblem& problem, double max_distance_m)
+      : problem_(problem), max_distance_sq_(static_cast<float>(max_distance_m * max_distance_m)) {}
+
+  std::string name() const override { return "same-pixel"; }
+
+  void associate(const Eigen::Isometry3d& T_centred, int, Correspondences& out) const override {
+    const RegistrationCloud& source = problem_.source();
+    const RegistrationCloud& target = problem_.target();
+    out.resize(source.size());
+    for (std::size_t e = 0; e < source.size(); ++e) {
+      // Both clouds were built from the same sample list and the target keeps every sample, so the sample index
+      // of a source element is its target element.
+      const std::uint32_t t = source.source_index[e];
+      const Eigen::Vector3d d = T_centred * source.point(e) - target.point(t);
+      const float d2 = static_cast<float>(d.squaredNorm());
+      out.target[e] = d2 <= max_distance_sq_ ? t : kNoMatch;
+      out.distance_sq[e] = d2;
+    }
+  }
+
+ private:
+  const RegistrationProblem& problem_;
+  float max_distance_sq_;
+};
+
+// Size of a motion in standard deviations of its estimate along its own direction.
+double z_score(const Eigen::Vector3d& motion, const Eigen::Matrix3d& covariance) {
+  const double size = motion.norm();
+  if (!(size > 0)) return 0;
+  const Eigen::Vector3d direction = motion / size;
+  const double variance = direction.dot(covariance * direction);
+  return variance > 0 ? size / std::sqrt(variance) : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+std::string to_string(MonitorState state) {
+  switch (state) {
+    case MonitorState::kStatic: return "static";
+    case MonitorState::kSuspect: return "suspect";
+    case MonitorState::kMoved: return "moved";
+    case MonitorState::kSettled: return "settled";
+    case MonitorState::kOccluded: return "occluded";
+  }
+  return "?";
+}
+
+BumpMonitor::BumpMonitor(const ReferenceModel& reference, MonitorOptions options)
+    : reference_(reference), options_(options) {
+  if (options_.stride < 1 || options_.confirm_frames < 1 || options_.quiet_frames < 1) {
+    throw Error("monitor: stride, confirm_frames and quiet_frames must be at least 1", ErrorKind::kUsage);
+  }
+  const PointCloud& cloud = reference.cloud();
+  const std::size_t stride = static_cast<std::size_t>(options_.stride);
+  for (std::size_t v = stride / 2; v < cloud.height; v += stride) {
+    for (std::size_t u = stride / 2; u < cloud.width; u += stride) {
+      const std::size_t i = v * cloud.width + u;
+      if (cloud.valid[i] && cloud.normals[i].allFinite()) pixels_.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  target_.points.reserve(pixels_.size());
+  target_.normals.reserve(pixels_.size());
+  for (std::uint32_t i : pixels_) {
+    target_.points.push_back(cloud.points[i]);
+    target_.normals.push_back(cloud.normals[i]);
+  }
+  target_.width = target_.points.size();
+  target_.height = 1;
+  previous_depth_m_.assign(pixels_.size(), std::numeric_limits<float>::quiet_NaN());
+}
+
+void BumpMonitor::reset() {
+  moved_run_ = 0;
+  quiet_run_ = 0;
+  confirmed_ = false;
+  std::fill(previous_depth_m_.begin(), previous_depth_m_.end(), std::numeric_limits<float>::quiet_NaN());
+}
+
+MonitorObservation BumpMonitor::observe(const Frame& frame) {
+  const auto start = std::chrono::steady_clock::now();
+  const Calibration& calibration = reference_.calibration();
+  if (!frame.depth.same_size(calibration.camera.width, calibration.camera.height)) {
+    throw Error("monitor: frame " + std::to_string(frame.index) + " is " + std::to_string(frame.depth.width) + "x" +
+                std::to_string(frame.depth.height) + ", the reference is " +
+                std::to_string(calibration.camera.width) + "x" + std::to_string(calibration.camera.height));
+  }
+  MonitorObservation observation;
+  observation.frame_index = frame.index;
+  observation.samples = pixels_.size();
+
+  // The current points at the sampled pixels, and their agreement with the reference at the identity pose.
+  const RayTable& rays = reference_.backprojector().rays();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  PointCloud source;
+  source.points.resize(pixels_.size());
+  std::size_t quiet_compared = 0, quiet_agreeing = 0;
+  ConsistencyCounts& counts = observation.counts;
+  const ConsistencyOptions& c = options_.consistency;
+  for (std::size_t k = 0; k < pixels_.size(); ++k) {
+    const std::uint32_t i = pixels_[k];
+    const std::uint16_t raw = frame.depth.pixels[i];
+    if (!calibration.is_valid_depth(raw)) {
+      source.points[k].setConstant(nan);
+      previous_depth_m_[k] = nan;
+      continue;
+    }
+    const float z = static_cast<float>(raw * calibration.depth_scale_m);
+    const Eigen::Vector3f p(rays.x()[i] * z, rays.y()[i] * z, z);
+    source.points[k] = p;
+    const Eigen::Vector3f& q = target_.points[k];
+    const double tau = c.noise_factor * kinect_axial_sigma_m(q.z()) + c.margin_m;
+    const double r = target_.normals[k].dot(p - q);
+    ++counts.compared;
+    if (std::abs(r) <= tau) {
+      ++counts.consistent;
+      counts.sum_sq_residual_m2 += r * r;
+    } else if (z < q.z()) {
+      ++counts.in_front;
+    } else {
+      ++counts.behind;
+    }
+    const float previous = previous_depth_m_[k];
+    if (previous == previous) {
+      ++quiet_compared;
+      quiet_agreeing += std::abs(z - previous) <= 2 * tau;
+    }
+    previous_depth_m_[k] = z;
+  }
+  source.width = source.points.size();
+  source.height = 1;
+  counts.outside = pixels_.size() - counts.compared;
+
+  const std::size_t visible = counts.consistent + counts.behind;
+  const bool occluded =
+      pixels_.empty() || static_cast<double>(visible) < options_.min_visible_fraction * static_cast<double>(pixels_.size());
+
+  if (!occluded) {
+    const double behind_fraction = static_cast<double>(counts.behind) / static_cast<double>(visible);
+    // The motion that explains the differences: a few Gauss-Newton steps of the registration loop with same-pixel
+    // pairs; the Tukey scale is a few sensor sigmas, so occluders have no weight at all.
+    const PointToPlaneModel model;
+    const RegistrationProblem problem(source, target_, model.attributes());
+    const double noise = std::sqrt(2.0) * kinect_axial_sigma_m(reference_.median_depth_m());
+    const SamePixelAssociator associator(problem, 0.05);
+    const TukeyKernel kernel;
+    RegistrationPieces pieces;
+    pieces.associator = &associator;
+    pieces.model = &model;
+    pieces.kernel = &kernel;
+    pieces.kernel_scale.value = std::max(0.005, 5 * noise);
+    LoopSettings loop;
+    loop.criteria.max_iterations = 3;
+    loop.min_correspondences = 50;
+    const RegistrationResult fit =
+        run_registration_loop(problem, pieces, Eigen::Isometry3d::Identity(), loop);
+    const Eigen::Isometry3d& T = fit.T_target_source;
+    observation.translation_m = T.translation().norm();
+    observation.rotation_deg = rad_to_deg(rotation_angle_rad(T));
+    const Vector6d xi = se3_log(T);
+    const double z_rotation = z_score(xi.head<3>(), fit.covariance.topLeftCorner<3, 3>());
+    const double z_translation = z_score(T.translation(), fit.covariance.bottomRightCorner<3, 3>());
+    observation.z_score = std::max(z_rotation, z_translation);
+    const bool significant_translation =
+        observation.translation_m > options_.min_translation_m && z_translation > options_.significance;
+    const bool significant_rotation =
+        observation.rotation_deg > options_.min_rotation_deg && z_rotation > options_.significance;
+    observation.moved = behind_fraction > options_.max_behind_fraction || significant_translation ||
+                        significant_rotation;
+  }
+
+  // States.
+  const bool quiet = quiet_compared > 0 && static_cast<double>(quiet_agreeing) >=
+                                               options_.quiet_agreement * static_cast<double>(quiet_compared);
+  if (occluded) {
+    observation.state = MonitorState::kOccluded;
+  } else {
+    moved_run_ = observation.moved ? moved_run_ + 1 : 0;
+    if (!confirmed_) {
+      if (moved_run_ >= options_.confirm_frames) {
+        confirmed_ = true;
+        observation.event = true;
+        quiet_run_ = 0;
+        observation.state = MonitorState::kMoved;
+      } else {
+        observation.state = observation.moved ? MonitorState::kSuspect : MonitorState::kStatic;
+      }
+    } else if (!observation.moved && moved_run_ == 0 && quiet) {
+      // Back where the reference was (the camera was put back): nothing to recalibrate.
+      confirmed_ = false;
+      observation.state = MonitorState::kStatic;
+    } else {
+      quiet_run_ = quiet ? quiet_run_ + 1 : 0;
+      observation.state = quiet_run_ >= options_.quiet_frames ? MonitorState::kSettled : MonitorState::kMoved;
+    }
+  }
+  observation.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return observation;
+}
+
+}  // namespace recal

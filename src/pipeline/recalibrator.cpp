@@ -1,0 +1,270 @@
+#include "recal/pipeline/recalibrator.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "recal/core/error.hpp"
+#include "recal/features/depth_noise.hpp"
+
+namespace recal {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+std::string format(double value, int precision) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(precision);
+  s << value;
+  return s.str();
+}
+
+// sqrt of the largest eigenvalue of a 3x3 block of the pose covariance.
+double block_sigma(const Matrix6d& covariance, int first) {
+  const Eigen::Matrix3d block = covariance.block<3, 3>(first, first);
+  if (!block.allFinite()) return std::numeric_limits<double>::infinity();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(block, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, solver.eigenvalues().maxCoeff()));
+}
+
+// The rotation that turns the measured down direction of the current camera into the reference camera's, whose
+// down is the world's -z seen from the reference camera.
+Eigen::Isometry3d gravity_guess(const Eigen::Vector3d& gravity_current, const Eigen::Isometry3d& T_world_reference) {
+  const Eigen::Vector3d down_reference = T_world_reference.linear().transpose() * Eigen::Vector3d(0, 0, -1);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond::FromTwoVectors(gravity_current.normalized(), down_reference).toRotationMatrix();
+  return T;
+}
+
+// Dense stage: projective point-to-plane (or the chosen method), coarse to fine. The gates shrink with the pyramid
+// so that the first level absorbs a coarse guess that is a few centimetres off and the last one sees only the
+// same surface; the Tukey kernel's scale follows the residuals (3 robust sigmas) so people and moved objects that
+// pass the gate still get no weight.
+RegistrationSettings fine_settings(const RecalibrationOptions& options, const Intrinsics& camera) {
+  RegistrationSettings s;
+  s.method = options.method;
+  s.association = options.method == RegistrationMethod::kNdt ? AssociationKind::kKdTree : AssociationKind::kProjective;
+  s.target_intrinsics = camera;
+  s.kernel = "tukey";
+  s.kernel_scale.adaptive = true;
+  s.kernel_scale.mad_factor = 3.0;
+  s.kernel_scale.min_value = 0.002;
+  s.criteria.max_iterations = 30;
+  s.criteria.translation_epsilon_m = 2e-5;
+  s.criteria.rotation_epsilon_deg = 1e-3;
+  s.min_correspondences = 500;
+  s.num_threads = options.num_threads;
+  s.max_correspondence_distance_m = 0.01;
+  s.schedule = {
+      ScheduleLevel{2, 0.10, 30, std::nullopt},
+      ScheduleLevel{1, 0.03, 15, std::nullopt},
+      ScheduleLevel{0, 0.01, 8, std::nullopt},
+  };
+  return s;
+}
+
+}  // namespace
+
+std::string to_string(MotionMode mode) {
+  switch (mode) {
+    case MotionMode::kAuto: return "auto";
+    case MotionMode::kCameraMoved: return "camera-moved";
+    case MotionMode::kBenchMoved: return "bench-moved";
+  }
+  return "?";
+}
+
+MotionMode parse_motion_mode(const std::string& name) {
+  if (name == "auto") return MotionMode::kAuto;
+  if (name == "camera-moved") return MotionMode::kCameraMoved;
+  if (name == "bench-moved") return MotionMode::kBenchMoved;
+  throw Error("unknown mode '" + name + "' (auto, camera-moved, bench-moved)", ErrorKind::kUsage);
+}
+
+std::string to_string(CoarseSource source) {
+  switch (source) {
+    case CoarseSource::kKeypoints: return "keypoints";
+    case CoarseSource::kInitialGuess: return "initial-guess";
+    case CoarseSource::kGravity: return "gravity";
+    case CoarseSource::kIdentity: return "identity";
+  }
+  return "?";
+}
+
+std::string to_string(RejectReason reason) {
+  switch (reason) {
+    case RejectReason::kNone: return "none";
+    case RejectReason::kTooFewPoints: return "too_few_points";
+    case RejectReason::kCoarseFailed: return "coarse_failed";
+    case RejectReason::kNotConverged: return "not_converged";
+    case RejectReason::kDegenerate: return "degenerate";
+    case RejectReason::kLowOverlap: return "low_overlap";
+    case RejectReason::kDisagreement: return "disagreement";
+    case RejectReason::kHighResidual: return "high_residual";
+    case RejectReason::kUncertain: return "uncertain";
+    case RejectReason::kMotionTooLarge: return "motion_too_large";
+  }
+  return "?";
+}
+
+Recalibrator::Recalibrator(const ReferenceModel& reference, RecalibrationOptions options)
+    : reference_(reference), options_(std::move(options)) {}
+
+RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
+  const auto start = Clock::now();
+  const Calibration& calibration = reference_.calibration();
+  const Intrinsics& camera = calibration.camera;
+  RecalibrationResult result;
+  auto reject = [&](RejectReason reason, const std::string& explanation) {
+    result.accepted = false;
+    result.reason = reason;
+    result.explanation = explanation;
+    result.timings.total_ms = ms_since(start);
+    return result;
+  };
+
+  // Prepare.
+  auto stage = Clock::now();
+  PointCloud cloud;
+  reference_.backprojector().backproject(current.depth, cloud);
+  const std::size_t valid = cloud.count_valid();
+  result.timings.prepare_ms = ms_since(stage);
+  const std::size_t min_valid = std::max<std::size_t>(options_.verdict.min_compared_points, cloud.size() / 50);
+  if (valid < min_valid) {
+    return reject(RejectReason::kTooFewPoints, "the current frame has " + std::to_string(valid) +
+                                                   " valid depth pixels, at least " + std::to_string(min_valid) +
+                                                   " are needed");
+  }
+
+  // Mode: the bench moved when the room outside the workspace still agrees with the reference as it is.
+  stage = Clock::now();
+  result.mode = options_.mode;
+  if (result.mode == MotionMode::kAuto) {
+    result.mode = MotionMode::kCameraMoved;
+    if (reference_.has_workspace()) {
+      ConsistencyOptions room = options_.consistency;
+      room.stride = 4;
+      room.reference_mask = &reference_.workspace_mask();
+      room.invert_mask = true;
+      const ConsistencyCounts counts =
+          compare_with_reference(cloud, Eigen::Isometry3d::Identity(), reference_.cloud(), camera, room);
+      if (counts.compared >= 500 && counts.agreement() >= options_.verdict.min_agreement) {
+        result.mode = MotionMode::kBenchMoved;
+      }
+    }
+  }
+  const bool bench = result.mode == MotionMode::kBenchMoved;
+  const PointCloud& target = bench ? reference_.workspace_cloud() : reference_.cloud();
+  result.timings.mode_ms = ms_since(stage);
+
+  // Coarse.
+  stage = Clock::now();
+  Eigen::Isometry3d initial = Eigen::Isometry3d::Identity();
+  result.coarse_source = CoarseSource::kIdentity;
+  if (options_.initial_T_reference_current) {
+    initial = *options_.initial_T_reference_current;
+    result.coarse_source = CoarseSource::kInitialGuess;
+  } else {
+    if (options_.use_keypoints && reference_.has_keypoints()) {
+      const KeypointRegistrationResult keypoints = reference_.keypoint_registration().estimate(
+          bench ? reference_.workspace_keypoints() : reference_.keypoints(), current, calibration);
+      result.keypoint_status = keypoints.status;
+      result.keypoint_inliers = keypoints.inlier_count();
+      if (keypoints.ok()) {
+        initial = keypoints.T_reference_current;
+        result.coarse_source = CoarseSource::kKeypoints;
+      }
+    }
+    if (result.coarse_source == CoarseSource::kIdentity && options_.gravity_current) {
+      initial = gravity_guess(*options_.gravity_current, calibration.T_world_camera);
+      result.coarse_source = CoarseSource::kGravity;
+    }
+  }
+  result.T_reference_current_coarse = initial;
+  result.timings.coarse_ms = ms_since(stage);
+
+  // Fine.
+  stage = Clock::now();
+  result.fine = register_clouds(cloud, target, fine_settings(options_, camera), initial);
+  result.T_reference_current = result.fine.T_target_source;
+  result.T_world_camera = calibration.T_world_camera * result.T_reference_current;
+  result.translation_change_m = result.T_reference_current.translation().norm();
+  result.rotation_change_deg = rad_to_deg(rotation_angle_rad(result.T_reference_current));
+  result.timings.fine_ms = ms_since(stage);
+
+  // Verdict.
+  stage = Clock::now();
+  ConsistencyOptions check = options_.consistency;
+  check.stride = 2;
+  check.reference_mask = bench ? &reference_.workspace_mask() : nullptr;
+  check.invert_mask = false;
+  result.consistency = compare_with_reference(cloud, result.T_reference_current, reference_.cloud(), camera, check);
+  result.expected_noise_m = std::sqrt(2.0) * kinect_axial_sigma_m(reference_.median_depth_m());
+  result.translation_sigma_m = block_sigma(result.fine.covariance, 3);
+  result.rotation_sigma_deg = rad_to_deg(block_sigma(result.fine.covariance, 0));
+  result.timings.verdict_ms = ms_since(stage);
+
+  const VerdictThresholds& limits = options_.verdict;
+  const ConsistencyCounts& c = result.consistency;
+  const std::size_t valid_at_stride = std::max<std::size_t>(1, valid / 4);
+  const double overlap = static_cast<double>(c.compared) / static_cast<double>(valid_at_stride);
+  if (result.fine.status == RegistrationStatus::kDegenerate || result.fine.degeneracy.degenerate_dofs > 0) {
+    std::string directions;
+    for (const DegenerateDirection& d : result.fine.degeneracy.directions) {
+      directions += (directions.empty() ? "" : "; ") + d.description;
+    }
+    return reject(RejectReason::kDegenerate,
+                  "the scene leaves " + std::to_string(result.fine.degeneracy.degenerate_dofs) +
+                      " direction(s) unconstrained: " + directions);
+  }
+  if (!result.fine.ok()) {
+    return reject(result.coarse_source == CoarseSource::kIdentity ? RejectReason::kCoarseFailed
+                                                                  : RejectReason::kNotConverged,
+                  "the dense registration ended with status " + to_string(result.fine.status) + " (" +
+                      to_string(result.fine.criterion) + ") starting from " + to_string(result.coarse_source));
+  }
+  if (c.compared < limits.min_compared_points || overlap < limits.min_overlap_fraction) {
+    return reject(RejectReason::kLowOverlap, "only " + std::to_string(c.compared) + " current points (" +
+                                                 format(100 * overlap, 1) + "%) land on the reference");
+  }
+  if (c.agreement() < limits.min_agreement) {
+    return reject(RejectReason::kDisagreement,
+                  "only " + format(100 * c.agreement(), 1) + "% of the comparable depth agrees with the reference " +
+                      "(" + std::to_string(c.behind) + " points lie behind the reference surface), at least " +
+                      format(100 * limits.min_agreement, 0) + "% needed");
+  }
+  if (result.fine.inlier_rmse_m > limits.max_rmse_noise_ratio * result.expected_noise_m) {
+    return reject(RejectReason::kHighResidual, "inlier RMSE " + format(1e3 * result.fine.inlier_rmse_m, 2) +
+                                                   " mm exceeds " + format(limits.max_rmse_noise_ratio, 1) +
+                                                   " x the sensor noise " +
+                                                   format(1e3 * result.expected_noise_m, 2) + " mm");
+  }
+  if (result.translation_sigma_m > limits.max_translation_sigma_m ||
+      result.rotation_sigma_deg > limits.max_rotation_sigma_deg) {
+    return reject(RejectReason::kUncertain, "pose uncertainty " + format(1e3 * result.translation_sigma_m, 3) +
+                                                " mm / " + format(result.rotation_sigma_deg, 4) +
+                                                " deg (1 sigma) exceeds the limits");
+  }
+  if (result.translation_change_m > limits.max_translation_m || result.rotation_change_deg > limits.max_rotation_deg) {
+    return reject(RejectReason::kMotionTooLarge, "the estimated motion " + format(result.translation_change_m, 3) +
+                                                     " m / " + format(result.rotation_change_deg, 2) +
+                                                     " deg is beyond the supported range");
+  }
+  result.accepted = true;
+  result.reason = RejectReason::kNone;
+  result.explanation = format(100 * c.agreement(), 1) + "% of the depth agrees, inlier RMSE " +
+                       format(1e3 * result.fine.inlier_rmse_m, 2) + " mm, uncertainty " +
+                       format(1e3 * result.translation_sigma_m, 3) + " mm / " +
+                       format(result.rotation_sigma_deg, 4) + " deg";
+  result.timings.total_ms = ms_since(start);
+  return result;
+}
+
+}  // namespace recal
