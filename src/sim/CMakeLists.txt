@@ -1,1 +1,1 @@
-recal_add_library(sim DEPS recal::core recal::io PRIVATE_DEPS nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+recal_add_library(sim DEPS recal::core recal::io nlohmann_json::nlohmann_json PRIVATE_DEPS OpenMP::OpenMP_CXX)

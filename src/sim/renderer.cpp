@@ -1,0 +1,456 @@
+#include "recal/sim/renderer.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "recal/core/error.hpp"
+#include "recal/sim/random.hpp"
+
+namespace recal::sim {
+namespace {
+
+constexpr double kNearZ = 1e-3;  // [m] hits closer than this to the camera plane are ignored
+constexpr float kMiss = std::numeric_limits<float>::infinity();
+
+// A primitive prepared for one camera pose.
+struct Prepared {
+  Shape shape;
+  Eigen::Matrix3d R_shape_camera;  // camera-frame directions -> shape frame
+  Eigen::Vector3d origin_shape;    // the camera centre in the shape frame
+  Eigen::Matrix3d R_camera_shape;
+  double x0, x1, y0, y1;           // bounds of the primitive on the normalised image plane (x/z, y/z)
+  double z_min;                    // smallest camera-frame depth of its (clipped) bounds
+  const PlacedPrimitive* source;
+  TextureSampler texture;
+
+  explicit Prepared(const PlacedPrimitive& placed) : shape(placed.shape), source(&placed), texture(placed.material) {}
+};
+
+// Projects the primitive's bounding box, clipped to z >= kNearZ, onto the plane z = 1. The projection of a convex
+// body is inside the bounds of its projected vertices, so the rectangle is conservative. False when the box is
+// entirely behind the camera.
+bool project_bounds(const Eigen::Isometry3d& T_camera_shape, const Eigen::Vector3d& half, Prepared& p) {
+  std::array<Eigen::Vector3d, 8> corner;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d local((k & 1) ? half.x() : -half.x(), (k & 2) ? half.y() : -half.y(),
+                                (k & 4) ? half.z() : -half.z());
+    corner[k] = T_camera_shape * local;
+  }
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300, z_min = 1e300;
+  bool any = false;
+  auto include = [&](const Eigen::Vector3d& c) {
+    x0 = std::min(x0, c.x() / c.z());
+    x1 = std::max(x1, c.x() / c.z());
+    y0 = std::min(y0, c.y() / c.z());
+    y1 = std::max(y1, c.y() / c.z());
+    z_min = std::min(z_min, c.z());
+    any = true;
+  };
+  for (int k = 0; k < 8; ++k) {
+    if (corner[k].z() >= kNearZ) include(corner[k]);
+    for (int bit : {1, 2, 4}) {  // the 12 edges, each visited from its lower corner
+      if (k & bit) continue;
+      const Eigen::Vector3d& a = corner[k];
+      const Eigen::Vector3d& b = corner[k | bit];
+      if ((a.z() < kNearZ) != (b.z() < kNearZ)) {
+        const double s = (kNearZ - a.z()) / (b.z() - a.z());
+        include(a + s * (b - a));
+      }
+    }
+  }
+  if (!any) return false;
+  p.x0 = x0;
+  p.x1 = x1;
+  p.y0 = y0;
+  p.y1 = y1;
+  p.z_min = std::max(z_min, kNearZ);
+  return true;
+}
+
+// Pass-1 result of one pixel's centre ray.
+struct CentreSample {
+  float z;  // kMiss when the ray hit nothing
+  float cos_theta;
+  float amplitude;
+  float nx, ny, nz;  // camera-frame normal
+  std::int32_t prim;
+};
+
+struct CastHit {
+  double t = 0.0;
+  int prim = -1;
+  ShapeHit local;
+};
+
+// Nearest hit along d = (rx, ry, 1) among the tile's candidates (sorted by z_min).
+bool cast_ray(const std::vector<Prepared>& prims, const std::uint16_t* ids, std::size_t count, double rx, double ry,
+              CastHit& best) {
+  const Eigen::Vector3d d(rx, ry, 1.0);
+  best.t = std::numeric_limits<double>::infinity();
+  best.prim = -1;
+  for (std::size_t k = 0; k < count; ++k) {
+    const Prepared& p = prims[ids[k]];
+    if (p.z_min >= best.t) break;
+    if (rx < p.x0 || rx > p.x1 || ry < p.y0 || ry > p.y1) continue;
+    ShapeHit h;
+    if (intersect(p.shape, p.origin_shape, p.R_shape_camera * d, kNearZ, best.t, h)) {
+      best.t = h.t;
+      best.prim = ids[k];
+      best.local = h;
+    }
+  }
+  return best.prim >= 0;
+}
+
+// What the sensor sees at a hit: depth, incidence and the expected (noise-free) IR amplitude.
+struct Surface {
+  double z = 0.0;
+  double cos_theta = 1.0;
+  double amplitude = 0.0;
+  Eigen::Vector3d normal_camera = Eigen::Vector3d::UnitZ();
+};
+
+Surface shade(const Prepared& p, const CastHit& hit, double rx, double ry, const SensorModel& sensor,
+              double focal_px) {
+  Surface s;
+  const Eigen::Vector3d d(rx, ry, 1.0);
+  const double d_norm = d.norm();
+  s.z = hit.t;
+  s.normal_camera = p.R_camera_shape * hit.local.normal;
+  s.cos_theta = std::min(1.0, std::abs(s.normal_camera.dot(d)) / d_norm);
+  const double range = hit.t * d_norm;
+  // The pixel's footprint on the surface: range / focal length, stretched by the slant (geometric mean of the
+  // two axes of the footprint ellipse).
+  const double footprint = range / focal_px / std::sqrt(std::max(s.cos_theta, 0.05));
+  const double albedo = p.texture.albedo(hit.local.s, hit.local.u, footprint);
+  // Active illumination: Lambertian return albedo cos(theta) / r^2, with fall-off away from the optical axis
+  // (cos(alpha) = 1 / |d|).
+  const double falloff = sensor.ir_falloff_exponent == 2.0 ? 1.0 / (d_norm * d_norm)
+                                                           : std::pow(1.0 / d_norm, sensor.ir_falloff_exponent);
+  s.amplitude = sensor.ir_gain * albedo * s.cos_theta / (range * range) * falloff;
+  return s;
+}
+
+// Single-bounce multipath: light reaching the surface point A via a nearby surface B along A's normal returns
+// late and pulls the measured range towards the longer path (a heuristic after the two-path ToF mixing model of
+// Fuchs 2010). Returns the range bias [m].
+double multipath_bias(const std::vector<Prepared>& prims, const Eigen::Vector3d& point_a,
+                      const Eigen::Vector3d& normal_a, const SensorModel& sensor, double focal_px) {
+  const double reach = 4.0 * sensor.multipath_length_m;
+  CastHit best;
+  best.t = reach;
+  for (std::size_t k = 0; k < prims.size(); ++k) {
+    const Prepared& p = prims[k];
+    ShapeHit h;
+    const Eigen::Vector3d o = p.R_shape_camera * point_a + p.origin_shape;
+    if (intersect(p.shape, o, p.R_shape_camera * normal_a, 1e-4, best.t, h)) {
+      best.t = h.t;
+      best.prim = static_cast<int>(k);
+      best.local = h;
+    }
+  }
+  if (best.prim < 0) return 0.0;
+  const double s = best.t;
+  const Eigen::Vector3d point_b = point_a + s * normal_a;
+  const Prepared& p = prims[static_cast<std::size_t>(best.prim)];
+  const Eigen::Vector3d normal_b = p.R_camera_shape * best.local.normal;
+  const double r_a = point_a.norm(), r_b = point_b.norm();
+  const double cos_b = std::abs(normal_b.dot(point_b)) / r_b;
+  const double footprint = r_b / focal_px;
+  const double albedo_b = p.texture.albedo(best.local.s, best.local.u, footprint);
+  const double ratio = sensor.multipath_strength * albedo_b * cos_b * (r_a / r_b) * (r_a / r_b) *
+                       std::exp(-s / sensor.multipath_length_m);
+  // Path camera -> B -> A -> camera is r_b + s + r_a against 2 r_a for the direct return.
+  return ratio / (1.0 + ratio) * 0.5 * (r_b + s - r_a);
+}
+
+}  // namespace
+
+Renderer::Renderer(const Intrinsics& intrinsics, const SensorModel& sensor) : sensor_(sensor), rays_(intrinsics) {
+  sensor_.validate("sensor model");
+  tiles_x_ = (intrinsics.width + kTile - 1) / kTile;
+  tiles_y_ = (intrinsics.height + kTile - 1) / kTile;
+  // Rays inside a tile may be jittered (lateral noise, clamped to 3 sigma) and sub-sampled (+-0.25 px), so each
+  // tile's bounds cover its pixels grown by that margin.
+  const int margin = static_cast<int>(std::ceil(3.0 * sensor_.lateral_noise_px + 0.25)) + 1;
+  tile_bounds_.resize(static_cast<std::size_t>(tiles_x_) * static_cast<std::size_t>(tiles_y_));
+  for (int ty = 0; ty < tiles_y_; ++ty) {
+    for (int tx = 0; tx < tiles_x_; ++tx) {
+      TileBounds b{1e30f, -1e30f, 1e30f, -1e30f};
+      const int u0 = std::max(0, tx * kTile - margin), u1 = std::min(intrinsics.width - 1, tx * kTile + kTile - 1 + margin);
+      const int v0 = std::max(0, ty * kTile - margin), v1 = std::min(intrinsics.height - 1, ty * kTile + kTile - 1 + margin);
+      for (int v = v0; v <= v1; ++v) {
+        for (int u = u0; u <= u1; ++u) {
+          const Eigen::Vector3f r = rays_.ray(u, v);
+          b.x0 = std::min(b.x0, r.x());
+          b.x1 = std::max(b.x1, r.x());
+          b.y0 = std::min(b.y0, r.y());
+          b.y1 = std::max(b.y1, r.y());
+        }
+      }
+      tile_bounds_[static_cast<std::size_t>(ty * tiles_x_ + tx)] = b;
+    }
+  }
+}
+
+RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3d& T_room_camera,
+                              const RenderOptions& options) const {
+  if (scene.primitives.size() >= 65535) throw Error("render: at most 65534 primitives per scene", ErrorKind::kUsage);
+  if (options.num_threads < 0) throw Error("render: num_threads must be >= 0", ErrorKind::kUsage);
+  const int width = rays_.width(), height = rays_.height();
+  const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  const double focal_px = 0.5 * (intrinsics().fx + intrinsics().fy);
+  if (!(options.ir_gain_scale > 0) || !(options.noise_scale >= 0)) {
+    throw Error("render: ir_gain_scale must be > 0 and noise_scale >= 0", ErrorKind::kUsage);
+  }
+  SensorModel sensor = sensor_;
+  sensor.ir_gain *= options.ir_gain_scale;
+  sensor.noise_scale *= options.noise_scale;
+
+  // --- per-pose preparation: primitives in the camera frame, culled per tile ---
+  const Eigen::Isometry3d T_camera_room = T_room_camera.inverse();
+  std::vector<Prepared> prims;
+  prims.reserve(scene.primitives.size());
+  for (const PlacedPrimitive& placed : scene.primitives) {
+    Prepared p(placed);
+    const Eigen::Isometry3d T_camera_shape = T_camera_room * placed.T_room_shape;
+    if (!project_bounds(T_camera_shape, placed.shape.local_bounds(), p)) continue;
+    p.R_camera_shape = T_camera_shape.linear();
+    p.R_shape_camera = p.R_camera_shape.transpose();
+    p.origin_shape = -(p.R_shape_camera * T_camera_shape.translation());
+    prims.push_back(p);
+  }
+  std::vector<std::uint32_t> tile_begin(tile_bounds_.size() + 1, 0);
+  std::vector<std::uint16_t> tile_ids;
+  tile_ids.reserve(tile_bounds_.size() * 8);
+  for (std::size_t t = 0; t < tile_bounds_.size(); ++t) {
+    const TileBounds& b = tile_bounds_[t];
+    const std::size_t first = tile_ids.size();
+    for (std::size_t k = 0; k < prims.size(); ++k) {
+      const Prepared& p = prims[k];
+      if (p.x1 < b.x0 || p.x0 > b.x1 || p.y1 < b.y0 || p.y0 > b.y1) continue;
+      tile_ids.push_back(static_cast<std::uint16_t>(k));
+    }
+    std::sort(tile_ids.begin() + static_cast<std::ptrdiff_t>(first), tile_ids.end(),
+              [&](std::uint16_t a, std::uint16_t c) {
+                return prims[a].z_min < prims[c].z_min || (prims[a].z_min == prims[c].z_min && a < c);
+              });
+    tile_begin[t + 1] = static_cast<std::uint32_t>(tile_ids.size());
+  }
+  auto tile_of = [&](int u, int v) {
+    return static_cast<std::size_t>((v / kTile) * tiles_x_ + (u / kTile));
+  };
+
+  // --- pass 1: the pixel-centre ray of every pixel ---
+  // One record per pixel (array of structs: pass 2 reads all fields of a pixel together). Every record is written
+  // in pass 1, so the buffer is left uninitialised.
+  std::unique_ptr<CentreSample[]> centre(new CentreSample[pixels]);
+  const int threads = options.num_threads == 0 ? omp_get_max_threads() : options.num_threads;
+  const std::vector<float>& ray_x = rays_.x();
+  const std::vector<float>& ray_y = rays_.y();
+
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
+      const std::size_t tile = tile_of(u, v);
+      CastHit hit;
+      const double rx = ray_x[i], ry = ray_y[i];
+      CentreSample& c = centre[i];
+      if (!cast_ray(prims, tile_ids.data() + tile_begin[tile], tile_begin[tile + 1] - tile_begin[tile], rx, ry, hit)) {
+        c = CentreSample{kMiss, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, -1};
+        continue;
+      }
+      const Surface s = shade(prims[static_cast<std::size_t>(hit.prim)], hit, rx, ry, sensor, focal_px);
+      c.z = static_cast<float>(s.z);
+      c.cos_theta = static_cast<float>(s.cos_theta);
+      c.amplitude = static_cast<float>(s.amplitude);
+      c.nx = static_cast<float>(s.normal_camera.x());
+      c.ny = static_cast<float>(s.normal_camera.y());
+      c.nz = static_cast<float>(s.normal_camera.z());
+      c.prim = hit.prim;
+    }
+  }
+
+  // --- pass 2: mixed pixels, lateral and axial noise, validity, IR noise ---
+  RenderResult result;
+  result.frame.depth = DepthImage(width, height, sensor.invalid_depth);
+  result.frame.ir = IrImage(width, height, 0);
+  result.people_mask = GrayImage(width, height, 0);
+  if (options.float_depth) result.depth_m = Image<float>(width, height, std::numeric_limits<float>::quiet_NaN());
+  if (options.true_depth) result.true_depth_m = Image<float>(width, height, std::numeric_limits<float>::quiet_NaN());
+  if (options.labels) {
+    result.group = Image<std::uint8_t>(width, height, 0);
+    result.object_id = Image<std::uint16_t>(width, height, 0);
+    result.mixed_mask = GrayImage(width, height, 0);
+  }
+  const double sigma_lateral = sensor.lateral_noise_px;
+  const bool check_edges = sensor.flying_pixels || sigma_lateral > 0.0;
+
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
+      RandomStream random(hash_keys(options.seed, options.frame_key, i));
+      // Draw every variate in a fixed order so that one setting never reshuffles another's noise.
+      double lateral_u, lateral_v, depth_variate, ir_variate;
+      random.gaussian_pair(lateral_u, lateral_v);
+      random.gaussian_pair(depth_variate, ir_variate);
+      const double filter_variate = random.uniform();
+      const double jitter_u = std::clamp(sigma_lateral * lateral_u, -3 * sigma_lateral, 3 * sigma_lateral);
+      const double jitter_v = std::clamp(sigma_lateral * lateral_v, -3 * sigma_lateral, 3 * sigma_lateral);
+
+      const std::size_t tile = tile_of(u, v);
+      const std::uint16_t* ids = tile_ids.data() + tile_begin[tile];
+      const std::size_t count = tile_begin[tile + 1] - tile_begin[tile];
+      const CentreSample& c = centre[i];
+      const float z_centre = c.z;
+      const int prim_centre = c.prim;
+
+      bool edge = false;
+      if (check_edges) {
+        for (int dv = -1; dv <= 1 && !edge; ++dv) {
+          for (int du = -1; du <= 1; ++du) {
+            const int nu = u + du, nv = v + dv;
+            if ((du == 0 && dv == 0) || nu < 0 || nv < 0 || nu >= width || nv >= height) continue;
+            const float zn = centre[static_cast<std::size_t>(nv) * static_cast<std::size_t>(width) +
+                                    static_cast<std::size_t>(nu)].z;
+            if (std::isinf(zn) != std::isinf(z_centre) ||
+                (!std::isinf(zn) && std::abs(zn - z_centre) > sensor.edge_depth_jump_m)) {
+              edge = true;
+              break;
+            }
+          }
+        }
+      }
+
+      bool hit = prim_centre >= 0;
+      bool removed = false;
+      bool person = hit && prims[static_cast<std::size_t>(prim_centre)].source->group == SurfaceGroup::kPerson;
+      double z = z_centre, cos_theta = c.cos_theta, amplitude = c.amplitude;
+      Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+      bool mixed = false;
+
+      if (edge && sensor.flying_pixels) {
+        // The pixel's footprint straddles surfaces at different depths: the sensor measures the amplitude-
+        // weighted mixture of their returns (2x2 sub-samples of the footprint, shifted by the lateral jitter).
+        double sum_a = 0.0, sum_az = 0.0, z_lo = 1e300, z_hi = -1e300, best_a = -1.0;
+        int hits = 0;
+        for (int k = 0; k < 4; ++k) {
+          const double su = u + jitter_u + ((k & 1) ? 0.25 : -0.25);
+          const double sv = v + jitter_v + ((k & 2) ? 0.25 : -0.25);
+          const Eigen::Vector3f r = rays_.ray_bilinear(su, sv);
+          CastHit sub;
+          if (!cast_ray(prims, ids, count, r.x(), r.y(), sub)) continue;
+          const Prepared& p = prims[static_cast<std::size_t>(sub.prim)];
+          const Surface s = shade(p, sub, r.x(), r.y(), sensor, focal_px);
+          ++hits;
+          sum_a += s.amplitude;
+          sum_az += s.amplitude * s.z;
+          z_lo = std::min(z_lo, s.z);
+          z_hi = std::max(z_hi, s.z);
+          if (p.source->group == SurfaceGroup::kPerson) person = true;
+          if (s.amplitude > best_a) {
+            best_a = s.amplitude;
+            cos_theta = s.cos_theta;
+            normal = s.normal_camera;
+          }
+        }
+        hit = hits > 0 && sum_a > 0.0;
+        if (hit) {
+          z = sum_az / sum_a;
+          amplitude = sum_a / 4.0;
+          mixed = z_hi - z_lo > sensor.edge_depth_jump_m;
+          removed = mixed && filter_variate < sensor.edge_filter_removal;
+        }
+      } else if (hit && sigma_lateral > 0.0 && !edge) {
+        // Lateral noise away from edges: the depth is measured along a ray jittered by (jitter_u, jitter_v) px,
+        // which meets the same surface; it is intersected with the surface's tangent plane at the centre hit
+        // (exact on planar faces, first order on curved ones). The jittered ray is the centre ray plus the ray
+        // table's central differences times the jitter (the distortion is locally linear over a pixel).
+        const int ul = std::max(u - 1, 0), ur = std::min(u + 1, width - 1);
+        const int vu = std::max(v - 1, 0), vd = std::min(v + 1, height - 1);
+        const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(width);
+        const std::size_t col = static_cast<std::size_t>(u);
+        const double dxdu = (ray_x[row + static_cast<std::size_t>(ur)] - ray_x[row + static_cast<std::size_t>(ul)]) / (ur - ul);
+        const double dydu = (ray_y[row + static_cast<std::size_t>(ur)] - ray_y[row + static_cast<std::size_t>(ul)]) / (ur - ul);
+        const std::size_t up = static_cast<std::size_t>(vu) * static_cast<std::size_t>(width) + col;
+        const std::size_t down = static_cast<std::size_t>(vd) * static_cast<std::size_t>(width) + col;
+        const double dxdv = (ray_x[down] - ray_x[up]) / (vd - vu);
+        const double dydv = (ray_y[down] - ray_y[up]) / (vd - vu);
+        const Eigen::Vector3d centre_ray(ray_x[i], ray_y[i], 1.0);
+        const Eigen::Vector3d jittered(centre_ray.x() + jitter_u * dxdu + jitter_v * dxdv,
+                                       centre_ray.y() + jitter_u * dydu + jitter_v * dydv, 1.0);
+        normal = Eigen::Vector3d(c.nx, c.ny, c.nz);
+        const double facing = normal.dot(jittered);
+        if (std::abs(facing) > 1e-6) {
+          const double z_plane = z_centre * normal.dot(centre_ray) / facing;
+          if (std::abs(z_plane - z_centre) < sensor.edge_depth_jump_m) z = z_plane;
+        }
+      } else if (hit && sigma_lateral > 0.0) {
+        // Lateral noise at an edge without mixed pixels: cast the jittered ray against the tile.
+        const Eigen::Vector3f r = rays_.ray_bilinear(u + jitter_u, v + jitter_v);
+        CastHit jittered;
+        if (cast_ray(prims, ids, count, r.x(), r.y(), jittered)) {
+          const Prepared& q = prims[static_cast<std::size_t>(jittered.prim)];
+          const Surface s = shade(q, jittered, r.x(), r.y(), sensor, focal_px);
+          z = s.z;
+          cos_theta = s.cos_theta;
+          normal = s.normal_camera;
+          person = q.source->group == SurfaceGroup::kPerson;
+        } else {
+          hit = false;
+        }
+      }
+
+      if (hit && sensor.multipath && !mixed) {
+        const Eigen::Vector3d ray(ray_x[i], ray_y[i], 1.0);
+        if (normal.isZero()) normal = Eigen::Vector3d(c.nx, c.ny, c.nz);
+        if (!normal.isZero()) {
+          const Eigen::Vector3d towards_camera = normal.dot(ray) > 0 ? Eigen::Vector3d(-normal) : normal;
+          const Eigen::Vector3d point = z * ray;
+          const double bias = multipath_bias(prims, point, towards_camera, sensor, focal_px);
+          z *= (point.norm() + bias) / point.norm();
+        }
+      }
+
+      if (person) result.people_mask.pixels[i] = 255;
+      if (options.true_depth && prim_centre >= 0) result.true_depth_m.pixels[i] = z_centre;
+      if (options.labels && prim_centre >= 0) {
+        const PlacedPrimitive& source = *prims[static_cast<std::size_t>(prim_centre)].source;
+        result.group.pixels[i] = static_cast<std::uint8_t>(source.group);
+        result.object_id.pixels[i] = source.object_id;
+      }
+      if (options.labels && mixed) result.mixed_mask.pixels[i] = 255;
+
+      // IR: expected amplitude plus shot and read noise, clipped at saturation.
+      double ir = hit ? amplitude : 0.0;
+      if (sensor.ir_noise) {
+        ir += std::sqrt(sensor.ir_shot_noise_gain * ir + sensor.ir_read_noise * sensor.ir_read_noise) * ir_variate;
+      }
+      result.frame.ir->pixels[i] = static_cast<std::uint16_t>(std::clamp(ir, 0.0, sensor.ir_saturation) + 0.5);
+
+      // Depth: valid only for a strong, unsaturated, in-range return that the edge filter kept.
+      if (!hit || removed || amplitude < sensor.min_amplitude || amplitude >= sensor.ir_saturation) continue;
+      double measured = z;
+      if (sensor.axial_noise) {
+        const double weak = amplitude < sensor.noise_reference_amplitude
+                                ? std::sqrt(sensor.noise_reference_amplitude / amplitude)
+                                : 1.0;
+        const double theta = std::acos(std::clamp(cos_theta, 0.0, 1.0));
+        measured += SensorModel::axial_sigma_m(z, theta) * sensor.noise_scale * weak * depth_variate;
+      }
+      if (measured < sensor.min_depth_m || measured > sensor.max_depth_m) continue;
+      if (options.float_depth) result.depth_m.pixels[i] = static_cast<float>(measured);
+      result.frame.depth.pixels[i] = static_cast<std::uint16_t>(measured / sensor.depth_step_m + 0.5);
+    }
+  }
+  return result;
+}
+
+}  // namespace recal::sim
