@@ -6,5 +6,6 @@
 namespace recal::cli {
 
 Command add_version_command(CLI::App& parent);
+Command add_simulate_command(CLI::App& parent);
 
 }  // namespace recal::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
 
   const std::vector<Command> commands = {
       add_version_command(app),
+      add_simulate_command(app),
   };
 
   try {

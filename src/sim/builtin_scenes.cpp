@@ -188,58 +188,58 @@ void add_filled_bench(CellWriter& w) {
   tape["material"] = w.material("retro-tape");
 }
 
-// A seeded scatter of small items in the free front part of the bench.
+// A seeded scatter of small items in the free front part of the bench; items may lie on the cutting mat.
 void add_clutter(CellWriter& w, int count) {
-  // Footprints (x, y, radius) already taken in the front half.
-  std::vector<std::array<double, 3>> taken = {{-0.6, -0.2, 0.1}, {-0.32, -0.2, 0.16}, {0.0, -0.15, 0.2},
-                                              {0.45, -0.17, 0.27}, {0.19, 0.03, 0.05}};
+  // Footprints (x, y, radius) already taken in the front half: container, can, the tools on the mat.
+  std::vector<std::array<double, 3>> taken = {{-0.6, -0.2, 0.1},   {0.19, 0.03, 0.045}, {0.38, -0.12, 0.11},
+                                              {0.55, -0.26, 0.11}, {0.63, -0.12, 0.14}};
   const char* materials[] = {"cardboard", "plastic-bright", "plastic-dark", "metal", "printed",
                              "code",      "rubber-black",   "foam",         "checker", "plastic-grey"};
   RandomStream& r = w.random();
   int placed = 0;
-  for (int attempt = 0; attempt < 400 && placed < count; ++attempt) {
-    const double x = r.uniform(-0.75, 0.75), y = r.uniform(-0.36, 0.08);
+  for (int attempt = 0; attempt < 4000 && placed < count; ++attempt) {
+    const double x = r.uniform(-0.76, 0.76), y = r.uniform(-0.37, 0.08);
     const int kind = static_cast<int>(r.below(7));
-    const double radius = kind == 2 || kind == 3 ? 0.09 : 0.06;
-    bool free_spot = true;
+    const double radius = kind == 2 || kind == 3 ? 0.08 : 0.045;
+    bool free_spot = std::abs(x) > 0.16 + radius || std::abs(y + 0.15) > 0.11 + radius;  // the parts tray
     for (const auto& t : taken) free_spot = free_spot && std::hypot(x - t[0], y - t[1]) > radius + t[2];
     if (!free_spot) continue;
     taken.push_back({x, y, radius});
+    const bool on_mat = std::abs(x - 0.45) < 0.225 && std::abs(y + 0.17) < 0.15;
     const std::string name = "clutter-" + std::to_string(placed++);
-    const std::vector<double> position = {x, y, 0.0};
+    const std::vector<double> position = {x, y, on_mat ? 0.003 : 0.0};
     const std::vector<double> yaw = {0.0, 0.0, r.uniform(-180.0, 180.0)};
     const std::string material = materials[r.below(10)];
     json* o = nullptr;
     switch (kind) {
       case 0:
         o = &w.fixed("box", name, position, yaw);
-        (*o)["size"] = {r.uniform(0.03, 0.1), r.uniform(0.03, 0.1), r.uniform(0.015, 0.1)};
+        (*o)["size"] = {r.uniform(0.03, 0.07), r.uniform(0.03, 0.07), r.uniform(0.015, 0.1)};
         break;
       case 1:
         o = &w.fixed("cylinder", name, position, yaw);
-        (*o)["radius"] = r.uniform(0.01, 0.04);
+        (*o)["radius"] = r.uniform(0.01, 0.035);
         (*o)["height"] = r.uniform(0.02, 0.12);
-        (*o)["lying"] = r.uniform() < 0.3;
         break;
       case 2:
         o = &w.fixed("screwdriver", name, position, yaw);
-        (*o)["length"] = r.uniform(0.12, 0.22);
+        (*o)["length"] = r.uniform(0.12, 0.16);
         break;
       case 3:
         o = &w.fixed("wrench", name, position, yaw);
-        (*o)["length"] = r.uniform(0.12, 0.2);
+        (*o)["length"] = r.uniform(0.12, 0.16);
         break;
       case 4:
         o = &w.fixed("sheet", name, position, yaw);
-        (*o)["size"] = {r.uniform(0.07, 0.12), r.uniform(0.07, 0.12)};
+        (*o)["size"] = {r.uniform(0.05, 0.07), r.uniform(0.05, 0.07)};
         break;
       case 5:
         o = &w.fixed("sphere", name, position, yaw);
-        (*o)["radius"] = r.uniform(0.015, 0.04);
+        (*o)["radius"] = r.uniform(0.015, 0.035);
         break;
       default:
         o = &w.fixed("bin", name, position, yaw);
-        (*o)["size"] = {0.1, 0.08, 0.06};
+        (*o)["size"] = {0.07, 0.06, 0.05};
         break;
     }
     (*o)["material"] = w.material(material);
@@ -262,7 +262,7 @@ json builtin_scene_json(const std::string& name, std::uint64_t seed) {
   CellWriter w(seed);
   json cell = base_cell(name, name == "empty-table" ? "laminate" : "wood", seed);
   if (name != "empty-table") add_filled_bench(w);
-  if (name == "cluttered-bench") add_clutter(w, 28);
+  if (name == "cluttered-bench") add_clutter(w, 26);
   add_room_items(w);
   cell["objects"] = w.objects();
   return cell;

@@ -136,37 +136,53 @@ Surface shade(const Prepared& p, const CastHit& hit, double rx, double ry, const
   return s;
 }
 
-// Single-bounce multipath: light reaching the surface point A via a nearby surface B along A's normal returns
-// late and pulls the measured range towards the longer path (a heuristic after the two-path ToF mixing model of
-// Fuchs 2010). Returns the range bias [m].
+// Single-bounce multipath: light the camera throws on a nearby surface B reaches the point A indirectly, returns
+// late and pulls the measured range towards the longer path (two-path mixing as analysed for ToF cameras by
+// Fuchs 2010, "Multipath interference compensation in time-of-flight camera images"). For Lambertian surfaces the
+// indirect/direct irradiance ratio at A is rho_B (r_A / r_B)^2 cos(theta_B) / cos(theta_A) times the cosine-
+// weighted fraction of A's hemisphere that B fills; that fraction is estimated with seven rays (the normal and six
+// at 60 degrees) and a smooth decay exp(-s / multipath_length_m) with the distance s to B stands in for B's
+// shrinking solid angle. Returns the range bias [m] (>= 0).
 double multipath_bias(const std::vector<Prepared>& prims, const Eigen::Vector3d& point_a,
-                      const Eigen::Vector3d& normal_a, const SensorModel& sensor, double focal_px) {
+                      const Eigen::Vector3d& normal_a, double cos_a, const SensorModel& sensor, double focal_px) {
   const double reach = 4.0 * sensor.multipath_length_m;
-  CastHit best;
-  best.t = reach;
-  for (std::size_t k = 0; k < prims.size(); ++k) {
-    const Prepared& p = prims[k];
-    ShapeHit h;
-    const Eigen::Vector3d o = p.R_shape_camera * point_a + p.origin_shape;
-    if (intersect(p.shape, o, p.R_shape_camera * normal_a, 1e-4, best.t, h)) {
-      best.t = h.t;
-      best.prim = static_cast<int>(k);
-      best.local = h;
+  const Eigen::Vector3d t1 = normal_a.unitOrthogonal(), t2 = normal_a.cross(t1);
+  const double r_a = point_a.norm();
+  double ratio_sum = 0.0, weighted_excess = 0.0, weight_sum = 0.0;
+  for (int k = 0; k < 7; ++k) {
+    const double phi = k * (6.283185307179586 / 6.0);
+    const Eigen::Vector3d direction =
+        k == 0 ? normal_a : Eigen::Vector3d(0.5 * normal_a + 0.8660254037844386 * (std::cos(phi) * t1 + std::sin(phi) * t2));
+    const double weight = k == 0 ? 1.0 : 0.5;  // cosine at A
+    weight_sum += weight;
+    CastHit best;
+    best.t = reach;
+    for (std::size_t j = 0; j < prims.size(); ++j) {
+      const Prepared& p = prims[j];
+      ShapeHit h;
+      if (intersect(p.shape, p.R_shape_camera * point_a + p.origin_shape, p.R_shape_camera * direction, 1e-4, best.t, h)) {
+        best.t = h.t;
+        best.prim = static_cast<int>(j);
+        best.local = h;
+      }
     }
+    if (best.prim < 0) continue;
+    const double s = best.t;
+    const Eigen::Vector3d point_b = point_a + s * direction;
+    const Prepared& p = prims[static_cast<std::size_t>(best.prim)];
+    const double r_b = point_b.norm();
+    const double cos_b = std::abs((p.R_camera_shape * best.local.normal).dot(point_b)) / r_b;
+    const double albedo_b = p.texture.albedo(best.local.s, best.local.u, r_b / focal_px);
+    const double ratio = weight * sensor.multipath_strength * albedo_b * cos_b / std::max(cos_a, 0.05) *
+                         (r_a / r_b) * (r_a / r_b) * std::exp(-s / sensor.multipath_length_m);
+    ratio_sum += ratio;
+    // Path camera -> B -> A -> camera is r_b + s + r_a against 2 r_a for the direct return.
+    weighted_excess += ratio * 0.5 * (r_b + s - r_a);
   }
-  if (best.prim < 0) return 0.0;
-  const double s = best.t;
-  const Eigen::Vector3d point_b = point_a + s * normal_a;
-  const Prepared& p = prims[static_cast<std::size_t>(best.prim)];
-  const Eigen::Vector3d normal_b = p.R_camera_shape * best.local.normal;
-  const double r_a = point_a.norm(), r_b = point_b.norm();
-  const double cos_b = std::abs(normal_b.dot(point_b)) / r_b;
-  const double footprint = r_b / focal_px;
-  const double albedo_b = p.texture.albedo(best.local.s, best.local.u, footprint);
-  const double ratio = sensor.multipath_strength * albedo_b * cos_b * (r_a / r_b) * (r_a / r_b) *
-                       std::exp(-s / sensor.multipath_length_m);
-  // Path camera -> B -> A -> camera is r_b + s + r_a against 2 r_a for the direct return.
-  return ratio / (1.0 + ratio) * 0.5 * (r_b + s - r_a);
+  if (weight_sum <= 0.0 || ratio_sum <= 0.0) return 0.0;
+  ratio_sum /= weight_sum;
+  weighted_excess /= weight_sum;
+  return weighted_excess / (1.0 + ratio_sum);
 }
 
 }  // namespace
@@ -368,32 +384,11 @@ RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3
           mixed = z_hi - z_lo > sensor.edge_depth_jump_m;
           removed = mixed && filter_variate < sensor.edge_filter_removal;
         }
-      } else if (hit && sigma_lateral > 0.0 && !edge) {
-        // Lateral noise away from edges: the depth is measured along a ray jittered by (jitter_u, jitter_v) px,
-        // which meets the same surface; it is intersected with the surface's tangent plane at the centre hit
-        // (exact on planar faces, first order on curved ones). The jittered ray is the centre ray plus the ray
-        // table's central differences times the jitter (the distortion is locally linear over a pixel).
-        const int ul = std::max(u - 1, 0), ur = std::min(u + 1, width - 1);
-        const int vu = std::max(v - 1, 0), vd = std::min(v + 1, height - 1);
-        const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(width);
-        const std::size_t col = static_cast<std::size_t>(u);
-        const double dxdu = (ray_x[row + static_cast<std::size_t>(ur)] - ray_x[row + static_cast<std::size_t>(ul)]) / (ur - ul);
-        const double dydu = (ray_y[row + static_cast<std::size_t>(ur)] - ray_y[row + static_cast<std::size_t>(ul)]) / (ur - ul);
-        const std::size_t up = static_cast<std::size_t>(vu) * static_cast<std::size_t>(width) + col;
-        const std::size_t down = static_cast<std::size_t>(vd) * static_cast<std::size_t>(width) + col;
-        const double dxdv = (ray_x[down] - ray_x[up]) / (vd - vu);
-        const double dydv = (ray_y[down] - ray_y[up]) / (vd - vu);
-        const Eigen::Vector3d centre_ray(ray_x[i], ray_y[i], 1.0);
-        const Eigen::Vector3d jittered(centre_ray.x() + jitter_u * dxdu + jitter_v * dxdv,
-                                       centre_ray.y() + jitter_u * dydu + jitter_v * dydv, 1.0);
-        normal = Eigen::Vector3d(c.nx, c.ny, c.nz);
-        const double facing = normal.dot(jittered);
-        if (std::abs(facing) > 1e-6) {
-          const double z_plane = z_centre * normal.dot(centre_ray) / facing;
-          if (std::abs(z_plane - z_centre) < sensor.edge_depth_jump_m) z = z_plane;
-        }
-      } else if (hit && sigma_lateral > 0.0) {
-        // Lateral noise at an edge without mixed pixels: cast the jittered ray against the tile.
+      } else if (hit && sigma_lateral > 0.0 && edge) {
+        // Lateral noise moves depth edges (Fankhauser et al. measure it as the spread of an edge's position): at an
+        // edge pixel the depth is measured along the jittered ray. On smooth surfaces it adds nothing beyond the
+        // axial model, whose incidence term was measured on tilted planes and so already holds the effect of
+        // lateral spread there.
         const Eigen::Vector3f r = rays_.ray_bilinear(u + jitter_u, v + jitter_v);
         CastHit jittered;
         if (cast_ray(prims, ids, count, r.x(), r.y(), jittered)) {
@@ -414,7 +409,7 @@ RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3
         if (!normal.isZero()) {
           const Eigen::Vector3d towards_camera = normal.dot(ray) > 0 ? Eigen::Vector3d(-normal) : normal;
           const Eigen::Vector3d point = z * ray;
-          const double bias = multipath_bias(prims, point, towards_camera, sensor, focal_px);
+          const double bias = multipath_bias(prims, point, towards_camera, cos_theta, sensor, focal_px);
           z *= (point.norm() + bias) / point.norm();
         }
       }

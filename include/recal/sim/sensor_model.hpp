@@ -21,8 +21,8 @@ struct SensorModel {
   /// + 0.1 z^1.5 theta^2 / (pi/2 - theta)^2, z [m], theta the incidence angle.
   bool axial_noise = true;
   double noise_scale = 1.0;  ///< multiplies sigma_z ("extra noise" scenarios use > 1)
-  /// Lateral noise [px]: the pixel's ray is jittered by a Gaussian of this standard deviation (clamped to 3 sigma),
-  /// which moves depth edges and adds slope-dependent depth noise.
+  /// Lateral noise [px]: at depth edges the pixel's ray is jittered by a Gaussian of this standard deviation
+  /// (clamped to 3 sigma), which moves the edges (on smooth surfaces the axial model already holds its effect).
   double lateral_noise_px = 0.5;
   /// Below this expected IR amplitude [DN] the return is weak and sigma_z grows as sqrt(reference / amplitude)
   /// (shot-noise-limited phase estimation); at or above it the Fankhauser model holds unchanged.
@@ -49,7 +49,7 @@ struct SensorModel {
 
   // --- multipath (optional) ---
   bool multipath = false;             ///< single-bounce bias in concave corners
-  double multipath_strength = 0.3;    ///< indirect/direct amplitude ratio for albedo 1 at zero distance
+  double multipath_strength = 1.0;    ///< scales the Lambertian indirect/direct ratio (1 = physical estimate)
   double multipath_length_m = 0.15;   ///< the indirect contribution decays as exp(-s / length) with distance s
 
   /// Axial standard deviation [m] at depth z [m] and incidence angle theta [rad] (before noise_scale and the
