@@ -15,6 +15,8 @@ extern "C" {
 #include <cstdio>
 #include <deque>
 #include <mutex>
+#include <optional>
+#include <vector>
 
 #include "file_bytes.hpp"
 #include "import_common.hpp"
@@ -30,6 +32,14 @@ using namespace io_detail;
 
 namespace {
 
+struct FfmpegMessage {
+  int level;
+  std::string text;
+};
+// The demuxer reports a file that ends inside a block only through its log (and then drops the block), so the
+// messages logged while this thread reads a recording are collected and judged afterwards.
+thread_local std::vector<FfmpegMessage>* collected_messages = nullptr;
+
 // FFmpeg prints to stderr by default; a library must not, so its messages go to recal's sink at debug level.
 void forward_ffmpeg_log(void* avcl, int level, const char* format, va_list arguments) {
   if (level > AV_LOG_WARNING) return;
@@ -38,8 +48,32 @@ void forward_ffmpeg_log(void* avcl, int level, const char* format, va_list argum
   av_log_format_line2(avcl, level, format, arguments, line, sizeof line, &print_prefix);
   std::string message(line);
   while (!message.empty() && (message.back() == '\n' || message.back() == '\r')) message.pop_back();
+  if (collected_messages) collected_messages->push_back({level, message});
   log(LogLevel::kDebug, "FFmpeg: " + message);
 }
+
+class CollectFfmpegMessages {
+ public:
+  CollectFfmpegMessages() { collected_messages = &messages_; }
+  ~CollectFfmpegMessages() { collected_messages = nullptr; }
+  CollectFfmpegMessages(const CollectFfmpegMessages&) = delete;
+  CollectFfmpegMessages& operator=(const CollectFfmpegMessages&) = delete;
+
+  /// The first message that means the file is damaged: an error, or the demuxer's note that the file ended early.
+  std::optional<std::string> damage() const {
+    for (const FfmpegMessage& m : messages_) {
+      if (m.level <= AV_LOG_ERROR || m.text.find("ended prematurely") != std::string::npos ||
+          m.text.find("runcated") != std::string::npos) {
+        const std::size_t bracket = m.text.find("] ");
+        return bracket == std::string::npos ? m.text : m.text.substr(bracket + 2);
+      }
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::vector<FfmpegMessage> messages_;
+};
 
 void route_ffmpeg_logging() {
   static std::once_flag once;
@@ -276,6 +310,8 @@ namespace io_detail {
 ImportResult import_azure_mkv(const fs::path& input, const fs::path& output, const ImportOptions& options) {
   ImportResult result;
   const std::string name = input.string();
+  route_ffmpeg_logging();
+  const CollectFfmpegMessages messages;
   Demuxer demuxer(input);
   AVFormatContext* context = demuxer.context();
   const Track depth = find_track(context, "DEPTH", "K4A_DEPTH_TRACK", name);
@@ -361,6 +397,9 @@ ImportResult import_azure_mkv(const fs::path& input, const fs::path& output, con
       continue;
     }
     while (!pending.empty() && (pending.front().frame.ir || ir.stream < 0 || pending.size() > 3)) flush_front();
+  }
+  if (const auto damage = messages.damage()) {
+    throw Error(name, "truncated or corrupt recording (FFmpeg: " + *damage + ")");
   }
   while (!pending.empty()) flush_front();
   if (written == 0) throw Error(name, "the DEPTH track holds no frame (empty or truncated recording)");
