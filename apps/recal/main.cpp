@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
 
   const std::vector<Command> commands = {
       add_version_command(app),
+      add_info_command(app),
+      add_convert_command(app),
   };
 
   try {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "json_fields.hpp"
@@ -195,12 +196,26 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
   return c;
 }
 
+json intrinsics_to_json(const Intrinsics& k) {
+  return {{"model", "pinhole"}, {"width", k.width}, {"height", k.height},
+          {"fx", k.fx},         {"fy", k.fy},       {"cx", k.cx},
+          {"cy", k.cy},         {"distortion", distortion_to_json(k.distortion)}};
+}
+
+std::string describe_camera(const Intrinsics& k) {
+  char buffer[200];
+  const Distortion& d = k.distortion;
+  const char* distortion = d.is_zero() ? "no distortion"
+                           : (d.k4 != 0 || d.k5 != 0 || d.k6 != 0) ? "rational Brown-Conrady distortion"
+                                                                   : "Brown-Conrady distortion";
+  std::snprintf(buffer, sizeof buffer, "%dx%d px, fx %.2f fy %.2f cx %.2f cy %.2f, %s", k.width, k.height, k.fx, k.fy,
+                k.cx, k.cy, distortion);
+  return buffer;
+}
+
 json calibration_to_json(const Calibration& c) {
-  json camera = {{"model", "pinhole"}, {"width", c.camera.width}, {"height", c.camera.height},
-                 {"fx", c.camera.fx},  {"fy", c.camera.fy},       {"cx", c.camera.cx},
-                 {"cy", c.camera.cy},  {"distortion", distortion_to_json(c.camera.distortion)}};
   json j = {{"format", kFormat},
-            {"camera", camera},
+            {"camera", intrinsics_to_json(c.camera)},
             {"depth_scale_m", c.depth_scale_m},
             {"invalid_depth_values", c.invalid_depth_values},
             {"T_world_camera", pose_to_json(c.T_world_camera)}};
