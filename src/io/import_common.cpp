@@ -138,17 +138,51 @@ Intrinsics intrinsics_from_matrix(const Eigen::Matrix3d& K, int width, int heigh
   return k;
 }
 
-Intrinsics read_camera_matrix_text(const fs::path& file, int width, int height) {
+std::vector<double> read_numbers(const fs::path& file) {
   std::vector<double> values;
   for (const NumberLine& line : read_table(file)) {
     for (const std::string& t : line.tokens) values.push_back(to_number(t, file, line.line));
   }
+  return values;
+}
+
+Intrinsics pinhole(int width, int height, double f, double cx, double cy) {
+  Intrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = k.fy = f;
+  k.cx = cx;
+  k.cy = cy;
+  return k;
+}
+
+Intrinsics read_camera_matrix_text(const fs::path& file, int width, int height) {
+  const std::vector<double> values = read_numbers(file);
   if (values.size() != 9) {
     throw Error(file.string(), "expected a 3x3 camera matrix (9 numbers), found " + std::to_string(values.size()));
   }
   Eigen::Matrix3d K;
   for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = values[static_cast<std::size_t>(i)];
   return intrinsics_from_matrix(K, width, height, file.string());
+}
+
+void anchor_to_first_truth(Calibration& calibration, const GroundTruth& truth, ImportResult& result,
+                           const std::string& what) {
+  if (truth.frames.empty()) return;
+  calibration.T_world_camera = truth.frames.front().T_world_camera;
+  result.notes.push_back("T_world_camera of calibration.json is the " + what + " of frame " +
+                         std::to_string(truth.frames.front().index));
+}
+
+void finish_import(RecordingWriter& writer, GroundTruth& truth, ImportResult& result, const char* source,
+                   const fs::path& input, const nlohmann::json& source_frames, std::size_t frames) {
+  truth.scenario = {{"source", source},
+                    {"source_path", fs::absolute(input).string()},
+                    {"source_frames", source_frames},
+                    {"notes", result.notes}};
+  if (!truth.frames.empty()) writer.write_ground_truth(truth);
+  result.frames = frames;
+  result.frames_with_ground_truth = truth.frames.size();
 }
 
 void apply_intrinsics_override(Calibration& calibration, const ImportOptions& options, ImportResult& result) {

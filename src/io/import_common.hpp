@@ -56,6 +56,21 @@ struct NumberLine {
 std::vector<NumberLine> read_table(const std::filesystem::path& file);
 double to_number(const std::string& token, const std::filesystem::path& file, std::size_t line);
 
+/// Every number in a text file, in order (whitespace separated, '#' comments).
+std::vector<double> read_numbers(const std::filesystem::path& file);
+
+/// A distortion-free pinhole camera.
+Intrinsics pinhole(int width, int height, double f, double cx, double cy);
+
+/// Makes the first frame's truth the recording's T_world_camera, and says so in the notes.
+void anchor_to_first_truth(Calibration& calibration, const GroundTruth& truth, ImportResult& result,
+                           const std::string& what = "ground truth");
+
+/// Records where the recording came from in the truth's scenario, writes ground_truth.json when a frame has
+/// truth, and fills the counts of `result`.
+void finish_import(RecordingWriter& writer, GroundTruth& truth, ImportResult& result, const char* source,
+                   const std::filesystem::path& input, const nlohmann::json& source_frames, std::size_t frames);
+
 /// A 3x3 camera matrix K as 9 numbers in a text file (row-major), validated: zero skew, last row 0 0 1.
 Intrinsics read_camera_matrix_text(const std::filesystem::path& file, int width, int height);
 /// Intrinsics from K, validated: zero skew, last row 0 0 1, positive focal lengths.

@@ -137,11 +137,7 @@ ImportResult import_redwood(const fs::path& input, const fs::path& output, const
                                         std::to_string(first.width) + "x" + std::to_string(first.height));
     }
   } else {
-    calibration.camera.width = first.width;
-    calibration.camera.height = first.height;
-    calibration.camera.fx = calibration.camera.fy = 525.0;
-    calibration.camera.cx = 319.5;
-    calibration.camera.cy = 239.5;
+    calibration.camera = pinhole(first.width, first.height, 525.0, 319.5, 239.5);
     result.notes.push_back("no camera_*.json: used the PrimeSense default fx = fy = 525, cx = 319.5, cy = 239.5");
   }
   calibration.depth_scale_m = 0.001;
@@ -167,11 +163,7 @@ ImportResult import_redwood(const fs::path& input, const fs::path& output, const
     }
   }
   if (const std::string note = repair.note(); !note.empty()) result.notes.push_back(note);
-  if (!truth.frames.empty()) {
-    calibration.T_world_camera = truth.frames.front().T_world_camera;
-    result.notes.push_back("T_world_camera of calibration.json is the ground truth of frame " +
-                           std::to_string(truth.frames.front().index));
-  }
+  anchor_to_first_truth(calibration, truth, result);
   apply_intrinsics_override(calibration, options, result);
 
   RecordingWriter writer(output, calibration);
@@ -192,12 +184,8 @@ ImportResult import_redwood(const fs::path& input, const fs::path& output, const
     writer.write_frame(frame);
     sources.push_back("depth/" + chosen[i].second.filename().string());
   }
-  truth.scenario = {{"source", "redwood"}, {"source_path", fs::absolute(input).string()},
-                    {"source_frames", sources}, {"notes", result.notes}};
-  if (!truth.frames.empty()) writer.write_ground_truth(truth);
-  result.frames = n;
   result.has_color = with_colour > 0;
-  result.frames_with_ground_truth = truth.frames.size();
+  finish_import(writer, truth, result, "redwood", input, sources, n);
   return result;
 }
 

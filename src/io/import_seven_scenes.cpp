@@ -37,10 +37,7 @@ std::vector<SceneFrame> list_scene_frames(const fs::path& folder) {
 }
 
 Eigen::Matrix4d read_matrix4(const fs::path& file) {
-  std::vector<double> values;
-  for (const NumberLine& line : read_table(file)) {
-    for (const std::string& t : line.tokens) values.push_back(to_number(t, file, line.line));
-  }
+  const std::vector<double> values = read_numbers(file);
   if (values.size() != 16) {
     throw Error(file.string(), "expected a 4x4 matrix (16 numbers), found " + std::to_string(values.size()));
   }
@@ -83,11 +80,7 @@ ImportResult import_seven_scenes(const fs::path& input, const fs::path& output, 
     calibration.camera = read_camera_matrix_text(intrinsics, first.width, first.height);
     result.notes.push_back("intrinsics from " + intrinsics.string() + " (no distortion given)");
   } else {
-    calibration.camera.width = first.width;
-    calibration.camera.height = first.height;
-    calibration.camera.fx = calibration.camera.fy = 585.0;
-    calibration.camera.cx = 320.0;
-    calibration.camera.cy = 240.0;
+    calibration.camera = pinhole(first.width, first.height, 585.0, 320.0, 240.0);
     result.notes.push_back("no camera-intrinsics.txt: used 7-Scenes' approximate depth intrinsics fx = fy = 585, "
                            "cx = 320, cy = 240");
   }
@@ -104,12 +97,8 @@ ImportResult import_seven_scenes(const fs::path& input, const fs::path& output, 
     }
   }
   if (const std::string note = repair.note(); !note.empty()) result.notes.push_back(note);
-  if (!truth.frames.empty()) {
-    calibration.T_world_camera = truth.frames.front().T_world_camera;
-    result.notes.push_back("T_world_camera of calibration.json is the pose of frame " +
-                           std::to_string(truth.frames.front().index) +
-                           " (7-Scenes poses come from KinectFusion tracking, not motion capture)");
-  }
+  anchor_to_first_truth(calibration, truth, result,
+                        "KinectFusion pose (7-Scenes poses come from tracking, not motion capture)");
   apply_intrinsics_override(calibration, options, result);
 
   RecordingWriter writer(output, calibration);
@@ -121,11 +110,7 @@ ImportResult import_seven_scenes(const fs::path& input, const fs::path& output, 
     writer.write_frame(frame);
     sources.push_back(frames[i].depth.filename().string());
   }
-  truth.scenario = {{"source", "7scenes"}, {"source_path", fs::absolute(input).string()},
-                    {"source_frames", sources}, {"notes", result.notes}};
-  if (!truth.frames.empty()) writer.write_ground_truth(truth);
-  result.frames = n;
-  result.frames_with_ground_truth = truth.frames.size();
+  finish_import(writer, truth, result, "7scenes", input, sources, n);
   return result;
 }
 

@@ -25,11 +25,7 @@ constexpr double kMaxGroundTruthGap_s = 0.1;
 // kinect_params.txt says the same.
 Calibration tum_default_calibration(int width, int height, ImportResult& result) {
   Calibration c;
-  c.camera.width = width;
-  c.camera.height = height;
-  c.camera.fx = c.camera.fy = 525.0;
-  c.camera.cx = 319.5;
-  c.camera.cy = 239.5;
+  c.camera = pinhole(width, height, 525.0, 319.5, 239.5);
   c.depth_scale_m = kTumDepthScale;
   c.invalid_depth_values = {0};
   result.notes.push_back("TUM files carry no intrinsics: used the Kinect v1 ROS default fx = fy = 525, cx = 319.5, "
@@ -154,11 +150,7 @@ ImportResult import_tum(const fs::path& input, const fs::path& output, const Imp
       without_truth.push_back(i);
     }
   }
-  if (!truth.frames.empty()) {
-    calibration.T_world_camera = truth.frames.front().T_world_camera;
-    result.notes.push_back("T_world_camera of calibration.json is the ground truth of frame " +
-                           std::to_string(truth.frames.front().index));
-  }
+  anchor_to_first_truth(calibration, truth, result);
   if (!without_truth.empty()) {
     result.notes.push_back(std::to_string(without_truth.size()) +
                            " frames lie outside the ground truth (or in a gap over 0.1 s) and have none");
@@ -183,12 +175,8 @@ ImportResult import_tum(const fs::path& input, const fs::path& output, const Imp
   if (!rgb.empty() && with_colour < n) {
     result.notes.push_back(std::to_string(n - with_colour) + " frames have no colour image within 20 ms");
   }
-  truth.scenario = {{"source", "tum"}, {"source_path", fs::absolute(input).string()}, {"source_frames", sources},
-                    {"notes", result.notes}};
-  if (!truth.frames.empty()) writer.write_ground_truth(truth);
-  result.frames = n;
   result.has_color = with_colour > 0;
-  result.frames_with_ground_truth = truth.frames.size();
+  finish_import(writer, truth, result, "tum", input, sources, n);
   return result;
 }
 
@@ -235,19 +223,12 @@ ImportResult import_tum_pair(const fs::path& input, const fs::path& output, cons
     calibration = tum_default_calibration(frames[0].depth.width, frames[0].depth.height, result);
   }
   result.notes.push_back("poses are rounded to 4 decimals in the source (about 0.1 mm and 0.01 degree)");
-  if (!truth.frames.empty()) {
-    calibration.T_world_camera = truth.frames.front().T_world_camera;
-    result.notes.push_back("T_world_camera of calibration.json is the ground truth of frame 0");
-  }
+  anchor_to_first_truth(calibration, truth, result);
   apply_intrinsics_override(calibration, options, result);
   RecordingWriter writer(output, calibration);
   for (const Frame& f : frames) writer.write_frame(f);
-  truth.scenario = {{"source", "tum-pair"}, {"source_path", fs::absolute(input).string()},
-                    {"source_frames", std::vector<std::string>(names, names + n)}, {"notes", result.notes}};
-  if (!truth.frames.empty()) writer.write_ground_truth(truth);
-  result.frames = n;
   result.has_color = frames[0].color.has_value();
-  result.frames_with_ground_truth = truth.frames.size();
+  finish_import(writer, truth, result, "tum-pair", input, std::vector<std::string>(names, names + n), n);
   return result;
 }
 

@@ -4,6 +4,7 @@
 
 #include "recal/io/image_io.hpp"
 #include "recal/io/recording.hpp"
+#include "cli_expect.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -11,18 +12,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::expect_bad_input;
 using testing::run_cli;
+const auto q = testing::quoted;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
-void expect_bad_input(const testing::CliResult& r, const std::string& file, const std::string& problem) {
-  EXPECT_FALSE(r.signaled);
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(r.out, "");
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find(problem), std::string::npos) << r.err;
-}
 
 TEST(CliConvert, AzureKinectRecordingToRecordingV1) {
   RECAL_SHARED_DATA_OR_SKIP(mkv, "azure_kinect_pyk4a_recording/recording.mkv");

@@ -7,6 +7,7 @@
 #include "recal/io/image_io.hpp"
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/io/recording.hpp"
+#include "cli_expect.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -14,22 +15,12 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::expect_bad_input;
 using testing::run_cli;
+const auto q = testing::quoted;
 
-std::size_t line_count(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
 
-// A bad input: exit 2, nothing on stdout, exactly one line on stderr that names the file.
-void expect_bad_input(const testing::CliResult& r, const std::string& file, const std::string& problem) {
-  EXPECT_FALSE(r.signaled);
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(r.out, "");
-  EXPECT_EQ(line_count(r.err), 1u) << r.err;
-  EXPECT_EQ(r.err.rfind("[recal] ", 0), 0u) << r.err;
-  EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find(problem), std::string::npos) << r.err;
-}
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
 Calibration calibration(int w, int h) {
   Calibration c;

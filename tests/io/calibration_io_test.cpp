@@ -6,6 +6,7 @@
 #include "recal/core/log.hpp"
 #include "recal/core/pose.hpp"
 #include "recal/io/calibration_io.hpp"
+#include "error_message.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -13,14 +14,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 Calibration full_calibration() {
   Calibration c;

@@ -1,22 +1,15 @@
 #include <gtest/gtest.h>
 
-#include <functional>
 
 #include "recal/core/error.hpp"
 #include "recal/io/image_io.hpp"
+#include "error_message.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 Image<std::uint16_t> ramp(int w, int h) {
   Image<std::uint16_t> image(w, h);

@@ -9,6 +9,7 @@
 #include "recal/io/image_io.hpp"
 #include "recal/io/importers.hpp"
 #include "recal/io/recording.hpp"
+#include "error_message.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -17,14 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 std::uint16_t median_valid(const DepthImage& depth) {
   std::vector<std::uint16_t> v;

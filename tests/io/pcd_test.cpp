@@ -2,12 +2,12 @@
 
 #include <cstring>
 #include <fstream>
-#include <functional>
 #include <set>
 
 #include "cloud_fixtures.hpp"
 #include "recal/core/error.hpp"
 #include "recal/io/point_cloud_io.hpp"
+#include "error_message.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -15,14 +15,7 @@ namespace {
 
 using testing::clouds_identical;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 const PcdEncoding kEncodings[] = {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed};
 

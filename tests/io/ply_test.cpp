@@ -1,11 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <functional>
 
 #include "cloud_fixtures.hpp"
 #include "recal/core/error.hpp"
 #include "recal/io/point_cloud_io.hpp"
+#include "error_message.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -13,14 +13,7 @@ namespace {
 
 using testing::clouds_identical;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(Ply, BothEncodingsRoundTripEveryAttributeExactly) {
   const PointCloud cloud = testing::full_cloud(1500, 5);

@@ -1,6 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <functional>
 #include <thread>
 
 #include "recal/core/error.hpp"
@@ -8,6 +7,7 @@
 #include "recal/io/calibration_io.hpp"
 #include "recal/io/image_io.hpp"
 #include "recal/io/recording.hpp"
+#include "error_message.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -15,14 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 Calibration small_calibration() {
   Calibration c;
