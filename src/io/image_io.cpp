@@ -101,8 +101,9 @@ cv::Mat decode(const std::string& bytes, const std::string& name) {
 
 std::string encode(const cv::Mat& image, const char* what) {
   std::vector<unsigned char> buffer;
-  // Level 3 of zlib: within a few percent of the smallest size for depth images at a fraction of the time of 9.
-  const std::vector<int> parameters = {cv::IMWRITE_PNG_COMPRESSION, 3};
+  // zlib level 1: on a Kinect-like 512x424 depth frame 7% larger than level 3 and 1.6x faster to write
+  // (bench_io_formats); frames are written far more often than disk space is short.
+  const std::vector<int> parameters = {cv::IMWRITE_PNG_COMPRESSION, 1};
   try {
     if (!cv::imencode(".png", image, buffer, parameters)) throw Error(std::string("cannot encode ") + what + " as PNG");
   } catch (const cv::Exception& e) {

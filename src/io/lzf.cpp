@@ -63,8 +63,11 @@ std::string lzf_compress(std::string_view input) {
           out.push_back(static_cast<char>(stored_length - 7));
         }
         out.push_back(static_cast<char>(stored_distance & 0xffu));
-        // Index the positions inside the match too: long runs of repeated records then chain well.
-        for (std::size_t j = i + 1; j < i + length && j + 2 < n; ++j) table[hash3(data + j)] = j + 1;
+        // Index the last two positions of the match, so that a following match can start there; indexing every
+        // position inside it was neither smaller nor faster on point data (bench_io_formats).
+        for (std::size_t j = std::max(i + 1, i + length - 2); j < i + length && j + 2 < n; ++j) {
+          table[hash3(data + j)] = j + 1;
+        }
         i += length;
         literal_start = i;
         continue;
