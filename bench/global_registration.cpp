@@ -1,5 +1,5 @@
 // Global registration micro-benchmarks: RANSAC on putative matches, FPFH, mutual feature matching and the whole
-// coarse pipeline on the PCL bunny.
+// coarse pipeline, on the PCL bunny scans and on a synthetic work cell.
 //
 //   build/bench/bench_global_registration [--benchmark_filter=Ransac]
 //
@@ -7,9 +7,17 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <random>
 
 #include "recal/core/pose.hpp"
+#include "recal/geometry/filters.hpp"
+#include "recal/geometry/normals.hpp"
+#include "recal/io/point_cloud_io.hpp"
+#include "recal/registration/fpfh.hpp"
+#include "recal/registration/fpfh_matching.hpp"
+#include "recal/registration/global_registration.hpp"
 #include "recal/registration/ransac.hpp"
 
 namespace recal {
@@ -31,13 +39,14 @@ void make_matches(std::size_t count, double outliers, std::vector<Eigen::Vector3
   }
 }
 
-// Args: number of matches, outlier percentage.
+// Args: number of matches, outlier percentage, significance check (0/1).
 void BM_RansacPose(benchmark::State& state) {
   std::vector<Eigen::Vector3d> source, target;
   make_matches(static_cast<std::size_t>(state.range(0)), static_cast<double>(state.range(1)) / 100.0, source,
                target);
   RansacOptions options;
   options.inlier_threshold_m = 0.01;
+  options.max_false_alarms = state.range(2) ? 1e-6 : 0.0;
   RansacResult result;
   std::uint64_t seed = 1;
   for (auto _ : state) {
@@ -48,8 +57,139 @@ void BM_RansacPose(benchmark::State& state) {
   state.counters["iterations"] = result.iterations;
   state.counters["inliers"] = static_cast<double>(result.inliers.size());
 }
-BENCHMARK(BM_RansacPose)->Args({300, 50})->Args({300, 80})->Args({1000, 50})->Args({1000, 90})
+BENCHMARK(BM_RansacPose)
+    ->Args({300, 50, 0})
+    ->Args({300, 50, 1})
+    ->Args({300, 80, 0})
+    ->Args({1000, 50, 0})
+    ->Args({1000, 90, 0})
     ->Unit(benchmark::kMicrosecond);
+
+// A work cell as a depth camera 1.2 m above it sees it: a 1.2 m x 0.8 m bench top, three boxes and a cylinder,
+// sampled uniformly (about 4 points per cm^2), top and side faces only (the camera does not see below).
+PointCloud work_cell(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> unit(0, 1);
+  PointCloud cloud;
+  auto face = [&](const Eigen::Vector3f& origin, const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    const auto n = static_cast<int>(a.norm() * b.norm() * 40000.0f);
+    for (int i = 0; i < n; ++i) cloud.push_back(origin + unit(rng) * a + unit(rng) * b);
+  };
+  auto box = [&](const Eigen::Vector3f& lo, const Eigen::Vector3f& size) {
+    const Eigen::Vector3f x(size.x(), 0, 0), y(0, size.y(), 0), z(0, 0, size.z());
+    face(lo + z, x, y);  // top
+    face(lo, x, z);
+    face(lo + y, x, z);
+    face(lo, y, z);
+    face(lo + x, y, z);
+  };
+  face({-0.6f, -0.4f, 0}, {1.2f, 0, 0}, {0, 0.8f, 0});
+  box({-0.45f, -0.25f, 0}, {0.30f, 0.20f, 0.12f});
+  box({0.10f, 0.05f, 0}, {0.15f, 0.25f, 0.20f});
+  box({0.30f, -0.30f, 0}, {0.08f, 0.08f, 0.30f});
+  const auto wall = static_cast<int>(2 * kPi * 0.06 * 0.25 * 40000.0);
+  for (int i = 0; i < wall; ++i) {
+    const float angle = static_cast<float>(2 * kPi) * unit(rng);
+    cloud.push_back({-0.15f + 0.06f * std::cos(angle), 0.20f + 0.06f * std::sin(angle), 0.25f * unit(rng)});
+  }
+  return cloud;
+}
+
+// The camera, 1.2 m above the bench centre, in the bench frame.
+const Eigen::Vector3f kWorkCellCamera(0, 0, 1.2f);
+// A bump of the camera: 25 degrees and 30 cm.
+const Eigen::Isometry3d kBump = make_pose_rpy(0.2, -0.3, 0.25, Eigen::Vector3d(0.2, -0.1, 0.2));
+
+GlobalRegistrationOptions work_cell_options(int threads) {
+  GlobalRegistrationOptions options;
+  options.voxel_m = 0.01f;
+  options.num_threads = threads;
+  options.source_viewpoint = kWorkCellCamera;
+  options.target_viewpoint = (kBump * kWorkCellCamera.cast<double>()).cast<float>();
+  return options;
+}
+
+// Arg: threads. FPFH alone on the downsampled work cell (normals precomputed).
+void BM_FpfhWorkCell(benchmark::State& state) {
+  PointCloud cloud = voxel_grid(work_cell(1), 0.01f);
+  NormalOptions normal_options;
+  normal_options.k = 30;
+  normal_options.max_radius_m = 0.02f;
+  normal_options.viewpoint = kWorkCellCamera;
+  estimate_normals(cloud, normal_options);
+  FpfhOptions options;
+  options.radius_m = 0.05f;
+  options.max_neighbors = 100;
+  options.num_threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(compute_fpfh(cloud, options));
+  state.counters["points"] = static_cast<double>(cloud.size());
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * static_cast<std::int64_t>(cloud.size())));
+}
+BENCHMARK(BM_FpfhWorkCell)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// Arg: threads. Mutual matching of the work cell's descriptors against its bumped copy's.
+void BM_MatchFeaturesWorkCell(benchmark::State& state) {
+  const GlobalRegistrationOptions options = work_cell_options(1);
+  const FeatureCloud a = prepare_feature_cloud(work_cell(1), options.source_viewpoint, options);
+  const FeatureCloud b = prepare_feature_cloud(transformed(work_cell(2), kBump), options.target_viewpoint, options);
+  FeatureMatchOptions matching;
+  matching.num_threads = static_cast<int>(state.range(0));
+  std::size_t count = 0;
+  for (auto _ : state) {
+    const auto matches = match_features(a.features, b.features, matching);
+    count = matches.size();
+    benchmark::DoNotOptimize(matches.data());
+  }
+  state.counters["matches"] = static_cast<double>(count);
+}
+BENCHMARK(BM_MatchFeaturesWorkCell)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void report(benchmark::State& state, const GlobalRegistrationResult& r, const Eigen::Isometry3d& truth) {
+  state.counters["success"] = r.success();
+  state.counters["matches"] = static_cast<double>(r.num_matches);
+  state.counters["inliers"] = static_cast<double>(r.num_inliers);
+  state.counters["fitness"] = r.fitness;
+  state.counters["rot_err_deg"] = rad_to_deg(rotation_distance_rad(r.T_target_source, truth));
+  state.counters["trans_err_mm"] = 1000 * translation_distance_m(r.T_target_source, truth);
+}
+
+// Arg: threads. The whole pipeline (both clouds prepared every time) on the work cell and its bumped copy, seen
+// with other samples.
+void BM_GlobalRegistrationWorkCell(benchmark::State& state) {
+  const PointCloud source = work_cell(1);
+  const PointCloud target = transformed(work_cell(2), kBump);
+  const GlobalRegistrationOptions options = work_cell_options(static_cast<int>(state.range(0)));
+  GlobalRegistrationResult result;
+  for (auto _ : state) result = register_global(source, target, options);
+  report(state, result, kBump);
+  state.counters["points"] = static_cast<double>(source.size());
+}
+BENCHMARK(BM_GlobalRegistrationWorkCell)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+std::filesystem::path shared_data(const std::string& relative) {
+  const char* env = std::getenv("RECAL_SHARED_DATA");
+  return std::filesystem::path(env ? env : RECAL_SHARED_DATA_DEFAULT) / relative;
+}
+
+// Arg: threads. bun0 -> bun4 (PCL test data), the whole pipeline at a 6 mm voxel.
+void BM_GlobalRegistrationBunny(benchmark::State& state) {
+  const auto file0 = shared_data("pcl_bunny/bun0.pcd"), file4 = shared_data("pcl_bunny/bun4.pcd");
+  if (!std::filesystem::exists(file0) || !std::filesystem::exists(file4)) {
+    state.SkipWithError("pcl_bunny not found (set RECAL_SHARED_DATA)");
+    return;
+  }
+  const PointCloud bun0 = read_point_cloud(file0), bun4 = read_point_cloud(file4);
+  GlobalRegistrationOptions options;
+  options.voxel_m = 0.006f;
+  options.source_viewpoint = options.target_viewpoint = Eigen::Vector3f(0, 0, 1);
+  options.num_threads = static_cast<int>(state.range(0));
+  Eigen::Matrix4d truth;
+  truth << 0.825336, 0, -0.564642, 0.037267, 0, 1, 0, 0, 0.564642, 0, 0.825336, 0.038325, 0, 0, 0, 1;
+  GlobalRegistrationResult result;
+  for (auto _ : state) result = register_global(bun0, bun4, options);
+  report(state, result, Eigen::Isometry3d(truth));
+}
+BENCHMARK(BM_GlobalRegistrationBunny)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace recal

@@ -1,0 +1,207 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "recal/core/error.hpp"
+#include "recal/core/pose.hpp"
+#include "recal/io/point_cloud_io.hpp"
+#include "recal/registration/global_registration.hpp"
+#include "support/test_data.hpp"
+
+namespace recal {
+namespace {
+
+// The Stanford scans in ../shared/data/pcl_bunny were taken by a scanner on the +z side of the bunny (about 80% of
+// the normals oriented towards +z point away from the bunny's centroid, against 20% for -z).
+const Eigen::Vector3f kScannerViewpoint(0, 0, 1);
+
+// bun0 -> bun4 as stated by the PCL test suite (SOURCE.md): a rotation of 34.4 degrees about +y.
+Eigen::Isometry3d bun0_to_bun4() {
+  Eigen::Matrix4d M;
+  M << 0.825336, 0, -0.564642, 0.037267, 0, 1, 0, 0, 0.564642, 0, 0.825336, 0.038325, 0, 0, 0, 1;
+  return Eigen::Isometry3d(M);
+}
+
+// Options for the bunny: its scans are sampled every ~6 mm, so the voxel (which sets every neighbourhood) must be
+// at least that.
+GlobalRegistrationOptions bunny_options() {
+  GlobalRegistrationOptions options;
+  options.voxel_m = 0.006f;
+  options.source_viewpoint = kScannerViewpoint;
+  options.target_viewpoint = kScannerViewpoint;
+  return options;
+}
+
+// `cloud` seen from elsewhere: moved by T, with 1 mm noise and every tenth point missing, so that the two clouds
+// do not share their samples.
+PointCloud moved_copy(const PointCloud& cloud, const Eigen::Isometry3d& T, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0, 0.001f);
+  PointCloud out;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (i % 10 == 3) continue;
+    out.push_back((T * cloud.points[i].cast<double>()).cast<float>() +
+                  Eigen::Vector3f(noise(rng), noise(rng), noise(rng)));
+  }
+  return out;
+}
+
+// The largest distance [m] between where `estimate` and `truth` put a point of `cloud`: the error that matters
+// for the cloud, whatever its distance from the origin (far from it, a small rotation error is a large translation
+// error).
+double max_displacement_m(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const PointCloud& cloud) {
+  double worst = 0;
+  for (const Eigen::Vector3f& p : cloud.points) {
+    worst = std::max(worst, (estimate * p.cast<double>() - truth * p.cast<double>()).norm());
+  }
+  return worst;
+}
+
+struct LargeMotion {
+  const char* name;
+  Eigen::Vector3d axis;
+  double angle_deg;
+  Eigen::Vector3d translation_m;
+};
+
+class GlobalRegistrationBunny : public ::testing::TestWithParam<LargeMotion> {};
+
+// The source study's bunny tests reach 4 m and 90 degrees, where ICP without a guess fails; global registration
+// must not care how far the clouds are apart.
+TEST_P(GlobalRegistrationBunny, RecoversLargeMotionsWithoutAGuess) {
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  const LargeMotion motion = GetParam();
+  const Eigen::Isometry3d T = make_pose(motion.axis, deg_to_rad(motion.angle_deg), motion.translation_m);
+  const PointCloud source = read_point_cloud(file);
+  const PointCloud target = moved_copy(source, T, 17);
+  GlobalRegistrationOptions options = bunny_options();
+  // The target's scanner moved with it.
+  options.target_viewpoint = (T * kScannerViewpoint.cast<double>()).cast<float>();
+
+  const GlobalRegistrationResult forward = register_global(source, target, options);
+  ASSERT_TRUE(forward.success()) << to_string(forward.status);
+  EXPECT_LT(max_displacement_m(forward.T_target_source, T, source), 0.015);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(forward.T_target_source, T)), 6.0);
+  EXPECT_GT(forward.fitness, 0.9);
+  EXPECT_GE(forward.num_inliers, 20u);
+  EXPECT_LT(forward.log10_false_alarms, -10);
+
+  // And back: target onto source.
+  std::swap(options.source_viewpoint, options.target_viewpoint);
+  const GlobalRegistrationResult inverse = register_global(target, source, options);
+  ASSERT_TRUE(inverse.success()) << to_string(inverse.status);
+  EXPECT_LT(max_displacement_m(inverse.T_target_source, T.inverse(), target), 0.015);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(inverse.T_target_source, T.inverse())), 6.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    StudyRange, GlobalRegistrationBunny,
+    ::testing::Values(LargeMotion{"x90_1m", Eigen::Vector3d::UnitX(), 90, {1.0, 0, 0}},
+                      LargeMotion{"y90_2m", Eigen::Vector3d::UnitY(), 90, {0, 2.0, 0}},
+                      LargeMotion{"zminus90_4m", Eigen::Vector3d::UnitZ(), -90, {0, 0, 4.0}},
+                      LargeMotion{"diagonal90", Eigen::Vector3d(1, 1, 1), 90, {1.5, -2.0, 0.5}},
+                      LargeMotion{"x180_3m", Eigen::Vector3d::UnitX(), 180, {-3.0, 1.0, 0}},
+                      LargeMotion{"tilted135", Eigen::Vector3d(0.3, -1, 0.2), 135, {0.5, 0.5, -1.0}}),
+    [](const ::testing::TestParamInfo<LargeMotion>& motion) { return std::string(motion.param.name); });
+
+TEST(GlobalRegistration, Bun0OntoBun4MatchesTheGroundTruthCoarsely) {
+  RECAL_SHARED_DATA_OR_SKIP(file0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(file4, "pcl_bunny/bun4.pcd");
+  const PointCloud bun0 = read_point_cloud(file0);
+  const PointCloud bun4 = read_point_cloud(file4);
+  const GlobalRegistrationResult r = register_global(bun0, bun4, bunny_options());
+  ASSERT_TRUE(r.success()) << to_string(r.status);
+  // Coarse: the ground truth itself is good to a degree or two (ICP from it settles 1-2 degrees away), and the
+  // pose comes from ~100 matched points at 6 mm spacing.
+  EXPECT_LT(max_displacement_m(r.T_target_source, bun0_to_bun4(), bun0), 0.02);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, bun0_to_bun4())), 5.0);
+  // Two views of the bunny 45 degrees apart overlap in most but not all of their surface.
+  EXPECT_GT(r.fitness, 0.7);
+  EXPECT_LT(r.inlier_rmse_m, 0.006);
+}
+
+TEST(GlobalRegistration, DeterministicForASeedAndAnyThreadCount) {
+  RECAL_SHARED_DATA_OR_SKIP(file0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(file4, "pcl_bunny/bun4.pcd");
+  const PointCloud bun0 = read_point_cloud(file0);
+  const PointCloud bun4 = read_point_cloud(file4);
+  GlobalRegistrationOptions options = bunny_options();
+  const GlobalRegistrationResult one = register_global(bun0, bun4, options);
+  options.num_threads = 3;
+  const GlobalRegistrationResult three = register_global(bun0, bun4, options);
+  ASSERT_TRUE(one.success());
+  EXPECT_TRUE(one.T_target_source.matrix() == three.T_target_source.matrix());  // bit for bit
+  EXPECT_EQ(one.num_matches, three.num_matches);
+  EXPECT_EQ(one.num_inliers, three.num_inliers);
+  EXPECT_EQ(one.ransac_iterations, three.ransac_iterations);
+  EXPECT_EQ(one.fitness, three.fitness);
+
+  // Another seed draws other samples but lands on the same pose, within the coarse accuracy.
+  options.ransac.seed = 99;
+  const GlobalRegistrationResult other = register_global(bun0, bun4, options);
+  ASSERT_TRUE(other.success());
+  EXPECT_LT(translation_distance_m(other.T_target_source, one.T_target_source), 0.01);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(other.T_target_source, one.T_target_source)), 5.0);
+}
+
+TEST(GlobalRegistration, PreparedReferenceGivesTheSameResult) {
+  RECAL_SHARED_DATA_OR_SKIP(file0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(file4, "pcl_bunny/bun4.pcd");
+  const PointCloud bun0 = read_point_cloud(file0);
+  const PointCloud bun4 = read_point_cloud(file4);
+  const GlobalRegistrationOptions options = bunny_options();
+  const FeatureCloud reference = prepare_feature_cloud(bun4, kScannerViewpoint, options);
+  EXPECT_EQ(reference.features.size(), reference.cloud.size());
+  EXPECT_TRUE(reference.cloud.has_normals());
+  const FeatureCloud current = prepare_feature_cloud(bun0, kScannerViewpoint, options);
+  const GlobalRegistrationResult prepared = register_global(current, reference, options);
+  const GlobalRegistrationResult direct = register_global(bun0, bun4, options);
+  ASSERT_TRUE(prepared.success());
+  EXPECT_TRUE(prepared.T_target_source.matrix() == direct.T_target_source.matrix());
+}
+
+TEST(GlobalRegistration, UnrelatedCloudsAreNoConsensus) {
+  // Dense random points in a 10 cm cube: every point gets a descriptor and hundreds of mutual matches exist, but
+  // none of them mean anything. A bare inlier count would accept some pose; the significance check must not.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0, 0.1f);
+  PointCloud a, b;
+  for (int i = 0; i < 3000; ++i) {
+    a.push_back({u(rng), u(rng), u(rng)});
+    b.push_back({u(rng), u(rng), u(rng)});
+  }
+  GlobalRegistrationOptions options;
+  options.voxel_m = 0.006f;
+  options.ransac.max_iterations = 20000;
+  const GlobalRegistrationResult r = register_global(a, b, options);
+  EXPECT_FALSE(r.success());
+  EXPECT_EQ(r.status, GlobalRegistrationStatus::kNoConsensus);
+  EXPECT_GT(r.num_matches, 200u);
+  EXPECT_TRUE(r.T_target_source.matrix().isIdentity());
+}
+
+TEST(GlobalRegistration, TooSmallCloudsAreAStatus) {
+  PointCloud tiny;
+  for (int i = 0; i < 5; ++i) tiny.push_back({0.01f * i, 0.02f * (i % 2), 0});
+  const GlobalRegistrationResult r = register_global(tiny, tiny);
+  EXPECT_EQ(r.status, GlobalRegistrationStatus::kTooFewFeatures);
+  EXPECT_STREQ(to_string(r.status), "too_few_features");
+}
+
+TEST(GlobalRegistration, BadInputThrows) {
+  PointCloud empty, one;
+  one.push_back({0, 0, 0});
+  EXPECT_THROW(register_global(empty, one), Error);
+  GlobalRegistrationOptions options;
+  options.voxel_m = 0;
+  EXPECT_THROW(register_global(one, one, options), Error);
+  options = {};
+  options.inlier_threshold_m = -1;
+  EXPECT_THROW(register_global(one, one, options), Error);
+  FeatureCloud broken;
+  broken.cloud = one;  // descriptors missing
+  EXPECT_THROW(register_global(broken, broken), Error);
+}
+
+}  // namespace
+}  // namespace recal
