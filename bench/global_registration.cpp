@@ -12,8 +12,6 @@
 #include <random>
 
 #include "recal/core/pose.hpp"
-#include "recal/geometry/filters.hpp"
-#include "recal/geometry/normals.hpp"
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/registration/fpfh.hpp"
 #include "recal/registration/fpfh_matching.hpp"
@@ -100,49 +98,49 @@ const Eigen::Vector3f kWorkCellCamera(0, 0, 1.2f);
 // A bump of the camera: 25 degrees and 30 cm.
 const Eigen::Isometry3d kBump = make_pose_rpy(0.2, -0.3, 0.25, Eigen::Vector3d(0.2, -0.1, 0.2));
 
-GlobalRegistrationOptions work_cell_options(int threads) {
+// Args of the work-cell benchmarks: voxel [mm], threads.
+GlobalRegistrationOptions work_cell_options(const benchmark::State& state) {
   GlobalRegistrationOptions options;
-  options.voxel_m = 0.01f;
+  options.voxel_m = static_cast<float>(state.range(0)) / 1000.0f;
+  const auto threads = static_cast<int>(state.range(1));
   options.num_threads = threads;
   options.source_viewpoint = kWorkCellCamera;
   options.target_viewpoint = (kBump * kWorkCellCamera.cast<double>()).cast<float>();
   return options;
 }
 
-// Arg: threads. FPFH alone on the downsampled work cell (normals precomputed).
+// FPFH alone on the downsampled work cell (normals precomputed).
 void BM_FpfhWorkCell(benchmark::State& state) {
-  PointCloud cloud = voxel_grid(work_cell(1), 0.01f);
-  NormalOptions normal_options;
-  normal_options.k = 30;
-  normal_options.max_radius_m = 0.02f;
-  normal_options.viewpoint = kWorkCellCamera;
-  estimate_normals(cloud, normal_options);
-  FpfhOptions options;
-  options.radius_m = 0.05f;
-  options.max_neighbors = 100;
-  options.num_threads = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(compute_fpfh(cloud, options));
-  state.counters["points"] = static_cast<double>(cloud.size());
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * static_cast<std::int64_t>(cloud.size())));
+  const GlobalRegistrationOptions options = work_cell_options(state);
+  const FeatureCloud prepared = prepare_feature_cloud(work_cell(1), options.source_viewpoint, options);
+  FpfhOptions fpfh;
+  fpfh.radius_m = 5 * options.voxel_m;
+  fpfh.max_neighbors = options.feature_max_neighbors;
+  fpfh.num_threads = options.num_threads;
+  for (auto _ : state) benchmark::DoNotOptimize(compute_fpfh(prepared.cloud, fpfh));
+  state.counters["points"] = static_cast<double>(prepared.cloud.size());
 }
-BENCHMARK(BM_FpfhWorkCell)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FpfhWorkCell)->Args({20, 1})->Args({20, 2})->Args({10, 1})->Args({10, 2})
+    ->Unit(benchmark::kMillisecond);
 
-// Arg: threads. Mutual matching of the work cell's descriptors against its bumped copy's.
+// Mutual matching of the work cell's descriptors against its bumped copy's.
 void BM_MatchFeaturesWorkCell(benchmark::State& state) {
-  const GlobalRegistrationOptions options = work_cell_options(1);
+  const GlobalRegistrationOptions options = work_cell_options(state);
   const FeatureCloud a = prepare_feature_cloud(work_cell(1), options.source_viewpoint, options);
   const FeatureCloud b = prepare_feature_cloud(transformed(work_cell(2), kBump), options.target_viewpoint, options);
   FeatureMatchOptions matching;
-  matching.num_threads = static_cast<int>(state.range(0));
+  matching.num_threads = options.num_threads;
   std::size_t count = 0;
   for (auto _ : state) {
     const auto matches = match_features(a.features, b.features, matching);
     count = matches.size();
     benchmark::DoNotOptimize(matches.data());
   }
+  state.counters["points"] = static_cast<double>(a.cloud.size());
   state.counters["matches"] = static_cast<double>(count);
 }
-BENCHMARK(BM_MatchFeaturesWorkCell)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchFeaturesWorkCell)->Args({20, 1})->Args({20, 2})->Args({10, 1})->Args({10, 2})
+    ->Unit(benchmark::kMillisecond);
 
 void report(benchmark::State& state, const GlobalRegistrationResult& r, const Eigen::Isometry3d& truth) {
   state.counters["success"] = r.success();
@@ -153,18 +151,37 @@ void report(benchmark::State& state, const GlobalRegistrationResult& r, const Ei
   state.counters["trans_err_mm"] = 1000 * translation_distance_m(r.T_target_source, truth);
 }
 
-// Arg: threads. The whole pipeline (both clouds prepared every time) on the work cell and its bumped copy, seen
-// with other samples.
+// The whole pipeline (both clouds prepared every time) on the work cell and its bumped copy, seen with other
+// samples.
 void BM_GlobalRegistrationWorkCell(benchmark::State& state) {
   const PointCloud source = work_cell(1);
   const PointCloud target = transformed(work_cell(2), kBump);
-  const GlobalRegistrationOptions options = work_cell_options(static_cast<int>(state.range(0)));
+  const GlobalRegistrationOptions options = work_cell_options(state);
   GlobalRegistrationResult result;
   for (auto _ : state) result = register_global(source, target, options);
   report(state, result, kBump);
   state.counters["points"] = static_cast<double>(source.size());
 }
-BENCHMARK(BM_GlobalRegistrationWorkCell)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GlobalRegistrationWorkCell)->Args({20, 1})->Args({20, 2})->Args({10, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// Registration against a prepared reference (its descriptors computed once, as recal does with the calibration
+// frame): only the current frame is prepared per call.
+void BM_GlobalRegistrationWorkCellPreparedReference(benchmark::State& state) {
+  const GlobalRegistrationOptions options = work_cell_options(state);
+  const FeatureCloud reference = prepare_feature_cloud(work_cell(1), options.source_viewpoint, options);
+  const PointCloud current = transformed(work_cell(2), kBump.inverse());
+  GlobalRegistrationResult result;
+  for (auto _ : state) {
+    // The current frame's camera sits where the bump put it, seen from the reference frame's bench.
+    const FeatureCloud prepared = prepare_feature_cloud(
+        current, (kBump.inverse() * kWorkCellCamera.cast<double>()).cast<float>(), options);
+    result = register_global(prepared, reference, options);
+  }
+  report(state, result, kBump);
+}
+BENCHMARK(BM_GlobalRegistrationWorkCellPreparedReference)->Args({20, 1})->Args({20, 2})
+    ->Unit(benchmark::kMillisecond);
 
 std::filesystem::path shared_data(const std::string& relative) {
   const char* env = std::getenv("RECAL_SHARED_DATA");

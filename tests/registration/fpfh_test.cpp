@@ -6,8 +6,11 @@
 
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
+#include "recal/geometry/normals.hpp"
+#include "recal/io/point_cloud_io.hpp"
 #include "recal/registration/fpfh.hpp"
 #include "recal/registration/fpfh_matching.hpp"
+#include "support/test_data.hpp"
 
 namespace recal {
 namespace {
@@ -127,6 +130,41 @@ TEST(Fpfh, InvariantToRigidMotion) {
   std::sort(differences.begin(), differences.end());
   EXPECT_LT(differences[differences.size() / 2], 1e-3f);
   EXPECT_LT(differences[differences.size() * 99 / 100], 2.0f);
+}
+
+TEST(Fpfh, InvariantToRigidMotionOnTheBunnyWithEstimatedNormals) {
+  // The whole chain a user runs: normals estimated on each copy (oriented towards each copy's own scanner
+  // position), then descriptors; the same point must get the same descriptor after a 90 degree turn and 2 m.
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  PointCloud bunny = read_point_cloud(file);
+  const Eigen::Isometry3d T = make_pose(Eigen::Vector3d(1, -1, 0.5), kPi / 2, Eigen::Vector3d(2.0, 0.5, -1.0));
+  PointCloud moved = transformed(bunny, T);
+  NormalOptions normals;
+  normals.k = 15;
+  normals.viewpoint = Eigen::Vector3f(0, 0, 1);
+  estimate_normals(bunny, normals);
+  normals.viewpoint = (T * Eigen::Vector3d(0, 0, 1)).cast<float>();
+  estimate_normals(moved, normals);
+  FpfhOptions options;
+  options.radius_m = 0.03f;
+  const FpfhFeatures a = compute_fpfh(bunny, options);
+  const FpfhFeatures b = compute_fpfh(moved, options);
+  ASSERT_EQ(a.valid, b.valid);
+  ASSERT_GT(a.count_valid(), bunny.size() * 9 / 10);
+  std::vector<float> relative;  // |a - b| / |a|
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!a.valid[i]) continue;
+    const auto c = static_cast<Eigen::Index>(i);
+    relative.push_back((a.descriptors.col(c) - b.descriptors.col(c)).norm() / a.descriptors.col(c).norm());
+  }
+  std::sort(relative.begin(), relative.end());
+  EXPECT_LT(relative[relative.size() / 2], 1e-4f);
+  EXPECT_LT(relative[relative.size() * 95 / 100], 0.02f);
+  // Each point's nearest descriptor in the moved copy is its own.
+  const std::vector<FeatureMatch> matches = match_features(a, b);
+  const auto own = std::count_if(matches.begin(), matches.end(),
+                                 [](const FeatureMatch& m) { return m.source == m.target; });
+  EXPECT_GT(static_cast<double>(own), 0.95 * static_cast<double>(a.count_valid()));
 }
 
 TEST(Fpfh, DescribesShapeNotPosition) {

@@ -26,8 +26,10 @@ namespace recal {
 
 struct GlobalRegistrationOptions {
   /// Sampling scale [m]: the voxel edge of the downsampling and the unit in which the lengths left at 0 below are
-  /// chosen. A work cell seen by a Kinect-class camera: 1-2 cm; the Stanford bunny: 5 mm.
-  float voxel_m = 0.01f;
+  /// chosen. It must be at least the clouds' point spacing (else normals and descriptors lack neighbours). A work
+  /// cell seen by a Kinect-class camera: 2 cm (1 cm is about 7 times slower, see docs/GLOBAL_REGISTRATION.md); the
+  /// Stanford bunny scans (6 mm spacing): 6 mm.
+  float voxel_m = 0.02f;
   bool downsample = true;           ///< false: use the clouds as they are (already sparse), voxel_m still sets scale
   float normal_radius_m = 0;        ///< neighbourhood of the normal fit [m]; 0: 2 x voxel_m
   int normal_k = 30;                ///< at most this many neighbours for a normal
