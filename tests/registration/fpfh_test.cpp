@@ -48,6 +48,18 @@ PointCloud make_shapes(unsigned seed, std::vector<int>* labels = nullptr) {
   return cloud;
 }
 
+// |a_i - b_i| / |a_i| over the points with a descriptor in both, ascending.
+std::vector<float> sorted_relative_differences(const FpfhFeatures& a, const FpfhFeatures& b) {
+  std::vector<float> out;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!a.valid[i] || !b.valid[i]) continue;
+    const auto c = static_cast<Eigen::Index>(i);
+    out.push_back((a.descriptors.col(c) - b.descriptors.col(c)).norm() / a.descriptors.col(c).norm());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 TEST(PairFeature, MatchesHandComputedAngles) {
   PairFeature f;
   // n_b tilted 45 degrees towards +x about y: the Darboux frame is u = z, v = y, w = -x.
@@ -120,16 +132,10 @@ TEST(Fpfh, InvariantToRigidMotion) {
   ASSERT_EQ(a.valid, b.valid);
   ASSERT_GT(a.count_valid(), cloud.size() * 9 / 10);
   // Rounding of the moved coordinates may move a neighbour across the radius or an angle across a bin edge: allow a
-  // few such points, but the typical difference must be tiny against the descriptor norm (~100).
-  std::vector<float> differences;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (!a.valid[i]) continue;
-    const auto c = static_cast<Eigen::Index>(i);
-    differences.push_back((a.descriptors.col(c) - b.descriptors.col(c)).norm());
-  }
-  std::sort(differences.begin(), differences.end());
-  EXPECT_LT(differences[differences.size() / 2], 1e-3f);
-  EXPECT_LT(differences[differences.size() * 99 / 100], 2.0f);
+  // few such points, but the typical difference must be tiny against the descriptor norm (~170).
+  const std::vector<float> differences = sorted_relative_differences(a, b);
+  EXPECT_LT(differences[differences.size() / 2], 1e-5f);
+  EXPECT_LT(differences[differences.size() * 99 / 100], 0.01f);
 }
 
 TEST(Fpfh, InvariantToRigidMotionOnTheBunnyWithEstimatedNormals) {
@@ -151,13 +157,7 @@ TEST(Fpfh, InvariantToRigidMotionOnTheBunnyWithEstimatedNormals) {
   const FpfhFeatures b = compute_fpfh(moved, options);
   ASSERT_EQ(a.valid, b.valid);
   ASSERT_GT(a.count_valid(), bunny.size() * 9 / 10);
-  std::vector<float> relative;  // |a - b| / |a|
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (!a.valid[i]) continue;
-    const auto c = static_cast<Eigen::Index>(i);
-    relative.push_back((a.descriptors.col(c) - b.descriptors.col(c)).norm() / a.descriptors.col(c).norm());
-  }
-  std::sort(relative.begin(), relative.end());
+  const std::vector<float> relative = sorted_relative_differences(a, b);
   EXPECT_LT(relative[relative.size() / 2], 1e-4f);
   EXPECT_LT(relative[relative.size() * 95 / 100], 0.02f);
   // Each point's nearest descriptor in the moved copy is its own.
