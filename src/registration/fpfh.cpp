@@ -94,9 +94,11 @@ FpfhFeatures compute_fpfh(const PointCloud& cloud, const FpfhOptions& options) {
   Eigen::MatrixXf spfh = Eigen::MatrixXf::Zero(kFpfhDims, static_cast<Eigen::Index>(n));
   std::vector<std::uint8_t> spfh_valid(n, 0);
   const int count = static_cast<int>(n);
+  // Threads only pay off past a few hundred points (each costs microseconds); below, they only add start-up cost.
+  const bool parallel = options.num_threads > 1 && count >= 512;
   const float kPiF = static_cast<float>(kPi);
 
-#pragma omp parallel for num_threads(options.num_threads) schedule(dynamic, 32)
+#pragma omp parallel for num_threads(options.num_threads) schedule(dynamic, 32) if (parallel)
   for (int ii = 0; ii < count; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (!usable[i].allFinite()) continue;
@@ -132,7 +134,7 @@ FpfhFeatures compute_fpfh(const PointCloud& cloud, const FpfhOptions& options) {
   // The smallest distance used as a weight denominator: a (near-)duplicate point must not take all the weight.
   const float min_distance = 1e-3f * options.radius_m;
 
-#pragma omp parallel for num_threads(options.num_threads) schedule(dynamic, 32)
+#pragma omp parallel for num_threads(options.num_threads) schedule(dynamic, 32) if (parallel)
   for (int ii = 0; ii < count; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (!spfh_valid[i]) continue;

@@ -126,7 +126,7 @@ std::vector<Nearest> nearest_of_each(const FpfhFeatures& queries, const FeatureI
                                      int num_threads) {
   const int count = static_cast<int>(queries.descriptors.cols());
   std::vector<Nearest> out(static_cast<std::size_t>(count));
-#pragma omp parallel num_threads(num_threads)
+#pragma omp parallel num_threads(num_threads) if (num_threads > 1 && count >= 512)
   {
     std::vector<Neighbor> hits;
 #pragma omp for schedule(dynamic, 64)

@@ -127,7 +127,7 @@ GlobalRegistrationResult register_global(const FeatureCloud& source, const Featu
   const Eigen::Isometry3f T = pose.T_target_source.cast<float>();
   const int count = static_cast<int>(source.cloud.size());
   std::vector<float> distance_sq(source.cloud.size(), -1.0f);
-#pragma omp parallel for num_threads(options.num_threads) schedule(static)
+#pragma omp parallel for num_threads(options.num_threads) schedule(static) if (options.num_threads > 1 && count >= 4096)
   for (int i = 0; i < count; ++i) {
     const auto si = static_cast<std::size_t>(i);
     if (!source.cloud.is_valid(si) || !source.cloud.points[si].allFinite()) continue;

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "recal/core/error.hpp"
@@ -142,6 +143,48 @@ TEST(GlobalRegistration, DeterministicForASeedAndAnyThreadCount) {
   ASSERT_TRUE(other.success());
   EXPECT_LT(translation_distance_m(other.T_target_source, one.T_target_source), 0.01);
   EXPECT_LT(rad_to_deg(rotation_distance_rad(other.T_target_source, one.T_target_source)), 5.0);
+}
+
+// A 40 x 40 cm height field with a dozen Gaussian bumps of 2-5 cm radius, sampled every 4 mm (10k points): large
+// enough that normals, descriptors and matching run on several threads.
+PointCloud bumpy_surface() {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> where(-0.2f, 0.2f), size(0.02f, 0.05f), height(-0.04f, 0.06f);
+  std::vector<Eigen::Vector4f> bumps;  // x, y, sigma, height
+  for (int k = 0; k < 12; ++k) bumps.emplace_back(where(rng), where(rng), size(rng), height(rng));
+  PointCloud cloud;
+  for (float x = -0.2f; x < 0.2f; x += 0.004f) {
+    for (float y = -0.2f; y < 0.2f; y += 0.004f) {
+      float z = 0;
+      for (const Eigen::Vector4f& b : bumps) {
+        const float r2 = (x - b.x()) * (x - b.x()) + (y - b.y()) * (y - b.y());
+        z += b.w() * std::exp(-r2 / (2 * b.z() * b.z()));
+      }
+      cloud.push_back({x, y, z});
+    }
+  }
+  return cloud;
+}
+
+TEST(GlobalRegistration, SameResultWithAnyThreadCountOnALargerCloud) {
+  const PointCloud source = bumpy_surface();
+  const Eigen::Isometry3d T = make_pose_rpy(0.4, -0.2, 1.4, Eigen::Vector3d(0.3, -0.6, 0.2));
+  const PointCloud target = moved_copy(source, T, 5);
+  GlobalRegistrationOptions options;
+  options.voxel_m = 0.01f;
+  options.source_viewpoint = Eigen::Vector3f(0, 0, 1);
+  options.target_viewpoint = (T * Eigen::Vector3d(0, 0, 1)).cast<float>();
+  options.num_threads = 1;
+  const GlobalRegistrationResult one = register_global(source, target, options);
+  options.num_threads = 2;
+  const GlobalRegistrationResult two = register_global(source, target, options);
+  ASSERT_TRUE(one.success()) << to_string(one.status);
+  ASSERT_GT(one.num_source_points, 1000u);
+  EXPECT_LT(max_displacement_m(one.T_target_source, T, source), 0.01);
+  EXPECT_TRUE(one.T_target_source.matrix() == two.T_target_source.matrix());
+  EXPECT_EQ(one.num_matches, two.num_matches);
+  EXPECT_EQ(one.num_inliers, two.num_inliers);
+  EXPECT_EQ(one.fitness, two.fitness);
 }
 
 TEST(GlobalRegistration, PreparedReferenceGivesTheSameResult) {
