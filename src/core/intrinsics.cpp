@@ -59,6 +59,7 @@ void Intrinsics::validate(const std::string& context) const {
 }
 
 Eigen::Vector2d Intrinsics::project(const Eigen::Vector3d& p) const {
+  if (distortion.is_zero()) return project_pinhole(p);  // rectified and ideal cameras: the hot path of association
   const Eigen::Vector2d d = distortion.distort(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
   return {fx * d.x() + cx, fy * d.y() + cy};
 }
