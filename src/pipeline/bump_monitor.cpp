@@ -113,7 +113,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   PointCloud source;
   source.points.resize(pixels_.size());
-  std::size_t quiet_compared = 0, quiet_agreeing = 0;
+  std::size_t quiet_compared = 0, quiet_agreeing = 0, far_behind = 0;
   ConsistencyCounts& counts = observation.counts;
   const ConsistencyOptions& c = options_.consistency;
   for (std::size_t k = 0; k < pixels_.size(); ++k) {
@@ -128,17 +128,20 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
     const Eigen::Vector3f p(rays.x()[i] * z, rays.y()[i] * z, z);
     source.points[k] = p;
     const Eigen::Vector3f& q = target_.points[k];
-    const double tau = c.noise_factor * kinect_axial_sigma_m(q.z()) + c.margin_m;
-    const double r = target_.normals[k].dot(p - q);
+    double r = 0;
     ++counts.compared;
-    if (std::abs(r) <= tau) {
-      ++counts.consistent;
-      counts.sum_sq_residual_m2 += r * r;
-    } else if (z < q.z()) {
-      ++counts.in_front;
-    } else {
-      ++counts.behind;
+    switch (classify_depth(p, q, target_.normals[k], calibration.camera.fx, c, r)) {
+      case DepthRelation::kConsistent:
+        ++counts.consistent;
+        counts.sum_sq_residual_m2 += r * r;
+        break;
+      case DepthRelation::kNearMiss: ++counts.near_miss; break;
+      case DepthRelation::kUnrelated:
+        ++counts.unrelated;
+        far_behind += z > q.z();  // people are only ever in front; the scene itself behind means it moved
+        break;
     }
+    const double tau = c.tau_m(q.z());
     const float previous = previous_depth_m_[k];
     if (previous == previous) {
       ++quiet_compared;
@@ -150,12 +153,13 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
   source.height = 1;
   counts.outside = pixels_.size() - counts.compared;
 
-  const std::size_t visible = counts.consistent + counts.behind;
-  const bool occluded =
-      pixels_.empty() || static_cast<double>(visible) < options_.min_visible_fraction * static_cast<double>(pixels_.size());
+  const std::size_t visible = counts.consistent + counts.near_miss + far_behind;
+  const bool occluded = pixels_.empty() || static_cast<double>(visible) <
+                                               options_.min_visible_fraction * static_cast<double>(pixels_.size());
 
   if (!occluded) {
-    const double behind_fraction = static_cast<double>(counts.behind) / static_cast<double>(visible);
+    const double disagreeing =
+        static_cast<double>(counts.near_miss + far_behind) / static_cast<double>(visible);
     // The motion that explains the differences: a few Gauss-Newton steps of the registration loop with same-pixel
     // pairs; the Tukey scale is a few sensor sigmas, so occluders have no weight at all.
     const PointToPlaneModel model;
@@ -184,7 +188,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
         observation.translation_m > options_.min_translation_m && z_translation > options_.significance;
     const bool significant_rotation =
         observation.rotation_deg > options_.min_rotation_deg && z_rotation > options_.significance;
-    observation.moved = behind_fraction > options_.max_behind_fraction || significant_translation ||
+    observation.moved = disagreeing > options_.max_disagreeing_fraction || significant_translation ||
                         significant_rotation;
   }
 

@@ -153,9 +153,11 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
       room.stride = 4;
       room.reference_mask = &reference_.workspace_mask();
       room.invert_mask = true;
-      const ConsistencyCounts counts =
+      result.room_at_identity =
           compare_with_reference(cloud, Eigen::Isometry3d::Identity(), reference_.cloud(), camera, room);
-      if (counts.compared >= 500 && counts.agreement() >= options_.verdict.min_agreement) {
+      const ConsistencyCounts& counts = result.room_at_identity;
+      if (counts.compared >= 500 && counts.agreement() >= options_.verdict.min_agreement &&
+          counts.tile_agreement() >= options_.verdict.min_tile_agreement) {
         result.mode = MotionMode::kBenchMoved;
       }
     }
@@ -234,11 +236,13 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
     return reject(RejectReason::kLowOverlap, "only " + std::to_string(c.compared) + " current points (" +
                                                  format(100 * overlap, 1) + "%) land on the reference");
   }
-  if (c.agreement() < limits.min_agreement) {
+  if (c.agreement() < limits.min_agreement || c.tile_agreement() < limits.min_tile_agreement) {
     return reject(RejectReason::kDisagreement,
-                  "only " + format(100 * c.agreement(), 1) + "% of the comparable depth agrees with the reference " +
-                      "(" + std::to_string(c.behind) + " points lie behind the reference surface), at least " +
-                      format(100 * limits.min_agreement, 0) + "% needed");
+                  format(100 * c.agreement(), 1) + "% of the comparable depth and " +
+                      format(100 * c.tile_agreement(), 0) + "% of the image tiles agree with the reference (" +
+                      std::to_string(c.near_miss) + " near misses); at least " +
+                      format(100 * limits.min_agreement, 0) + "% and " + format(100 * limits.min_tile_agreement, 0) +
+                      "% are needed");
   }
   if (result.fine.inlier_rmse_m > limits.max_rmse_noise_ratio * result.expected_noise_m) {
     return reject(RejectReason::kHighResidual, "inlier RMSE " + format(1e3 * result.fine.inlier_rmse_m, 2) +
@@ -259,7 +263,8 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   }
   result.accepted = true;
   result.reason = RejectReason::kNone;
-  result.explanation = format(100 * c.agreement(), 1) + "% of the depth agrees, inlier RMSE " +
+  result.explanation = format(100 * c.agreement(), 1) + "% of the depth and " +
+                       format(100 * c.tile_agreement(), 0) + "% of the tiles agree, inlier RMSE " +
                        format(1e3 * result.fine.inlier_rmse_m, 2) + " mm, uncertainty " +
                        format(1e3 * result.translation_sigma_m, 3) + " mm / " +
                        format(result.rotation_sigma_deg, 4) + " deg";

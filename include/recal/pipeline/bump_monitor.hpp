@@ -3,14 +3,15 @@
 //
 // At construction it samples the reference on a grid (every `stride`-th pixel) where the reference has a point and
 // a normal. Per frame it reads the current depth at the same pixels and
-//   1. counts, at the identity pose, how many samples agree with the reference surface, lie in front of it
-//      (people, new objects: ignored) or behind it (the camera or the bench moved, or an object left);
+//   1. classifies, at the identity pose, each sample against the reference surface (depth_consistency.hpp):
+//      consistent, a near miss (what a motion produces), or unrelated - in front (people, new objects: ignored) or
+//      far behind (the scene itself moved a lot);
 //   2. estimates the small motion that explains the differences with the registration loop itself
 //      (point-to-plane, each sample paired with its own pixel, Tukey kernel with the sensor's noise scale), so a
 //      person covering part of the view pulls nothing, and reads the motion's uncertainty from the loop's covariance.
 // A frame is `moved` when the motion is both above the floor (min_translation_m / min_rotation_deg) and
-// significant (z-score above `significance`), or when so much of the scene lies behind the reference that the
-// motion is too large for the linear estimate. A move is confirmed after `confirm_frames` moved frames in a row;
+// significant (z-score above `significance`), or when so much of the visible scene disagrees (near misses and far
+// behind) that the motion is too large for the linear estimate. A move is confirmed after `confirm_frames` moved frames in a row;
 // after that, the scene is `settled` once `quiet_frames` consecutive frames agree with each other, and that frame
 // is the one to recalibrate on.
 //
@@ -32,10 +33,10 @@ struct MonitorOptions {
   double min_translation_m = 0.001; ///< motions below both floors count as static [m]
   double min_rotation_deg = 0.05;   ///< [deg]
   double significance = 6.0;        ///< z-score of the motion estimate needed to call it real
-  /// Fraction of compared samples behind the reference surface beyond which the frame counts as moved even if the
-  /// linear estimate cannot say by how much.
-  double max_behind_fraction = 0.15;
-  /// Fraction of samples that must be comparable (valid in both, not hidden by something in front) for a decision;
+  /// Fraction of the visible samples (consistent, near misses, far behind) that disagree beyond which the frame
+  /// counts as moved even if the linear estimate cannot say by how much.
+  double max_disagreeing_fraction = 0.15;
+  /// Fraction of samples that must be visible (valid in both, not hidden by something in front) for a decision;
   /// fewer: `occluded`, which is never a move.
   double min_visible_fraction = 0.2;
   int confirm_frames = 2;           ///< moved frames in a row that confirm a move

@@ -39,7 +39,8 @@ std::string to_string(CoarseSource source);
 
 /// Limits of the verdict. Every one must hold for a result to be accepted.
 struct VerdictThresholds {
-  double min_agreement = 0.90;             ///< consistent / (consistent + behind), depth_consistency.hpp
+  double min_agreement = 0.90;             ///< consistent / (consistent + near misses), depth_consistency.hpp
+  double min_tile_agreement = 0.80;        ///< fraction of judged reference tiles that agree
   double min_overlap_fraction = 0.25;      ///< compared points / valid current points
   std::size_t min_compared_points = 3000;  ///< compared points (at the verdict's stride)
   double max_rmse_noise_ratio = 2.0;       ///< inlier RMSE / expected sensor noise at the median depth
@@ -102,6 +103,7 @@ struct RecalibrationResult {
   double expected_noise_m = 0;       ///< sensor sigma at the reference's median depth [m]
   double translation_sigma_m = 0;    ///< sqrt of the largest eigenvalue of the translation covariance [m]
   double rotation_sigma_deg = 0;     ///< same for the rotation block [deg]
+  ConsistencyCounts room_at_identity;  ///< auto mode: the room outside the workspace before any motion
   RecalibrationTimings timings;
 };
 
