@@ -119,20 +119,22 @@ Surface shade(const Prepared& p, const CastHit& hit, double rx, double ry, const
               double focal_px) {
   Surface s;
   const Eigen::Vector3d d(rx, ry, 1.0);
-  const double d_norm = d.norm();
+  const double d_squared = d.squaredNorm();
+  const double inv_d_norm = 1.0 / std::sqrt(d_squared);
   s.z = hit.t;
   s.normal_camera = p.R_camera_shape * hit.local.normal;
-  s.cos_theta = std::min(1.0, std::abs(s.normal_camera.dot(d)) / d_norm);
-  const double range = hit.t * d_norm;
+  s.cos_theta = std::min(1.0, std::abs(s.normal_camera.dot(d)) * inv_d_norm);
+  const double range = hit.t / inv_d_norm;
   // The pixel's footprint on the surface: range / focal length, stretched by the slant (geometric mean of the
   // two axes of the footprint ellipse).
-  const double footprint = range / focal_px / std::sqrt(std::max(s.cos_theta, 0.05));
+  const double footprint = range / (focal_px * std::sqrt(std::max(s.cos_theta, 0.05)));
   const double albedo = p.texture.albedo(hit.local.s, hit.local.u, footprint);
-  // Active illumination: Lambertian return albedo cos(theta) / r^2, with fall-off away from the optical axis
-  // (cos(alpha) = 1 / |d|).
-  const double falloff = sensor.ir_falloff_exponent == 2.0 ? 1.0 / (d_norm * d_norm)
-                                                           : std::pow(1.0 / d_norm, sensor.ir_falloff_exponent);
-  s.amplitude = sensor.ir_gain * albedo * s.cos_theta / (range * range) * falloff;
+  // Active illumination: Lambertian return albedo cos(theta) / r^2, with fall-off cos(alpha)^n away from the
+  // optical axis (cos(alpha) = 1 / |d|).
+  const double lambert = sensor.ir_gain * albedo * s.cos_theta;
+  s.amplitude = sensor.ir_falloff_exponent == 2.0
+                    ? lambert / (range * range * d_squared)
+                    : lambert / (range * range) * std::pow(inv_d_norm, sensor.ir_falloff_exponent);
   return s;
 }
 
@@ -244,11 +246,16 @@ RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3
   std::vector<std::uint32_t> tile_begin(tile_bounds_.size() + 1, 0);
   std::vector<std::uint16_t> tile_ids;
   tile_ids.reserve(tile_bounds_.size() * 8);
+  std::vector<TileBounds> prim_bounds(prims.size());  // compact copy: the culling loop touches nothing else
+  for (std::size_t k = 0; k < prims.size(); ++k) {
+    prim_bounds[k] = TileBounds{static_cast<float>(prims[k].x0), static_cast<float>(prims[k].x1),
+                                static_cast<float>(prims[k].y0), static_cast<float>(prims[k].y1)};
+  }
   for (std::size_t t = 0; t < tile_bounds_.size(); ++t) {
     const TileBounds& b = tile_bounds_[t];
     const std::size_t first = tile_ids.size();
     for (std::size_t k = 0; k < prims.size(); ++k) {
-      const Prepared& p = prims[k];
+      const TileBounds& p = prim_bounds[k];
       if (p.x1 < b.x0 || p.x0 > b.x1 || p.y1 < b.y0 || p.y0 > b.y1) continue;
       tile_ids.push_back(static_cast<std::uint16_t>(k));
     }
@@ -306,20 +313,18 @@ RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3
     result.mixed_mask = GrayImage(width, height, 0);
   }
   const double sigma_lateral = sensor.lateral_noise_px;
+  const std::uint64_t frame_stream = hash_keys(options.seed, options.frame_key);  // per-pixel streams branch off it
   const bool check_edges = sensor.flying_pixels || sigma_lateral > 0.0;
 
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
-      RandomStream random(hash_keys(options.seed, options.frame_key, i));
-      // Draw every variate in a fixed order so that one setting never reshuffles another's noise.
-      double lateral_u, lateral_v, depth_variate, ir_variate;
-      random.gaussian_pair(lateral_u, lateral_v);
+      RandomStream random = RandomStream::from_mixed(hash_keys(frame_stream, i));
+      // Variates are drawn in a fixed order, so one setting never reshuffles another's noise.
+      double depth_variate, ir_variate;
       random.gaussian_pair(depth_variate, ir_variate);
       const double filter_variate = random.uniform();
-      const double jitter_u = std::clamp(sigma_lateral * lateral_u, -3 * sigma_lateral, 3 * sigma_lateral);
-      const double jitter_v = std::clamp(sigma_lateral * lateral_v, -3 * sigma_lateral, 3 * sigma_lateral);
 
       const std::size_t tile = tile_of(u, v);
       const std::uint16_t* ids = tile_ids.data() + tile_begin[tile];
@@ -343,6 +348,14 @@ RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3
             }
           }
         }
+      }
+
+      // Lateral jitter is drawn last and only where it is used (edge pixels).
+      double jitter_u = 0.0, jitter_v = 0.0;
+      if (edge && sigma_lateral > 0.0) {
+        random.gaussian_pair(jitter_u, jitter_v);
+        jitter_u = std::clamp(sigma_lateral * jitter_u, -3 * sigma_lateral, 3 * sigma_lateral);
+        jitter_v = std::clamp(sigma_lateral * jitter_v, -3 * sigma_lateral, 3 * sigma_lateral);
       }
 
       bool hit = prim_centre >= 0;

@@ -37,6 +37,13 @@ constexpr double to_unit(std::uint64_t h) { return static_cast<double>(h >> 11) 
 class RandomStream {
  public:
   constexpr explicit RandomStream(std::uint64_t key) : key_(mix64(key)) {}
+  /// A stream whose key is already well mixed (e.g. the output of hash_keys): skips one mixing round, for the
+  /// per-pixel streams of the renderer.
+  static constexpr RandomStream from_mixed(std::uint64_t mixed_key) {
+    RandomStream r(0);
+    r.key_ = mixed_key;
+    return r;
+  }
 
   constexpr std::uint64_t next_u64() { return mix64(key_ + 0x9e3779b97f4a7c15ULL * ++counter_); }
   /// Uniform in [0, 1).
