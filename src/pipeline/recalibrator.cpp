@@ -143,7 +143,37 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
                                                    " are needed");
   }
 
-  // Mode: the bench moved when the room outside the workspace still agrees with the reference as it is.
+  // Coarse, over the whole frame first (a bench-moved mode asked for uses the workspace's keypoints only).
+  stage = Clock::now();
+  Eigen::Isometry3d initial = Eigen::Isometry3d::Identity();
+  result.coarse_source = CoarseSource::kIdentity;
+  auto coarse_from_keypoints = [&](bool workspace_only) {
+    const KeypointRegistrationResult keypoints = reference_.keypoint_registration().estimate(
+        workspace_only ? reference_.workspace_keypoints() : reference_.keypoints(), current, calibration);
+    result.keypoint_status = keypoints.status;
+    result.keypoint_inliers = keypoints.inlier_count();
+    if (keypoints.ok()) {
+      initial = keypoints.T_reference_current;
+      result.coarse_source = CoarseSource::kKeypoints;
+    }
+  };
+  if (options_.initial_T_reference_current) {
+    initial = *options_.initial_T_reference_current;
+    result.coarse_source = CoarseSource::kInitialGuess;
+  } else {
+    if (options_.use_keypoints && reference_.has_keypoints()) {
+      coarse_from_keypoints(options_.mode == MotionMode::kBenchMoved);
+    }
+    if (result.coarse_source == CoarseSource::kIdentity && options_.gravity_current) {
+      initial = gravity_guess(*options_.gravity_current, calibration.T_world_camera);
+      result.coarse_source = CoarseSource::kGravity;
+    }
+  }
+  result.timings.coarse_ms = ms_since(stage);
+
+  // Mode. The bench moved (and the room did not) when the room outside the workspace agrees with the reference as
+  // it is and, if a motion was estimated, better than it does under that motion: a floor alone agrees with both
+  // when the camera slid parallel to it.
   stage = Clock::now();
   result.mode = options_.mode;
   if (result.mode == MotionMode::kAuto) {
@@ -155,42 +185,29 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
       room.invert_mask = true;
       result.room_at_identity =
           compare_with_reference(cloud, Eigen::Isometry3d::Identity(), reference_.cloud(), camera, room);
-      const ConsistencyCounts& counts = result.room_at_identity;
-      if (counts.compared >= 500 && counts.agreement() >= options_.verdict.min_agreement &&
-          counts.tile_agreement() >= options_.verdict.min_tile_agreement) {
+      const ConsistencyCounts& still = result.room_at_identity;
+      bool bench_moved = still.compared >= 500 && still.agreement() >= options_.verdict.min_agreement &&
+                         still.tile_agreement() >= options_.verdict.min_tile_agreement;
+      const bool estimated = result.coarse_source != CoarseSource::kIdentity;
+      if (bench_moved && estimated) {
+        const ConsistencyCounts moved = compare_with_reference(cloud, initial, reference_.cloud(), camera, room);
+        bench_moved = static_cast<double>(still.consistent) > 1.2 * static_cast<double>(moved.consistent);
+      }
+      if (bench_moved) {
         result.mode = MotionMode::kBenchMoved;
+        // The whole-frame keypoints may have locked onto the static room: estimate from the bench's own.
+        if (result.coarse_source == CoarseSource::kKeypoints) {
+          const auto again = Clock::now();
+          coarse_from_keypoints(true);
+          result.timings.coarse_ms += ms_since(again);
+        }
       }
     }
   }
   const bool bench = result.mode == MotionMode::kBenchMoved;
   const PointCloud& target = bench ? reference_.workspace_cloud() : reference_.cloud();
-  result.timings.mode_ms = ms_since(stage);
-
-  // Coarse.
-  stage = Clock::now();
-  Eigen::Isometry3d initial = Eigen::Isometry3d::Identity();
-  result.coarse_source = CoarseSource::kIdentity;
-  if (options_.initial_T_reference_current) {
-    initial = *options_.initial_T_reference_current;
-    result.coarse_source = CoarseSource::kInitialGuess;
-  } else {
-    if (options_.use_keypoints && reference_.has_keypoints()) {
-      const KeypointRegistrationResult keypoints = reference_.keypoint_registration().estimate(
-          bench ? reference_.workspace_keypoints() : reference_.keypoints(), current, calibration);
-      result.keypoint_status = keypoints.status;
-      result.keypoint_inliers = keypoints.inlier_count();
-      if (keypoints.ok()) {
-        initial = keypoints.T_reference_current;
-        result.coarse_source = CoarseSource::kKeypoints;
-      }
-    }
-    if (result.coarse_source == CoarseSource::kIdentity && options_.gravity_current) {
-      initial = gravity_guess(*options_.gravity_current, calibration.T_world_camera);
-      result.coarse_source = CoarseSource::kGravity;
-    }
-  }
   result.T_reference_current_coarse = initial;
-  result.timings.coarse_ms = ms_since(stage);
+  result.timings.mode_ms = ms_since(stage);
 
   // Fine.
   stage = Clock::now();

@@ -1,0 +1,107 @@
+#include <gtest/gtest.h>
+
+#include "recal/core/error.hpp"
+#include "recal/pipeline/recalibrator.hpp"
+#include "scenario_fixture.hpp"
+
+namespace recal {
+namespace {
+
+using testing::make_pipeline_scenario;
+using testing::rotation_error_deg;
+using testing::translation_error_m;
+
+struct Case {
+  const char* scenario;
+  const char* variant;
+  MotionMode expected_mode;  ///< kAuto: nothing moved, either mode is right
+};
+
+class AcceptedScenario : public ::testing::TestWithParam<Case> {};
+
+// Every camera bump and bench shift of the study's range is accepted and within a millimetre and 0.05 degree
+// (the product targets are 0.5 mm / 0.02 deg median; single scenarios get a margin).
+TEST_P(AcceptedScenario, IsAcceptedAndCorrect) {
+  const Case c = GetParam();
+  const auto s = make_pipeline_scenario(c.scenario, c.variant, 7);
+  const Recalibrator recalibrator(*s.reference);
+  const RecalibrationResult r = recalibrator.recalibrate(s.current());
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  if (c.expected_mode != MotionMode::kAuto) EXPECT_EQ(r.mode, c.expected_mode);
+  EXPECT_LT(translation_error_m(r.T_reference_current, s.truth()), 0.001);
+  EXPECT_LT(rotation_error_deg(r.T_reference_current, s.truth()), 0.05);
+  // The new extrinsic is the true pose of the current camera in the (bench) world frame.
+  const Eigen::Isometry3d& true_pose = s.scenario.current.frames[0].truth.T_world_camera;
+  EXPECT_LT(translation_distance_m(r.T_world_camera, true_pose), 0.001);
+  EXPECT_EQ(r.fine.degeneracy.degenerate_dofs, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Pipeline, AcceptedScenario,
+    ::testing::Values(Case{"camera-bump", "x5", MotionMode::kCameraMoved},
+                      Case{"camera-bump", "x20", MotionMode::kCameraMoved},
+                      Case{"camera-bump", "z11", MotionMode::kCameraMoved},
+                      Case{"camera-bump", "rot-large", MotionMode::kCameraMoved},
+                      Case{"camera-bump", "tx=0.002,rz_deg=0.1", MotionMode::kCameraMoved},
+                      Case{"bench-shift", "", MotionMode::kBenchMoved},
+                      Case{"people", "", MotionMode::kAuto},
+                      Case{"keypoints-xy", "", MotionMode::kCameraMoved}),
+    [](const ::testing::TestParamInfo<Case>& param) {
+      std::string name = std::string(param.param.scenario) + "_" + param.param.variant;
+      for (char& ch : name) {
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      }
+      return name;
+    });
+
+// An empty flat table moved by hand: sliding along its plane is unobservable; the answer is a rejection that says
+// so, never a pose.
+TEST(Recalibrator, EmptyTableMovedIsRejectedAsDegenerate) {
+  const auto s = make_pipeline_scenario("no-people", "", 3);
+  const Recalibrator recalibrator(*s.reference);
+  const RecalibrationResult r = recalibrator.recalibrate(s.current());
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason, RejectReason::kDegenerate) << r.explanation;
+  EXPECT_NE(r.explanation.find("translation"), std::string::npos);
+}
+
+TEST(Recalibrator, AllInvalidDepthIsTooFewPoints) {
+  const auto s = make_pipeline_scenario("static", "", 1);
+  Frame blank = s.current();
+  std::fill(blank.depth.pixels.begin(), blank.depth.pixels.end(), 0);
+  const RecalibrationResult r = Recalibrator(*s.reference).recalibrate(blank);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason, RejectReason::kTooFewPoints);
+}
+
+TEST(Recalibrator, FrameOfAnotherSizeIsBadInput) {
+  const auto s = make_pipeline_scenario("static", "", 1);
+  Frame small;
+  small.depth = DepthImage(320, 240, 1000);
+  EXPECT_THROW(Recalibrator(*s.reference).recalibrate(small), Error);
+}
+
+// A user's guess replaces the keypoints; gravity alone recovers a pure tilt well enough for the dense stage.
+TEST(Recalibrator, InitialGuessAndGravity) {
+  const auto s = make_pipeline_scenario("camera-bump", "tx=0.01,rx_deg=3", 5);
+  RecalibrationOptions guess;
+  guess.initial_T_reference_current = Eigen::Isometry3d::Identity();
+  const RecalibrationResult from_guess = Recalibrator(*s.reference, guess).recalibrate(s.current());
+  EXPECT_EQ(from_guess.coarse_source, CoarseSource::kInitialGuess);
+  ASSERT_TRUE(from_guess.accepted) << from_guess.explanation;
+  EXPECT_LT(translation_error_m(from_guess.T_reference_current, s.truth()), 0.001);
+
+  RecalibrationOptions gravity;
+  gravity.use_keypoints = false;
+  // The true down direction in the current camera: world -z seen through the true current pose.
+  const Eigen::Isometry3d& T_world_current = s.scenario.current.frames[0].truth.T_world_camera;
+  gravity.gravity_current = T_world_current.linear().transpose() * Eigen::Vector3d(0, 0, -1);
+  const RecalibrationResult from_gravity = Recalibrator(*s.reference, gravity).recalibrate(s.current());
+  EXPECT_EQ(from_gravity.coarse_source, CoarseSource::kGravity);
+  EXPECT_LT(rotation_error_deg(from_gravity.T_reference_current_coarse, s.truth()), 0.5);
+  ASSERT_TRUE(from_gravity.accepted) << from_gravity.explanation;
+  EXPECT_LT(rotation_error_deg(from_gravity.T_reference_current, s.truth()), 0.05);
+}
+
+}  // namespace
+}  // namespace recal
