@@ -27,7 +27,9 @@ TEST_P(AcceptedScenario, IsAcceptedAndCorrect) {
   const Recalibrator recalibrator(*s.reference);
   const RecalibrationResult r = recalibrator.recalibrate(s.current());
   ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
-  if (c.expected_mode != MotionMode::kAuto) EXPECT_EQ(r.mode, c.expected_mode);
+  if (c.expected_mode != MotionMode::kAuto) {
+    EXPECT_EQ(r.mode, c.expected_mode);
+  }
   EXPECT_LT(translation_error_m(r.T_reference_current, s.truth()), 0.001);
   EXPECT_LT(rotation_error_deg(r.T_reference_current, s.truth()), 0.05);
   // The new extrinsic is the true pose of the current camera in the (bench) world frame.
