@@ -9,5 +9,6 @@ Command add_version_command(CLI::App& parent);
 Command add_info_command(CLI::App& parent);
 Command add_convert_command(CLI::App& parent);
 Command add_simulate_command(CLI::App& parent);
+Command add_recalibrate_command(CLI::App& parent);
 
 }  // namespace recal::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       add_info_command(app),
       add_convert_command(app),
       add_simulate_command(app),
+      add_recalibrate_command(app),
   };
 
   try {

@@ -1,0 +1,95 @@
+#include "pipeline_options.hpp"
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include "recal/core/error.hpp"
+#include "recal/features/feature_config.hpp"
+#include "recal/io/calibration_io.hpp"
+#include "recal/pipeline/reference_recording.hpp"
+
+namespace recal::cli {
+
+namespace {
+
+Eigen::Isometry3d read_initial_guess(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw Error(file, "cannot open the initial guess");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(file, std::string("not valid JSON: ") + e.what());
+  }
+  if (j.is_object()) {
+    if (!j.contains("T_reference_current")) throw Error(file, "missing field T_reference_current");
+    return pose_from_json(j["T_reference_current"], file + ": T_reference_current");
+  }
+  return pose_from_json(j, file);
+}
+
+Eigen::Vector3d parse_gravity(const std::string& text) {
+  std::istringstream s(text);
+  Eigen::Vector3d g;
+  char comma1 = 0, comma2 = 0;
+  if (!(s >> g.x() >> comma1 >> g.y() >> comma2 >> g.z()) || comma1 != ',' || comma2 != ',' || !g.allFinite() ||
+      g.norm() == 0) {
+    throw Error("--gravity must be three finite numbers ax,ay,az, not all zero (got '" + text + "')",
+                ErrorKind::kUsage);
+  }
+  return g;
+}
+
+}  // namespace
+
+void add_pipeline_options(CLI::App& app, PipelineOptions& o) {
+  app.add_option("--reference", o.reference, "Recording taken at calibration time")->required();
+  app.add_option("--calibration", o.calibration,
+                 "Calibration to recalibrate (default: the reference recording's calibration.json)");
+  app.add_option("--reference-frames", o.reference_frames,
+                 "Reference frames to combine (per-pixel median; drops people who walked through)")
+      ->check(CLI::Range(1, 100));
+  app.add_option("--init", o.init, "Initial guess: JSON with T_reference_current (4x4 row-major); skips keypoints");
+  app.add_option("--gravity", o.gravity,
+                 "Gravity measured by an accelerometer in the current camera frame, pointing down (ax,ay,az): "
+                 "fixes roll and pitch of the initial guess when keypoints fail");
+  app.add_option("--mode", o.mode, "What moved")->check(CLI::IsMember({"auto", "camera-moved", "bench-moved"}));
+  app.add_option("--method", o.method, "Dense registration method")
+      ->check(CLI::IsMember({"icp", "nicp", "gicp", "ndt", "symmetric"}));
+  app.add_option("--detector", o.detector,
+                 "IR keypoint detector of the coarse stage, e.g. orb, surf, akaze:max_features=800 (default: the "
+                 "calibration's keypoint_detector, else orb)");
+  app.add_flag("--no-keypoints", o.no_keypoints, "Skip the keypoint stage (small motions, or --gravity)");
+  app.add_option("--threads", o.threads, "Threads")->check(CLI::Range(1, 256));
+}
+
+PreparedReference prepare_reference(const PipelineOptions& o) {
+  PreparedReference prepared;
+  prepared.recording = std::make_unique<RecordingReader>(o.reference);
+  std::optional<Calibration> calibration;
+  if (!o.calibration.empty()) calibration = read_calibration(o.calibration);
+  const Calibration& used = calibration ? *calibration : prepared.recording->calibration();
+  ReferenceOptions options;
+  options.num_threads = o.threads;
+  options.prepare_keypoints = !o.no_keypoints && o.init.empty();
+  const std::string detector = !o.detector.empty() ? o.detector : used.keypoint_detector.value_or("");
+  if (!detector.empty()) options.keypoints.features = parse_feature_config(detector);
+  const auto start = std::chrono::steady_clock::now();
+  prepared.model = load_reference_model(*prepared.recording, calibration, options, o.reference_frames);
+  prepared.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return prepared;
+}
+
+RecalibrationOptions recalibration_options(const PipelineOptions& o) {
+  RecalibrationOptions options;
+  options.mode = parse_motion_mode(o.mode);
+  options.method = parse_registration_method(o.method);
+  options.use_keypoints = !o.no_keypoints;
+  options.num_threads = o.threads;
+  if (!o.init.empty()) options.initial_T_reference_current = read_initial_guess(o.init);
+  if (!o.gravity.empty()) options.gravity_current = parse_gravity(o.gravity);
+  return options;
+}
+
+}  // namespace recal::cli

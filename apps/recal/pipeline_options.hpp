@@ -1,0 +1,40 @@
+#pragma once
+// The flags recalibrate and monitor share: where the reference is and how the pipeline runs.
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cli.hpp"
+#include "recal/io/recording.hpp"
+#include "recal/pipeline/recalibrator.hpp"
+
+namespace recal::cli {
+
+struct PipelineOptions {
+  std::string reference;
+  std::string calibration;  ///< empty: the reference recording's calibration.json
+  std::size_t reference_frames = 5;
+  std::string init;         ///< JSON file with T_reference_current
+  std::string gravity;      ///< "ax,ay,az"
+  std::string mode = "auto";
+  std::string method = "nicp";
+  std::string detector;     ///< empty: the calibration's keypoint_detector, else orb
+  bool no_keypoints = false;
+  int threads = 1;
+};
+
+void add_pipeline_options(CLI::App& app, PipelineOptions& options);
+
+struct PreparedReference {
+  std::unique_ptr<RecordingReader> recording;
+  std::unique_ptr<ReferenceModel> model;
+  double build_ms = 0;  ///< building the model (once per calibration, not part of a recalibration)
+};
+
+/// Opens the reference recording and builds its model. Throws recal::Error for bad input.
+PreparedReference prepare_reference(const PipelineOptions& options);
+/// The recalibration settings the flags describe. Throws recal::Error for bad flags.
+RecalibrationOptions recalibration_options(const PipelineOptions& options);
+
+}  // namespace recal::cli

@@ -1,0 +1,113 @@
+// recal recalibrate: the new extrinsic of a bumped camera (or a moved bench) from a current frame and the
+// reference recording of calibration time, with a verdict; optionally written to the calibration store.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "pipeline_options.hpp"
+#include "recal/core/error.hpp"
+#include "recal/io/calibration_io.hpp"
+#include "recal/pipeline/calibration_store.hpp"
+#include "recal/pipeline/reference_recording.hpp"
+#include "recal/pipeline/result_json.hpp"
+
+namespace recal::cli {
+namespace {
+
+struct RecalibrateOptions {
+  PipelineOptions pipeline;
+  std::string current;
+  int frame = -1;  // -1: the current recording's first frame
+  std::string out;
+  bool json = false;
+};
+
+void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isometry3d>& truth) {
+  std::ostringstream s;
+  s << std::fixed;
+  s << (r.accepted ? "ACCEPTED" : "REJECTED") << " (" << to_string(r.reason) << "): " << r.explanation << '\n';
+  s << "  mode " << to_string(r.mode) << ", coarse from " << to_string(r.coarse_source);
+  if (r.coarse_source == CoarseSource::kKeypoints) s << " (" << r.keypoint_inliers << " inliers)";
+  s << ", fine " << to_string(r.fine.status) << " after " << r.fine.iterations << " iterations\n";
+  s << std::setprecision(2) << "  motion " << 1e3 * r.translation_change_m << " mm, " << std::setprecision(3)
+    << r.rotation_change_deg << " deg\n";
+  if (truth) {
+    s << std::setprecision(3) << "  error against ground truth " << 1e3 * translation_distance_m(r.T_reference_current, *truth)
+      << " mm, " << std::setprecision(4) << rad_to_deg(rotation_distance_rad(r.T_reference_current, *truth))
+      << " deg\n";
+  }
+  s << std::setprecision(1) << "  time " << r.timings.total_ms << " ms (prepare " << r.timings.prepare_ms
+    << ", coarse " << r.timings.coarse_ms << ", mode " << r.timings.mode_ms << ", fine " << r.timings.fine_ms
+    << ", verdict " << r.timings.verdict_ms << ")\n";
+  std::cout << s.str();
+}
+
+int run_recalibrate(const RecalibrateOptions& o) {
+  const PreparedReference reference = prepare_reference(o.pipeline);
+  const RecordingReader current(o.current);
+  check_same_camera(reference.model->calibration(), current.calibration(), (current.directory() / "calibration.json").string());
+  if (current.frame_count() == 0) throw Error(o.current, "the recording has no frames");
+  const int index = o.frame >= 0 ? o.frame : current.frame_indices().front();
+  const Frame frame = current.read_frame(index);
+
+  const Recalibrator recalibrator(*reference.model, recalibration_options(o.pipeline));
+  const RecalibrationResult result = recalibrator.recalibrate(frame);
+
+  // The true motion when the recording has ground truth (simulated and public datasets): reported, never used.
+  std::optional<Eigen::Isometry3d> truth;
+  const auto current_truth = current.ground_truth();
+  const auto reference_truth = reference.recording->ground_truth();
+  if (current_truth && reference_truth && current_truth->find(index) &&
+      reference_truth->find(reference.recording->frame_indices().front())) {
+    truth = reference_truth->find(reference.recording->frame_indices().front())->T_world_camera.inverse() *
+            current_truth->find(index)->T_world_camera;
+  }
+
+  std::string written;
+  if (result.accepted && !o.out.empty()) {
+    const CalibrationStore store(o.out);
+    store.commit(updated_calibration(reference.model->calibration(), result.T_world_camera));
+    written = o.out;
+  }
+  if (o.json) {
+    nlohmann::json j = to_json(result);
+    j["timings_ms"]["reference_model"] = reference.build_ms;
+    j["current"] = {{"recording", o.current}, {"frame", index}};
+    if (truth) {
+      j["ground_truth"] = {{"T_reference_current", pose_to_json(*truth)},
+                           {"translation_error_m", translation_distance_m(result.T_reference_current, *truth)},
+                           {"rotation_error_deg", rad_to_deg(rotation_distance_rad(result.T_reference_current, *truth))}};
+    }
+    if (!written.empty()) j["written"] = written;
+    print_json(j);
+  } else {
+    print_table(result, truth);
+    if (!written.empty()) std::cout << "  new calibration written to " << written << '\n';
+  }
+  return result.accepted ? kExitSuccess : kExitRejected;
+}
+
+}  // namespace
+
+Command add_recalibrate_command(CLI::App& parent) {
+  auto options = std::make_shared<RecalibrateOptions>();
+  Command command;
+  CLI::App* app = parent.add_subcommand(
+      "recalibrate",
+      "Re-estimate the camera's extrinsic (T_world_camera) from a current frame and the reference recording taken at\n"
+      "calibration time. Exit 0 when the new calibration is accepted, 1 when it is rejected (with the reason).");
+  add_pipeline_options(*app, options->pipeline);
+  app->add_option("--current", options->current, "Recording with the current frame")->required();
+  app->add_option("--frame", options->frame, "Frame index in the current recording (default: its first)");
+  app->add_option("--out", options->out,
+                  "Calibration file to update when accepted (atomic; the previous one is kept in "
+                  "calibration_history/ beside it)");
+  app->add_flag("--json", options->json, "Machine-readable output");
+  command.app = app;
+  command.run = [options] { return run_recalibrate(*options); };
+  return command;
+}
+
+}  // namespace recal::cli

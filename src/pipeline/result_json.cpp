@@ -1,0 +1,84 @@
+#include "recal/pipeline/result_json.hpp"
+
+#include "recal/io/calibration_io.hpp"
+
+namespace recal {
+
+namespace {
+
+nlohmann::json matrix6_to_json(const Matrix6d& M) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 6; ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < 6; ++c) row.push_back(M(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const RecalibrationResult& r) {
+  nlohmann::json directions = nlohmann::json::array();
+  for (const DegenerateDirection& d : r.fine.degeneracy.directions) directions.push_back(d.description);
+  const ConsistencyCounts& c = r.consistency;
+  return {
+      {"status", r.accepted ? "accepted" : "rejected"},
+      {"reason", to_string(r.reason)},
+      {"explanation", r.explanation},
+      {"mode", to_string(r.mode)},
+      {"T_reference_current", pose_to_json(r.T_reference_current)},
+      {"T_world_camera", pose_to_json(r.T_world_camera)},
+      {"translation_change_m", r.translation_change_m},
+      {"rotation_change_deg", r.rotation_change_deg},
+      {"confidence",
+       {{"fitness", r.fine.fitness},
+        {"inlier_rmse_m", r.fine.inlier_rmse_m},
+        {"expected_noise_m", r.expected_noise_m},
+        {"covariance_6x6", matrix6_to_json(r.fine.covariance)},
+        {"translation_sigma_m", r.translation_sigma_m},
+        {"rotation_sigma_deg", r.rotation_sigma_deg},
+        {"degenerate_dofs", r.fine.degeneracy.degenerate_dofs},
+        {"degenerate_directions", directions},
+        {"depth_agreement", c.agreement()},
+        {"tile_agreement", c.tile_agreement()},
+        {"compared_points", c.compared},
+        {"consistent_points", c.consistent},
+        {"near_misses", c.near_miss},
+        {"unrelated_points", c.unrelated}}},
+      {"coarse",
+       {{"source", to_string(r.coarse_source)},
+        {"keypoint_status", to_string(r.keypoint_status)},
+        {"keypoint_inliers", r.keypoint_inliers},
+        {"T_reference_current", pose_to_json(r.T_reference_current_coarse)}}},
+      {"fine",
+       {{"status", to_string(r.fine.status)},
+        {"criterion", to_string(r.fine.criterion)},
+        {"iterations", r.fine.iterations},
+        {"num_correspondences", r.fine.num_correspondences},
+        {"num_inliers", r.fine.num_inliers},
+        {"mse_m2", r.fine.mse_m2}}},
+      {"timings_ms",
+       {{"total", r.timings.total_ms},
+        {"prepare", r.timings.prepare_ms},
+        {"coarse", r.timings.coarse_ms},
+        {"mode", r.timings.mode_ms},
+        {"fine", r.timings.fine_ms},
+        {"verdict", r.timings.verdict_ms}}},
+  };
+}
+
+nlohmann::json to_json(const MonitorObservation& o) {
+  return {{"frame", o.frame_index},
+          {"state", to_string(o.state)},
+          {"moved", o.moved},
+          {"event", o.event},
+          {"translation_m", o.translation_m},
+          {"rotation_deg", o.rotation_deg},
+          {"z_score", o.z_score},
+          {"agreement", o.counts.agreement()},
+          {"samples", o.samples},
+          {"time_ms", o.time_ms}};
+}
+
+}  // namespace recal

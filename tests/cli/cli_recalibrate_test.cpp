@@ -1,0 +1,102 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_expect.hpp"
+#include "recal/core/pose.hpp"
+#include "recal/io/calibration_io.hpp"
+#include "recal/io/image_io.hpp"
+#include "support/test_data.hpp"
+
+namespace recal {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::expect_bad_input;
+using testing::run_cli;
+const auto q = testing::quoted;
+
+// One simulated bump for all tests of this file (rendering costs a second).
+const fs::path& bumped_cell() {
+  static testing::TempDir dir;
+  static bool made = false;
+  if (!made) {
+    const auto r = run_cli("simulate --scenario camera-bump --variant x10 --seed 5 --out " + q(dir / "cell"));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    made = true;
+  }
+  static const fs::path cell = dir / "cell";
+  return cell;
+}
+
+TEST(CliRecalibrate, AcceptsABumpAndWritesTheCalibrationWithHistory) {
+  const fs::path& cell = bumped_cell();
+  testing::TempDir out;
+  fs::copy_file(cell / "reference" / "calibration.json", out / "calibration.json");
+  const auto r = run_cli("recalibrate --reference " + q(cell / "reference") + " --current " + q(cell / "current") +
+                         " --out " + q(out / "calibration.json") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "accepted");
+  for (const char* key : {"reason", "T_reference_current", "T_world_camera", "translation_change_m",
+                          "rotation_change_deg", "confidence", "timings_ms"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  for (const char* key : {"fitness", "inlier_rmse_m", "covariance_6x6", "degenerate_dofs"}) {
+    EXPECT_TRUE(j["confidence"].contains(key)) << key;
+  }
+  EXPECT_NEAR(j["translation_change_m"].get<double>(), 0.10, 0.002);
+  EXPECT_LT(j["ground_truth"]["translation_error_m"].get<double>(), 0.001);
+  // The store wrote the new pose and kept the old calibration.
+  const Calibration written = read_calibration(out / "calibration.json");
+  EXPECT_LT(translation_distance_m(written.T_world_camera, pose_from_json(j["T_world_camera"], "output")), 1e-9);
+  ASSERT_TRUE(fs::is_directory(out / "calibration_history"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(out / "calibration_history"), fs::directory_iterator{}), 1);
+}
+
+TEST(CliRecalibrate, HumanReadableByDefault) {
+  const fs::path& cell = bumped_cell();
+  const auto r = run_cli("recalibrate --reference " + q(cell / "reference") + " --current " + q(cell / "current"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("ACCEPTED"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("error against ground truth"), std::string::npos) << r.out;
+}
+
+TEST(CliRecalibrate, RejectedResultExitsOneAndWritesNothing) {
+  const fs::path& cell = bumped_cell();
+  testing::TempDir out;
+  // A valid recording whose frame has no valid depth: computed, rejected, exit 1, no calibration written.
+  const fs::path blank = out / "blank";
+  fs::copy(cell / "current", blank, fs::copy_options::recursive);
+  const fs::path depth = blank / "depth" / "000000.png";
+  write_png16(depth, DepthImage(512, 424, 0));
+  const auto r = run_cli("recalibrate --reference " + q(cell / "reference") + " --current " + q(blank) + " --out " +
+                         q(out / "calibration.json") + " --json");
+  ASSERT_EQ(r.exit_code, 1) << r.err << r.out;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "rejected");
+  EXPECT_EQ(j["reason"], "too_few_points");
+  EXPECT_FALSE(fs::exists(out / "calibration.json"));
+}
+
+TEST(CliRecalibrate, BadInputsExitTwoNamingTheProblem) {
+  const fs::path& cell = bumped_cell();
+  const std::string base = "recalibrate --reference " + q(cell / "reference") + " --current " + q(cell / "current");
+  expect_bad_input(run_cli(base + " --gravity 1,2"), "--gravity", "three finite numbers");
+  testing::TempDir dir;
+  testing::write_file(dir / "init.json", "{\"T_reference_current\": [[1,0,0,0],[0,2,0,0],[0,0,1,0],[0,0,0,1]]}");
+  expect_bad_input(run_cli(base + " --init " + q(dir / "init.json")), "init.json", "rigid");
+  expect_bad_input(run_cli("recalibrate --reference " + q(dir / "missing") + " --current " + q(cell / "current")),
+                   "missing", "");
+  // A current recording from another camera.
+  fs::copy(cell / "current", dir / "other", fs::copy_options::recursive);
+  json calibration = json::parse(testing::read_file(dir / "other" / "calibration.json"));
+  calibration["camera"]["fx"] = 300.0;
+  testing::write_file(dir / "other" / "calibration.json", calibration.dump());
+  expect_bad_input(run_cli("recalibrate --reference " + q(cell / "reference") + " --current " + q(dir / "other")),
+                   "other", "differs from the reference");
+}
+
+}  // namespace
+}  // namespace recal
