@@ -10,5 +10,7 @@ Command add_info_command(CLI::App& parent);
 Command add_convert_command(CLI::App& parent);
 Command add_simulate_command(CLI::App& parent);
 Command add_recalibrate_command(CLI::App& parent);
+Command add_monitor_command(CLI::App& parent);
+Command add_demo_command(CLI::App& parent);
 
 }  // namespace recal::cli

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
       add_convert_command(app),
       add_simulate_command(app),
       add_recalibrate_command(app),
+      add_monitor_command(app),
+      add_demo_command(app),
   };
 
   try {

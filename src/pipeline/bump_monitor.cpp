@@ -144,8 +144,13 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
     const double tau = c.tau_m(q.z());
     const float previous = previous_depth_m_[k];
     if (previous == previous) {
-      ++quiet_compared;
-      quiet_agreeing += std::abs(z - previous) <= 2 * tau;
+      // Frame to frame: a still scene changes only where people move, by far more than the gross gate; a camera
+      // still swinging changes everywhere by a little. So jumps beyond the gate are left out.
+      const double change = std::abs(z - previous);
+      if (change <= c.gross_m(q.z())) {
+        ++quiet_compared;
+        quiet_agreeing += change <= 2 * tau;
+      }
     }
     previous_depth_m_[k] = z;
   }

@@ -41,7 +41,9 @@ struct MonitorOptions {
   double min_visible_fraction = 0.2;
   int confirm_frames = 2;           ///< moved frames in a row that confirm a move
   int quiet_frames = 2;             ///< frames in a row that agree with each other after a move: settled
-  double quiet_agreement = 0.9;     ///< fraction of samples whose depth is unchanged frame to frame
+  /// Fraction of the samples whose depth is unchanged frame to frame (within 2 tau), among those that changed by
+  /// less than the gross gate (larger jumps are people moving).
+  double quiet_agreement = 0.9;
   ConsistencyOptions consistency;   ///< tau of the comparisons
 };
 
