@@ -195,10 +195,16 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
       }
       if (bench_moved) {
         result.mode = MotionMode::kBenchMoved;
-        // The whole-frame keypoints may have locked onto the static room: estimate from the bench's own.
+        // The whole-frame keypoints may have locked onto the static room: estimate from the bench's own, and
+        // keep the whole-frame estimate if the bench alone has too few.
         if (result.coarse_source == CoarseSource::kKeypoints) {
           const auto again = Clock::now();
-          coarse_from_keypoints(true);
+          const int whole_frame_inliers = result.keypoint_inliers;
+          coarse_from_keypoints(true);  // leaves `initial` as it was when it fails
+          if (result.keypoint_status != KeypointRegistrationStatus::kSuccess) {
+            result.keypoint_status = KeypointRegistrationStatus::kSuccess;
+            result.keypoint_inliers = whole_frame_inliers;
+          }
           result.timings.coarse_ms += ms_since(again);
         }
       }
