@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "pair_passes.hpp"
+#include "point_to_plane_kernel.hpp"
 
 namespace recal {
 
@@ -35,14 +36,23 @@ void PointToPlaneModel::linearise(const RegistrationProblem& problem, const Eige
                                   LinearSystem& system) const {
   const RegistrationCloud& source = problem.source();
   const RegistrationCloud& target = problem.target();
-  detail::accumulate_pairs(pairs, weights, num_threads, partial_sums_, system,
-                           [&](std::size_t i, std::uint32_t j, double w, double* sums) {
-                             const Eigen::Vector3d p = T_centred * source.point(i);
-                             const Eigen::Vector3d n = target.normal(j);
-                             const Eigen::Vector3d pxn = p.cross(n);
-                             const double J[6] = {pxn.x(), pxn.y(), pxn.z(), n.x(), n.y(), n.z()};
-                             detail::add_scalar_residual(sums, J, (p - target.point(j)).dot(n), w);
-                           });
+  // The fast path: a vectorised kernel over the float structure-of-arrays (point_to_plane_kernel.cpp), which
+  // implements point_to_plane_residual() for every pair of a block at once.
+  detail::PointToPlaneKernelInput in{source.x.data(),     source.y.data(),     source.z.data(),
+                                     pairs.target.data(), target.planes.data(), weights.empty() ? nullptr : weights.data(),
+                                     {},                  {}};
+  const Eigen::Matrix3f R = T_centred.linear().cast<float>();
+  const Eigen::Vector3f t = T_centred.translation().cast<float>();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) in.R[3 * r + c] = R(r, c);
+    in.t[r] = t(r);
+  }
+  double total[detail::kSystemWidth];
+  detail::reduce_blocks(pairs.size(), num_threads, detail::kSystemWidth, partial_sums_, total,
+                        [&](std::size_t begin, std::size_t end, double* sums) {
+                          detail::point_to_plane_block(in, begin, end, sums);
+                        });
+  detail::to_linear_system(total, system);
 }
 
 }  // namespace recal

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "block_reduction.hpp"
+#include "projective_kernel.hpp"
 #include "recal/core/error.hpp"
 
 namespace recal {
@@ -25,6 +26,15 @@ ProjectiveAssociator::ProjectiveAssociator(const RegistrationProblem& problem,
                 ErrorKind::kUsage);
   }
   if (options_.window_radius_px < 0) throw Error("projective association: negative window radius", ErrorKind::kUsage);
+  Eigen::Isometry3d T_camera_centred = options_.T_camera_target;
+  T_camera_centred.translate(target.centre);
+  camera_points_.assign(4 * target.size(), 0.0f);
+  for (std::size_t j = 0; j < target.size(); ++j) {
+    const Eigen::Vector3d q = T_camera_centred * target.point(j);  // NaN stays NaN
+    camera_points_[4 * j] = static_cast<float>(q.x());
+    camera_points_[4 * j + 1] = static_cast<float>(q.y());
+    camera_points_[4 * j + 2] = static_cast<float>(q.z());
+  }
 }
 
 void ProjectiveAssociator::associate(const Eigen::Isometry3d& T_centred, int num_threads, Correspondences& out) const {
@@ -54,6 +64,29 @@ void ProjectiveAssociator::associate(const Eigen::Isometry3d& T_centred, int num
   const float* tx = target.x.data();
   const float* ty = target.y.data();
   const float* tz = target.z.data();
+
+  if (r == 0) {
+    // The fast path: the vectorised kernel (projective_kernel.cpp) does exactly the loop below for radius 0.
+    detail::ProjectiveKernelInput in{};
+    in.sx = source.x.data(), in.sy = source.y.data(), in.sz = source.z.data();
+    in.target_points = camera_points_.data();
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) in.Rc[3 * a + b] = Rc(a, b);
+      in.tc[a] = tc(a);
+    }
+    in.fx = fx, in.fy = fy, in.cx = cx, in.cy = cy;
+    in.distorted = distorted;
+    const Distortion& d = K.distortion;
+    in.k1 = static_cast<float>(d.k1), in.k2 = static_cast<float>(d.k2), in.k3 = static_cast<float>(d.k3);
+    in.k4 = static_cast<float>(d.k4), in.k5 = static_cast<float>(d.k5), in.k6 = static_cast<float>(d.k6);
+    in.p1 = static_cast<float>(d.p1), in.p2 = static_cast<float>(d.p2);
+    in.width = width, in.height = height;
+    in.max_distance_sq = max_sq;
+    detail::for_each_block(source.size(), num_threads, [&](std::size_t begin, std::size_t end) {
+      detail::projective_block(in, begin, end, out.target.data(), out.distance_sq.data());
+    });
+    return;
+  }
 
   detail::for_each_block(source.size(), num_threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {

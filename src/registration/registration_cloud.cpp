@@ -99,6 +99,15 @@ RegistrationCloud::RegistrationCloud(const PointCloud& cloud, const Eigen::Vecto
     width = cloud.width;
     height = cloud.height;
   }
+  if (attributes.normals) {
+    planes.resize(4 * x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      float* row = planes.data() + 4 * i;
+      row[0] = nx[i], row[1] = ny[i], row[2] = nz[i];
+      row[3] = static_cast<float>(static_cast<double>(nx[i]) * x[i] + static_cast<double>(ny[i]) * y[i] +
+                                  static_cast<double>(nz[i]) * z[i]);  // NaN for an unusable pixel
+    }
+  }
 }
 
 Eigen::Matrix3d RegistrationCloud::covariance(std::size_t i) const {

@@ -9,6 +9,7 @@
 // identity when the target was backprojected and left in the camera frame).
 
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "recal/core/intrinsics.hpp"
 #include "recal/registration/associator.hpp"
@@ -35,6 +36,9 @@ class ProjectiveAssociator final : public Associator {
  private:
   const RegistrationProblem& problem_;
   ProjectiveAssociationOptions options_;
+  /// The target's pixels in the camera frame as 16-byte rows (x y z 0; NaN where empty): distances are the same in
+  /// any frame, so one transform per source point serves both the projection and the distance gate.
+  std::vector<float> camera_points_;
 };
 
 }  // namespace recal

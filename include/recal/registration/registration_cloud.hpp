@@ -65,6 +65,10 @@ class RegistrationCloud {
   std::vector<float> nx, ny, nz;                     ///< unit normals; empty when not requested
   /// Covariance entries xx, xy, xz, yy, yz, zz [m^2 or unitless after regularisation]; empty when not requested.
   std::array<std::vector<float>, 6> cov;
+  /// With normals: each element's tangent plane as one 16-byte row (nx ny nz d) with d = n . p (centred), for
+  /// kernels that read target elements in random order: one load instead of six scattered ones, and half the bytes
+  /// of position + normal (point-to-plane needs only n . p - d).
+  std::vector<float> planes;
   std::vector<std::uint32_t> source_index;  ///< element -> index in the PointCloud it was built from
   std::size_t width = 0;                    ///< grid layout only: pixels per row
   std::size_t height = 0;                   ///< grid layout only: rows (0 for the compact layout)

@@ -1,0 +1,121 @@
+// Registration engine benchmarks (Google Benchmark). Times one iteration of the loop (associate + linearise +
+// update) on synthetic work-cell frame pairs, so the numbers do not depend on how many iterations a case needs.
+//
+//   build/bench/bench_registration --benchmark_counters_tabular=true
+//
+// Counters: ns_per_point = time per source point per iteration; peak_rss_MB (Memory benchmark) = the process's
+// peak resident set after registering a full 512 x 424 frame pair.
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <memory>
+
+#include "../tests/registration/synthetic_scenes.hpp"
+#include "recal/registration/kd_tree_associator.hpp"
+#include "recal/registration/plane_to_plane.hpp"
+#include "recal/registration/point_to_plane.hpp"
+#include "recal/registration/projective_associator.hpp"
+#include "recal/registration/registration.hpp"
+
+namespace recal {
+namespace {
+
+struct FramePair {
+  PointCloud source, target;
+  Intrinsics K;
+  Eigen::Isometry3d truth;
+};
+
+// A full Kinect v2 sized pair (217k pixels), 1 mm depth noise, the second view moved by 1.5 cm and 1.5 degrees.
+const FramePair& frame_pair() {
+  static const FramePair pair = [] {
+    FramePair f;
+    f.K = testing::pinhole_camera(1);
+    f.truth = make_pose_rpy(deg_to_rad(1.0), deg_to_rad(-0.8), deg_to_rad(1.5), Eigen::Vector3d(0.015, -0.01, 0.01));
+    f.target = testing::render(testing::work_cell_scene(), f.K, testing::bench_camera(), 0.001, 1);
+    f.source = testing::render(testing::work_cell_scene(), f.K, testing::bench_camera() * f.truth, 0.001, 2);
+    return f;
+  }();
+  return pair;
+}
+
+// One loop iteration with the given pieces, at a pose near the solution.
+void time_iterations(benchmark::State& state, const RegistrationProblem& problem, const Associator& associator,
+                     const ResidualModel& model, int threads) {
+  const Eigen::Isometry3d T = problem.to_centred(frame_pair().truth);
+  Correspondences pairs;
+  LinearSystem system;
+  const std::vector<double> no_weights;
+  Eigen::Isometry3d next;
+  for (auto _ : state) {
+    associator.associate(T, threads, pairs);
+    model.linearise(problem, T, pairs, no_weights, threads, system);
+    model.update(problem, T, system, pairs, no_weights, threads, next);
+    benchmark::DoNotOptimize(next);
+  }
+  state.counters["points"] = static_cast<double>(problem.source().size());
+  // Inverted rate of (points x 1e-9) per iteration = nanoseconds per point per iteration.
+  state.counters["ns_per_point"] =
+      benchmark::Counter(static_cast<double>(problem.source().size()) * 1e-9,
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_ProjectivePointToPlane(benchmark::State& state) {
+  const FramePair& f = frame_pair();
+  const PointToPlaneModel model;
+  ProblemAttributes attributes = model.attributes();
+  attributes.target_grid = true;
+  const RegistrationProblem problem(f.source, f.target, attributes);
+  ProjectiveAssociationOptions options;
+  options.intrinsics = f.K;
+  options.max_distance_m = 0.05;
+  const ProjectiveAssociator associator(problem, options);
+  time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_ProjectivePointToPlane)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_KdTreePointToPlane(benchmark::State& state) {
+  const FramePair& f = frame_pair();
+  const PointCloud source = drop_invalid(f.source), target = drop_invalid(f.target);
+  const PointToPlaneModel model;
+  const RegistrationProblem problem(source, target, model.attributes());
+  const KdTreeAssociator associator(problem, {0.05, false});
+  time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_KdTreePointToPlane)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_KdTreeGicp(benchmark::State& state) {
+  const FramePair& f = frame_pair();
+  const PointCloud source = drop_invalid(f.source), target = drop_invalid(f.target);
+  const PlaneToPlaneModel model;
+  const RegistrationProblem problem(source, target, model.attributes());
+  const KdTreeAssociator associator(problem, {0.05, false});
+  time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_KdTreeGicp)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Whole projective point-to-plane registrations of the full frame pair, and the process's peak memory after them.
+void BM_ProjectiveRegistrationMemory(benchmark::State& state) {
+  const FramePair& f = frame_pair();
+  RegistrationSettings settings;
+  settings.method = RegistrationMethod::kNicp;
+  settings.association = AssociationKind::kProjective;
+  settings.target_intrinsics = f.K;
+  settings.max_correspondence_distance_m = 0.05;
+  int iterations = 0;
+  for (auto _ : state) {
+    const RegistrationResult result = register_clouds(f.source, f.target, settings);
+    iterations = result.iterations;
+    benchmark::DoNotOptimize(result.T_target_source);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["iterations"] = iterations;
+  state.counters["peak_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+BENCHMARK(BM_ProjectiveRegistrationMemory)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+}  // namespace
+}  // namespace recal
+
+BENCHMARK_MAIN();

@@ -1,0 +1,144 @@
+#include "point_to_plane_kernel.hpp"
+
+#include <cstring>
+
+#include "recal/registration/correspondences.hpp"
+#include "simd_clones.hpp"
+
+namespace recal::detail {
+
+namespace {
+
+// Eight points at a time in GCC/Clang vector types: the compiler maps them onto whatever the clone's ISA has
+// (2 x SSE, AVX2, AVX-512), with no branch in the loop. The target side is read as one 16-byte tangent-plane row
+// per point (nx ny nz d) and transposed in registers, far cheaper than four separate gathers. A
+// short tail is padded with unmatched lanes, so every point goes through the same arithmetic, and the lanes are
+// added in a fixed order at the end: the result does not depend on the thread count.
+constexpr int kLanes = 8;
+using Float4 = float __attribute__((vector_size(16)));
+using Float8 = float __attribute__((vector_size(32)));
+using Int8 = std::int32_t __attribute__((vector_size(32)));
+using Double8 = double __attribute__((vector_size(64)));
+using Long8 = std::int64_t __attribute__((vector_size(64)));
+
+struct Accumulator {
+  Double8 sum[29];  // normal_equations.hpp layout without the pair count
+};
+
+// One group of eight lanes. pair[l] == kNoMatch (or weight <= 0) marks a lane that contributes nothing.
+template <bool kWeighted>
+inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& in, const float* sx,
+                                                 const float* sy, const float* sz, const std::uint32_t* pair,
+                                                 const double* weights, Accumulator& acc) {
+  // Lane masks and weights in vector registers (scalar stores followed by a vector load would stall).
+  Int8 pair_vector;
+  std::memcpy(&pair_vector, pair, sizeof pair_vector);
+  const Int8 matched = pair_vector != static_cast<std::int32_t>(kNoMatch);
+  Double8 w = Double8{} + 1.0;
+  if constexpr (kWeighted) std::memcpy(&w, weights, sizeof w);
+  const Long8 used64 = __builtin_convertvector(matched, Long8) & (w > 0.0);
+  w = used64 ? w : Double8{};
+  const Int8 mask = __builtin_convertvector(used64, Int8);
+  // Row indices straight from memory: extracting them from a vector register costs more than reloading.
+  std::uint32_t j[kLanes];
+  for (int l = 0; l < kLanes; ++l) j[l] = pair[l] != kNoMatch ? pair[l] : 0u;
+  // Rows j0 | j4, j1 | j5, j2 | j6, j3 | j7 in the two 128-bit halves, then a 4 x 4 transpose within each half:
+  // the columns come out as nx, ny, nz, d of the eight lanes in order.
+  Float8 row[4];
+  for (int l = 0; l < 4; ++l) {
+    Float4 low, high;
+    std::memcpy(&low, in.target_planes + 4 * static_cast<std::size_t>(j[l]), sizeof low);
+    std::memcpy(&high, in.target_planes + 4 * static_cast<std::size_t>(j[l + 4]), sizeof high);
+    row[l] = __builtin_shufflevector(low, high, 0, 1, 2, 3, 4, 5, 6, 7);
+  }
+  const Float8 t0 = __builtin_shufflevector(row[0], row[1], 0, 8, 1, 9, 4, 12, 5, 13);
+  const Float8 t1 = __builtin_shufflevector(row[0], row[1], 2, 10, 3, 11, 6, 14, 7, 15);
+  const Float8 t2 = __builtin_shufflevector(row[2], row[3], 0, 8, 1, 9, 4, 12, 5, 13);
+  const Float8 t3 = __builtin_shufflevector(row[2], row[3], 2, 10, 3, 11, 6, 14, 7, 15);
+  const Float8 mx = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
+  const Float8 my = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
+  const Float8 mz = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
+  const Float8 md = __builtin_shufflevector(t1, t3, 2, 3, 10, 11, 6, 7, 14, 15);
+
+  Float8 vx, vy, vz;
+  std::memcpy(&vx, sx, sizeof vx);
+  std::memcpy(&vy, sy, sizeof vy);
+  std::memcpy(&vz, sz, sizeof vz);
+  const Float8 px = in.R[0] * vx + in.R[1] * vy + in.R[2] * vz + in.t[0];
+  const Float8 py = in.R[3] * vx + in.R[4] * vy + in.R[5] * vz + in.t[1];
+  const Float8 pz = in.R[6] * vx + in.R[7] * vy + in.R[8] * vz + in.t[2];
+  const Float8 zero = Float8{};
+  // Chen & Medioni 1991: r = (p - q) . n = n . p - d, J = [(p x n)^T, n^T]; unused lanes (target possibly NaN)
+  // become 0.
+  const Float8 rf = mask ? px * mx + py * my + pz * mz - md : zero;
+  const Float8 c0 = mask ? py * mz - pz * my : zero, c1 = mask ? pz * mx - px * mz : zero;
+  const Float8 c2 = mask ? px * my - py * mx : zero;
+  const Float8 c3 = mask ? mx : zero, c4 = mask ? my : zero, c5 = mask ? mz : zero;
+  const Double8 r = __builtin_convertvector(rf, Double8);
+  const Double8 J[6] = {__builtin_convertvector(c0, Double8), __builtin_convertvector(c1, Double8),
+                        __builtin_convertvector(c2, Double8), __builtin_convertvector(c3, Double8),
+                        __builtin_convertvector(c4, Double8), __builtin_convertvector(c5, Double8)};
+  Double8* s = acc.sum;
+  // Unweighted, J is already zero in unused lanes, so w J = J and the multiplications can go.
+  const Double8 w0 = kWeighted ? w * J[0] : J[0], w1 = kWeighted ? w * J[1] : J[1];
+  const Double8 w2 = kWeighted ? w * J[2] : J[2], w3 = kWeighted ? w * J[3] : J[3];
+  const Double8 w4 = kWeighted ? w * J[4] : J[4], w5 = kWeighted ? w * J[5] : J[5];
+  s[0] += w0 * J[0], s[1] += w0 * J[1], s[2] += w0 * J[2], s[3] += w0 * J[3], s[4] += w0 * J[4];
+  s[5] += w0 * J[5];
+  s[6] += w1 * J[1], s[7] += w1 * J[2], s[8] += w1 * J[3], s[9] += w1 * J[4], s[10] += w1 * J[5];
+  s[11] += w2 * J[2], s[12] += w2 * J[3], s[13] += w2 * J[4], s[14] += w2 * J[5];
+  s[15] += w3 * J[3], s[16] += w3 * J[4], s[17] += w3 * J[5];
+  s[18] += w4 * J[4], s[19] += w4 * J[5];
+  s[20] += w5 * J[5];
+  s[21] += w0 * r, s[22] += w1 * r, s[23] += w2 * r, s[24] += w3 * r, s[25] += w4 * r, s[26] += w5 * r;
+  s[27] += (kWeighted ? w * r : r) * r;  // halved at the end
+  s[28] += used64 ? Double8{} + 1.0 : Double8{};
+}
+
+template <bool kWeighted>
+inline __attribute__((always_inline)) void block(const PointToPlaneKernelInput& in, std::size_t begin,
+                                                  std::size_t end, double* sums) {
+  Accumulator acc;
+  for (Double8& a : acc.sum) a = Double8{};
+  std::size_t i = begin;
+  for (; i + kLanes <= end; i += kLanes) {
+    group<kWeighted>(in, in.sx + i, in.sy + i, in.sz + i, in.pair + i, kWeighted ? in.weights + i : nullptr, acc);
+  }
+  if (i < end) {
+    // Tail: copy into padded lanes (unmatched, at the origin).
+    float sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
+    std::uint32_t pair[kLanes];
+    double weights[kLanes] = {};
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const bool inside = i + l < end;
+      pair[l] = inside ? in.pair[i + l] : kNoMatch;
+      if (!inside) continue;
+      sx[l] = in.sx[i + l];
+      sy[l] = in.sy[i + l];
+      sz[l] = in.sz[i + l];
+      if (kWeighted) weights[l] = in.weights[i + l];
+    }
+    group<kWeighted>(in, sx, sy, sz, pair, weights, acc);
+  }
+  double pairs = 0;
+  for (int k = 0; k < 29; ++k) {
+    double total = 0;
+    for (int l = 0; l < kLanes; ++l) total += acc.sum[k][l];
+    sums[k] += k == 27 ? 0.5 * total : total;
+    if (k == 28) pairs = total;
+  }
+  sums[29] += pairs;  // one scalar residual per pair
+}
+
+}  // namespace
+
+RECAL_SIMD_CLONES
+void point_to_plane_block(const PointToPlaneKernelInput& in, std::size_t begin, std::size_t end, double* sums) {
+  if (in.weights != nullptr) {
+    block<true>(in, begin, end, sums);
+  } else {
+    block<false>(in, begin, end, sums);
+  }
+}
+
+}  // namespace recal::detail

@@ -1,0 +1,25 @@
+#pragma once
+// The point-to-plane inner loop (internal): one branch-free pass over a block of source elements, vectorised across
+// points. Positions, normals and Jacobians are formed in float from centred coordinates (errors ~1e-7 m); every
+// product and sum of H and b is taken in double.
+
+#include <cstddef>
+#include <cstdint>
+
+namespace recal::detail {
+
+struct PointToPlaneKernelInput {
+  const float* sx;  ///< centred source positions
+  const float* sy;
+  const float* sz;
+  const std::uint32_t* pair;  ///< target element per source element, or kNoMatch
+  const float* target_planes;  ///< per target element: nx ny nz d (centred), see RegistrationCloud::planes
+  const double* weights;  ///< per source element, or nullptr for all 1
+  float R[9];             ///< row-major rotation of the centred estimate
+  float t[3];
+};
+
+/// Adds the block [begin, end) into sums (normal_equations.hpp layout).
+void point_to_plane_block(const PointToPlaneKernelInput& in, std::size_t begin, std::size_t end, double* sums);
+
+}  // namespace recal::detail

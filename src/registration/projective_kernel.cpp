@@ -1,0 +1,98 @@
+#include "projective_kernel.hpp"
+
+#include <cstring>
+
+#include "recal/registration/correspondences.hpp"
+#include "simd_clones.hpp"
+
+namespace recal::detail {
+
+namespace {
+
+constexpr int kLanes = 8;
+using Float4 = float __attribute__((vector_size(16)));
+using Float8 = float __attribute__((vector_size(32)));
+using Int8 = std::int32_t __attribute__((vector_size(32)));
+
+// Eight source points: positions in sx/sy/sz, results to target/distance_sq (all eight lanes written).
+inline __attribute__((always_inline)) void group(const ProjectiveKernelInput& in, const float* sx, const float* sy,
+                                                 const float* sz, std::uint32_t* target, float* distance_sq) {
+  Float8 x, y, z;
+  std::memcpy(&x, sx, sizeof x);
+  std::memcpy(&y, sy, sizeof y);
+  std::memcpy(&z, sz, sizeof z);
+  // Into the target camera and onto its image plane.
+  const Float8 cx = in.Rc[0] * x + in.Rc[1] * y + in.Rc[2] * z + in.tc[0];
+  const Float8 cy = in.Rc[3] * x + in.Rc[4] * y + in.Rc[5] * z + in.tc[1];
+  const Float8 cz = in.Rc[6] * x + in.Rc[7] * y + in.Rc[8] * z + in.tc[2];
+  const Int8 in_front = cz > 0.0f;
+  const Float8 safe_z = in_front ? cz : Float8{} + 1.0f;
+  Float8 nx = cx / safe_z, ny = cy / safe_z;
+  if (in.distorted) {
+    // recal::Distortion::distort, lane-wise.
+    const Float8 r2 = nx * nx + ny * ny, r4 = r2 * r2, r6 = r4 * r2;
+    const Float8 radial = (1.0f + in.k1 * r2 + in.k2 * r4 + in.k3 * r6) / (1.0f + in.k4 * r2 + in.k5 * r4 + in.k6 * r6);
+    const Float8 dx = nx * radial + 2.0f * in.p1 * nx * ny + in.p2 * (r2 + 2.0f * nx * nx);
+    const Float8 dy = ny * radial + in.p1 * (r2 + 2.0f * ny * ny) + 2.0f * in.p2 * nx * ny;
+    nx = dx;
+    ny = dy;
+  }
+  const Float8 u = in.fx * nx + in.cx, v = in.fy * ny + in.cy;
+  // Pixel (0, 0) covers [-0.5, 0.5)^2; inside the image u + 0.5 > 0, so truncation rounds correctly.
+  const Int8 inside = in_front & (u > -0.5f) & (v > -0.5f) & (u < static_cast<float>(in.width) - 0.5f) &
+                      (v < static_cast<float>(in.height) - 0.5f);
+  const Int8 ui = __builtin_convertvector(inside ? u + 0.5f : Float8{}, Int8);
+  const Int8 vi = __builtin_convertvector(inside ? v + 0.5f : Float8{}, Int8);
+  const Int8 pixel = vi * in.width + ui;
+  std::int32_t j[kLanes];
+  std::memcpy(j, &pixel, sizeof j);
+  // Target rows j0 | j4, j1 | j5, ... in the two 128-bit halves, transposed within each half (as in the
+  // point-to-plane kernel): x, y, z of the eight lanes in order.
+  Float8 row[4];
+  for (int l = 0; l < 4; ++l) {
+    Float4 low, high;
+    std::memcpy(&low, in.target_points + 4 * static_cast<std::size_t>(j[l]), sizeof low);
+    std::memcpy(&high, in.target_points + 4 * static_cast<std::size_t>(j[l + 4]), sizeof high);
+    row[l] = __builtin_shufflevector(low, high, 0, 1, 2, 3, 4, 5, 6, 7);
+  }
+  const Float8 t0 = __builtin_shufflevector(row[0], row[1], 0, 8, 1, 9, 4, 12, 5, 13);
+  const Float8 t1 = __builtin_shufflevector(row[0], row[1], 2, 10, 3, 11, 6, 14, 7, 15);
+  const Float8 t2 = __builtin_shufflevector(row[2], row[3], 0, 8, 1, 9, 4, 12, 5, 13);
+  const Float8 t3 = __builtin_shufflevector(row[2], row[3], 2, 10, 3, 11, 6, 14, 7, 15);
+  const Float8 qx = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
+  const Float8 qy = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
+  const Float8 qz = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
+  // Distance in the camera frame (the same as in any other).
+  const Float8 dx = cx - qx, dy = cy - qy, dz = cz - qz;
+  const Float8 d2 = dx * dx + dy * dy + dz * dz;
+  const Int8 ok = inside & (d2 <= in.max_distance_sq);  // NaN (empty pixel) fails
+  const Int8 result = ok ? pixel : Int8{} + static_cast<std::int32_t>(kNoMatch);
+  const Float8 distance = ok ? d2 : Float8{};
+  std::memcpy(target, &result, sizeof result);
+  std::memcpy(distance_sq, &distance, sizeof distance);
+}
+
+}  // namespace
+
+RECAL_SIMD_CLONES
+void projective_block(const ProjectiveKernelInput& in, std::size_t begin, std::size_t end, std::uint32_t* target,
+                      float* distance_sq) {
+  std::size_t i = begin;
+  for (; i + kLanes <= end; i += kLanes) group(in, in.sx + i, in.sy + i, in.sz + i, target + i, distance_sq + i);
+  if (i == end) return;
+  // Tail: the real points padded with copies of the centroid; only the real lanes' results are kept.
+  float sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {}, d[kLanes];
+  std::uint32_t t[kLanes];
+  for (std::size_t l = 0; i + l < end; ++l) {
+    sx[l] = in.sx[i + l];
+    sy[l] = in.sy[i + l];
+    sz[l] = in.sz[i + l];
+  }
+  group(in, sx, sy, sz, t, d);
+  for (std::size_t l = 0; i + l < end; ++l) {
+    target[i + l] = t[l];
+    distance_sq[i + l] = d[l];
+  }
+}
+
+}  // namespace recal::detail

@@ -1,0 +1,28 @@
+#pragma once
+// The projective association inner loop (internal): project, round, read the target pixel, gate by distance; eight
+// points per step, vectorised across points, no branch. The window search (radius > 0) stays in the plain loop of
+// projective_associator.cpp.
+
+#include <cstddef>
+#include <cstdint>
+
+namespace recal::detail {
+
+struct ProjectiveKernelInput {
+  const float* sx;  ///< centred source positions
+  const float* sy;
+  const float* sz;
+  const float* target_points;  ///< target pixels in the camera frame, rows x y z 0 (NaN: no point)
+  float Rc[9], tc[3];          ///< centred source -> target camera (row-major R)
+  float fx, fy, cx, cy;
+  bool distorted;                          ///< apply the Brown-Conrady model below
+  float k1, k2, k3, k4, k5, k6, p1, p2;    ///< as recal::Distortion
+  int width, height;                       ///< target grid [px]
+  float max_distance_sq;                   ///< [m^2]
+};
+
+/// Writes target[i] (pixel index or kNoMatch) and distance_sq[i] for i in [begin, end).
+void projective_block(const ProjectiveKernelInput& in, std::size_t begin, std::size_t end, std::uint32_t* target,
+                      float* distance_sq);
+
+}  // namespace recal::detail

@@ -1,0 +1,153 @@
+// The projective fast path: association against brute-force projection, and registration of organized frame pairs
+// (with and without a pyramid schedule).
+#include <gtest/gtest.h>
+
+#include "recal/core/error.hpp"
+#include "recal/registration/projective_associator.hpp"
+#include "recal/registration/registration.hpp"
+#include "synthetic_scenes.hpp"
+
+namespace recal {
+namespace {
+
+using testing::bench_camera;
+using testing::pinhole_camera;
+using testing::render;
+using testing::work_cell_scene;
+
+struct FramePair {
+  PointCloud source, target;
+  Eigen::Isometry3d truth;  // T_target_source
+  Intrinsics K;
+};
+
+FramePair frame_pair(int step, double noise_m = 0.0) {
+  FramePair f;
+  f.K = pinhole_camera(step);
+  f.truth = make_pose_rpy(deg_to_rad(1.0), deg_to_rad(-0.8), deg_to_rad(1.5), Eigen::Vector3d(0.015, -0.01, 0.01));
+  f.target = render(work_cell_scene(), f.K, bench_camera(), noise_m, 1);
+  f.source = render(work_cell_scene(), f.K, bench_camera() * f.truth, noise_m, 2);
+  return f;
+}
+
+TEST(ProjectiveAssociator, PairsEachPointWithThePixelItProjectsTo) {
+  const FramePair f = frame_pair(8);
+  const RegistrationProblem problem(f.source, f.target, [] {
+    ProblemAttributes a;
+    a.target_grid = true;
+    return a;
+  }());
+  ProjectiveAssociationOptions options;
+  options.intrinsics = f.K;
+  options.max_distance_m = 1.0;
+  const ProjectiveAssociator associator(problem, options);
+  const Eigen::Isometry3d T = problem.to_centred(f.truth);
+  Correspondences pairs;
+  associator.associate(T, 1, pairs);
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    // Brute force: transform to the target camera, project, round.
+    const Eigen::Vector3d p = f.truth * f.source.points[problem.source().source_index[i]].cast<double>();
+    const Eigen::Vector2d uv = f.K.project_pinhole(p);
+    const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+    if (!f.K.contains(uv.x(), uv.y()) || !f.target.is_valid(f.target.width * v + u)) {
+      EXPECT_EQ(pairs.target[i], kNoMatch);
+      continue;
+    }
+    ASSERT_NE(pairs.target[i], kNoMatch);
+    EXPECT_EQ(pairs.target[i], static_cast<std::uint32_t>(f.target.width * v + u));
+    const double d = (p - f.target.points[pairs.target[i]].cast<double>()).squaredNorm();
+    EXPECT_NEAR(pairs.distance_sq[i], d, 1e-6);
+    ++checked;
+  }
+  EXPECT_GT(checked, pairs.size() / 2);
+}
+
+TEST(ProjectiveAssociator, AWindowFindsTheClosestPixel) {
+  const FramePair f = frame_pair(8);
+  ProblemAttributes a;
+  a.target_grid = true;
+  const RegistrationProblem problem(f.source, f.target, a);
+  ProjectiveAssociationOptions options;
+  options.intrinsics = f.K;
+  options.max_distance_m = 1.0;
+  Correspondences single, window;
+  ProjectiveAssociator(problem, options).associate(problem.to_centred(f.truth), 1, single);
+  options.window_radius_px = 2;
+  ProjectiveAssociator(problem, options).associate(problem.to_centred(f.truth), 1, window);
+  for (std::size_t i = 0; i < single.size(); ++i) {
+    if (single.matched(i)) {
+      // The window includes the projected pixel. The two code paths round differently (float positions ~1 m with
+      // ~1e-7 m rounding), hence the small absolute slack [m^2].
+      EXPECT_LE(window.distance_sq[i], single.distance_sq[i] + 1e-8f);
+    }
+  }
+}
+
+TEST(ProjectiveAssociator, RefusesAnUnorganizedTargetOrAMismatchedGrid) {
+  const FramePair f = frame_pair(8);
+  ProblemAttributes a;
+  const RegistrationProblem compact(f.source, f.target, a);
+  ProjectiveAssociationOptions options;
+  options.intrinsics = f.K;
+  EXPECT_THROW(ProjectiveAssociator(compact, options), Error);
+  a.target_grid = true;
+  const RegistrationProblem grid(f.source, f.target, a);
+  options.intrinsics = pinhole_camera(4);
+  EXPECT_THROW(ProjectiveAssociator(grid, options), Error);
+}
+
+RegistrationSettings projective_settings(const Intrinsics& K, RegistrationMethod method) {
+  RegistrationSettings s;
+  s.method = method;
+  s.association = AssociationKind::kProjective;
+  s.target_intrinsics = K;
+  s.max_correspondence_distance_m = 0.1;
+  s.criteria.max_iterations = 40;
+  return s;
+}
+
+TEST(ProjectiveRegistration, RecoversTheMotionOfAFramePair) {
+  const FramePair f = frame_pair(2, 0.001);
+  // Projective pairs lie off along the surface, so only the models that let surfaces slide suit them (point-to-point
+  // ICP creeps; see docs/REGISTRATION.md).
+  for (RegistrationMethod method :
+       {RegistrationMethod::kNicp, RegistrationMethod::kGicp, RegistrationMethod::kSymmetric}) {
+    const RegistrationResult r = register_clouds(f.source, f.target, projective_settings(f.K, method));
+    EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(method);
+    EXPECT_LT(translation_distance_m(r.T_target_source, f.truth), 1e-3) << to_string(method);
+    EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, f.truth)), 0.15) << to_string(method);
+  }
+}
+
+TEST(ProjectiveRegistration, APyramidScheduleConvergesToTheSamePose) {
+  const FramePair f = frame_pair(1, 0.001);
+  RegistrationSettings s = projective_settings(f.K, RegistrationMethod::kNicp);
+  s.schedule = {ScheduleLevel{2, 0.1, 10, {}}, ScheduleLevel{1, 0.05, 10, {}}, ScheduleLevel{0, 0.02, 10, {}}};
+  s.keep_trace = true;
+  const RegistrationResult r = register_clouds(f.source, f.target, s);
+  EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(r.criterion);
+  EXPECT_LT(translation_distance_m(r.T_target_source, f.truth), 1e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, f.truth)), 0.05);
+  ASSERT_FALSE(r.trace.empty());
+  EXPECT_EQ(r.trace.front().level, 0);
+  EXPECT_EQ(r.trace.back().level, 2);
+  EXPECT_EQ(static_cast<int>(r.trace.size()), r.iterations);
+}
+
+TEST(ProjectiveRegistration, SubsampledIntrinsicsProjectOntoTheSubsampledGrid) {
+  const Intrinsics K = pinhole_camera(1);
+  const Intrinsics K4 = subsample_intrinsics(K, 4);
+  const Eigen::Vector3d p(0.1, -0.2, 1.3);
+  const Eigen::Vector2d full = K.project_pinhole(p), coarse = K4.project_pinhole(p);
+  EXPECT_NEAR(coarse.x() * 4, full.x(), 1e-9);
+  EXPECT_NEAR(coarse.y() * 4, full.y(), 1e-9);
+  const PointCloud cloud = render(work_cell_scene(), K, bench_camera());
+  const PointCloud sub = subsample_grid(cloud, 4);
+  EXPECT_EQ(sub.width, static_cast<std::size_t>(K4.width));
+  EXPECT_EQ(sub.height, static_cast<std::size_t>(K4.height));
+  EXPECT_EQ(sub.points[sub.width * 3 + 5], cloud.points[cloud.width * 12 + 20]);
+}
+
+}  // namespace
+}  // namespace recal
