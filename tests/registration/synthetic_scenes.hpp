@@ -30,11 +30,11 @@ inline SceneBox make_box(const Eigen::Vector3d& centre, const Eigen::Vector3d& h
 /// A bench top (z = 0, 2 m x 2 m) alone: a single plane.
 inline Scene plane_scene() { return {{make_box({0, 0, -0.01}, {1.0, 1.0, 0.01})}}; }
 
-/// The bench top and one long wall along y at x = 0.35 (its face towards -x is seen, its ends are not): the plane
-/// plus one edge.
+/// The bench top and one long wall along x at y = 0.4 (its face towards -y is seen, its ends are not): the plane
+/// plus one edge, free to slide along x only.
 inline Scene plane_and_edge_scene() {
   Scene scene = plane_scene();
-  scene.boxes.push_back(make_box({0.45, 0, 0.10}, {0.10, 1.0, 0.10}));
+  scene.boxes.push_back(make_box({0, 0.5, 0.15}, {1.0, 0.1, 0.15}));
   return scene;
 }
 
