@@ -1,0 +1,2 @@
+recal_add_library(experiments DEPS recal::core recal::io recal::geometry recal::registration opencv_core
+                  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs OpenMP::OpenMP_CXX)

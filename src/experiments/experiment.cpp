@@ -1,0 +1,52 @@
+#include "recal/experiments/experiment.hpp"
+
+#include <system_error>
+
+#include "recal/core/error.hpp"
+#include "recal/experiments/bunny_sweep.hpp"
+#include "recal/experiments/real_data.hpp"
+
+namespace recal::experiments {
+
+const std::vector<ExperimentDefinition>& experiment_list() {
+  static const std::vector<ExperimentDefinition> list = {
+      {"bunny-sweep",
+       "the study's Table 2 (figures 35-41): ICP, NICP, GICP, NDT and global+fine on the bunny moved 0-4 m and "
+       "0-90 deg; MSE and true pose error",
+       &run_bunny_sweep},
+      {"real", "real scans with ground truth (bunny bun0 -> bun4): pose error of every method and of global+fine",
+       &run_real},
+  };
+  return list;
+}
+
+const ExperimentDefinition* find_experiment(const std::string& name) {
+  for (const ExperimentDefinition& e : experiment_list()) {
+    if (e.name == name) return &e;
+  }
+  return nullptr;
+}
+
+std::string experiment_names() {
+  std::string names;
+  for (const ExperimentDefinition& e : experiment_list()) names += (names.empty() ? "" : ", ") + e.name;
+  return names;
+}
+
+ExperimentOutput run_experiment(const std::string& name, const ExperimentOptions& options) {
+  const ExperimentDefinition* experiment = find_experiment(name);
+  if (!experiment) {
+    throw Error("unknown experiment '" + name + "' (known: " + experiment_names() + ")", ErrorKind::kUsage);
+  }
+  if (options.num_threads < 1) throw Error("experiment: num_threads must be at least 1", ErrorKind::kUsage);
+  if (options.out_dir.empty()) throw Error("experiment: no output directory given", ErrorKind::kUsage);
+  const std::filesystem::path directory = options.out_dir / name;
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec || !std::filesystem::is_directory(directory)) {
+    throw Error(directory.string(), "cannot create the output directory: " + ec.message(), ErrorKind::kRuntime);
+  }
+  return experiment->run(options, directory);
+}
+
+}  // namespace recal::experiments

@@ -1,0 +1,63 @@
+#include "recal/experiments/methods.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "recal/core/pose.hpp"
+
+namespace recal::experiments {
+
+MethodOutcome run_method(const MethodSpec& spec, const PointCloud& source, const PointCloud& target,
+                         const Eigen::Isometry3d& initial_T_target_source, const Viewpoints& viewpoints) {
+  const auto start = std::chrono::steady_clock::now();
+  MethodOutcome outcome;
+  Eigen::Isometry3d initial = initial_T_target_source;
+  if (spec.global) {
+    GlobalRegistrationOptions options = *spec.global;
+    options.source_viewpoint = viewpoints.source;
+    options.target_viewpoint = viewpoints.target;
+    const GlobalRegistrationResult global = register_global(source, target, options);
+    outcome.global_status = global.status;
+    if (global.success()) initial = global.T_target_source;
+  }
+  const RegistrationResult fine = register_clouds(source, target, spec.fine, initial);
+  outcome.T_target_source = fine.T_target_source;
+  outcome.status = fine.status;
+  outcome.criterion = fine.criterion;
+  outcome.iterations = fine.iterations;
+  outcome.mse_m2 = fine.mse_m2;
+  outcome.fitness = fine.fitness;
+  outcome.trace = fine.trace;
+  outcome.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return outcome;
+}
+
+PoseError pose_error(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const PointCloud* source) {
+  PoseError e;
+  e.translation_m = translation_distance_m(estimate, truth);
+  e.rotation_deg = rad_to_deg(rotation_distance_rad(estimate, truth));
+  if (source) {
+    for (std::size_t i = 0; i < source->size(); ++i) {
+      if (!source->is_valid(i)) continue;
+      const Eigen::Vector3d p = source->points[i].cast<double>();
+      e.max_displacement_m = std::max(e.max_displacement_m, (estimate * p - truth * p).norm());
+    }
+  }
+  return e;
+}
+
+bool is_correct(const PoseError& error, const CorrectnessThresholds& thresholds) {
+  return error.translation_m <= thresholds.translation_m && error.rotation_deg <= thresholds.rotation_deg;
+}
+
+JudgedOutcome run_and_judge(const MethodSpec& spec, const PointCloud& source, const PointCloud& target,
+                            const Eigen::Isometry3d& initial_T_target_source, const Viewpoints& viewpoints,
+                            const Eigen::Isometry3d& truth, const CorrectnessThresholds& thresholds) {
+  JudgedOutcome judged;
+  judged.outcome = run_method(spec, source, target, initial_T_target_source, viewpoints);
+  judged.error = pose_error(judged.outcome.T_target_source, truth, &source);
+  judged.correct = is_correct(judged.error, thresholds);
+  return judged;
+}
+
+}  // namespace recal::experiments
