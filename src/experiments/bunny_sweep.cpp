@@ -144,7 +144,7 @@ ExperimentOutput run_bunny_sweep(const ExperimentOptions& options, const std::fi
   CsvTable csv;
   csv.header = {"test",       "test_name",   "rotation_axis", "value",         "unit",
                 "tx_m",       "ty_m",        "tz_m",          "angle_deg",     "method",
-                "status",     "criterion",   "iterations",    "mse_m2",        "translation_error_m",
+                "status",     "criterion",   "iterations",    "correspondences", "mse_m2",   "translation_error_m",
                 "rotation_error_deg", "max_displacement_m", "correct", "fitness", "time_ms",
                 "global_status"};
   std::vector<SweepSummary> summaries;
@@ -166,6 +166,7 @@ ExperimentOutput run_bunny_sweep(const ExperimentOptions& options, const std::fi
     SweepSummary summary;
     summary.title = group.title();
     summary.primary = group.primary;
+    summary.axis = group.axis_label();
     summary.test = group.test;
     summary.unit = group.test.kind == SweepKind::kTranslation ? "m" : "deg";
     summary.values = group.values;
@@ -183,7 +184,7 @@ ExperimentOutput run_bunny_sweep(const ExperimentOptions& options, const std::fi
                      csv_number(T.translation().y()), csv_number(T.translation().z()),
                      csv_number(rad_to_deg(rotation_angle_rad(T))), methods[m].name, to_string(r.outcome.status),
                      to_string(r.outcome.criterion), std::to_string(r.outcome.iterations),
-                     csv_number(r.outcome.mse_m2), csv_number(r.error.translation_m),
+                     std::to_string(r.outcome.num_correspondences), csv_number(r.outcome.mse_m2), csv_number(r.error.translation_m),
                      csv_number(r.error.rotation_deg), csv_number(r.error.max_displacement_m),
                      r.correct ? "1" : "0", csv_number(r.outcome.fitness), csv_number(r.outcome.time_ms),
                      r.outcome.global_status ? to_string(*r.outcome.global_status) : "-"});
@@ -198,6 +199,8 @@ ExperimentOutput run_bunny_sweep(const ExperimentOptions& options, const std::fi
 
   write_csv(csv, directory / "bunny_sweep.csv");
   output.files.push_back(directory / "bunny_sweep.csv");
+  write_csv(bunny_sweep_summary_csv(summaries), directory / "bunny_sweep_summary.csv");
+  output.files.push_back(directory / "bunny_sweep_summary.csv");
   SweepSummaryContext context;
   context.quick = options.quick;
   context.num_threads = options.num_threads;

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 
+#include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
+#include "recal/search/kd_tree.hpp"
 
 namespace recal::experiments {
 
@@ -25,11 +27,30 @@ MethodOutcome run_method(const MethodSpec& spec, const PointCloud& source, const
   outcome.status = fine.status;
   outcome.criterion = fine.criterion;
   outcome.iterations = fine.iterations;
-  outcome.mse_m2 = fine.mse_m2;
+  outcome.mse_m2 = nearest_neighbour_mse_m2(source, target, fine.T_target_source);
+  outcome.num_correspondences = fine.num_correspondences;
   outcome.fitness = fine.fitness;
   outcome.trace = fine.trace;
   outcome.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return outcome;
+}
+
+double nearest_neighbour_mse_m2(const PointCloud& source, const PointCloud& target,
+                                const Eigen::Isometry3d& T_target_source) {
+  const KdTree tree(target);
+  if (tree.empty()) throw Error("nearest_neighbour_mse_m2: the target has no valid point", ErrorKind::kUsage);
+  double sum = 0;
+  std::size_t n = 0;
+  Neighbor nearest;
+  for (std::size_t i = 0; i < source.size(); ++i) {
+    if (!source.is_valid(i)) continue;
+    const Eigen::Vector3d p = T_target_source * source.points[i].cast<double>();
+    if (!p.allFinite() || !tree.nearest(p.cast<float>(), nearest)) continue;
+    // The distance again in double: float would floor an exact alignment far from the origin at ~1e-13 m^2.
+    sum += (target.points[nearest.index].cast<double>() - p).squaredNorm();
+    ++n;
+  }
+  return n ? sum / static_cast<double>(n) : 0.0;
 }
 
 PoseError pose_error(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const PointCloud* source) {

@@ -119,7 +119,7 @@ ExperimentOutput run_real(const ExperimentOptions& options, const std::filesyste
   output.directory = directory;
   CsvTable csv;
   csv.header = {"dataset",  "pair",          "method",  "start",    "status",
-                "criterion", "iterations",   "mse_m2",  "translation_error_m",
+                "criterion", "iterations",   "correspondences", "mse_m2",  "translation_error_m",
                 "rotation_error_deg", "max_displacement_m", "correct", "fitness", "time_ms", "global_status"};
   CsvTable trace_csv;
   trace_csv.header = {"dataset", "pair", "method", "iteration", "correspondences", "mse_m2",
@@ -145,7 +145,8 @@ ExperimentOutput run_real(const ExperimentOptions& options, const std::filesyste
       const std::string start = methods[m].global ? "global" : "identity";
       const std::string global_status = r.outcome.global_status ? to_string(*r.outcome.global_status) : "-";
       csv.add_row({pair.dataset, pair.name, methods[m].name, start, to_string(r.outcome.status),
-                   to_string(r.outcome.criterion), std::to_string(r.outcome.iterations), csv_number(r.outcome.mse_m2),
+                   to_string(r.outcome.criterion), std::to_string(r.outcome.iterations),
+                   std::to_string(r.outcome.num_correspondences), csv_number(r.outcome.mse_m2),
                    csv_number(r.error.translation_m), csv_number(r.error.rotation_deg),
                    csv_number(r.error.max_displacement_m), r.correct ? "1" : "0", csv_number(r.outcome.fitness),
                    csv_number(r.outcome.time_ms), global_status});

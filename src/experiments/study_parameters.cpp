@@ -32,7 +32,15 @@ RegistrationSettings study_settings(RegistrationMethod method, double squared_tr
 
 RegistrationSettings study_bunny_settings(RegistrationMethod method) {
   RegistrationSettings s = study_settings(method, 1e-7, 0.5, 1000, std::numeric_limits<double>::infinity());
-  s.ndt = bunny_ndt_options();
+  if (method == RegistrationMethod::kNdt) {
+    s.ndt.resolution_m = 0.03;
+    s.ndt.search_neighbours = false;
+    for (double cell_m : {0.2, 0.1, 0.03}) {
+      ScheduleLevel level;
+      level.ndt_resolution_m = cell_m;
+      s.schedule.push_back(level);
+    }
+  }
   return s;
 }
 
@@ -42,13 +50,6 @@ RegistrationSettings study_workcell_settings(RegistrationMethod method) {
 
 RegistrationSettings study_keypoint_settings(RegistrationMethod method) {
   return study_settings(method, 1e-8, 0.1, 100, 0.5);
-}
-
-NdtOptions bunny_ndt_options() {
-  NdtOptions o;
-  o.resolution_m = 0.05;
-  o.search_neighbours = true;
-  return o;
 }
 
 }  // namespace recal::experiments

@@ -1,6 +1,7 @@
 #include "sweep_summary.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "recal/experiments/report.hpp"
 
@@ -73,15 +74,19 @@ std::string study_table(const std::vector<SweepSummary>& sweeps) {
                         rows);
 }
 
+std::vector<double> correct_mse(const MethodSweep& m) {
+  std::vector<double> good;
+  for (std::size_t i = 0; i < m.correct.size(); ++i) {
+    if (m.correct[i]) good.push_back(m.mse_m2[i]);
+  }
+  return good;
+}
+
 std::string detail_table(const SweepSummary& s) {
   std::vector<std::vector<std::string>> rows;
   for (const MethodSweep& m : s.methods) {
-    std::vector<double> good_mse;
-    for (std::size_t i = 0; i < m.correct.size(); ++i) {
-      if (m.correct[i]) good_mse.push_back(m.mse_m2[i]);
-    }
     rows.push_back({m.method, std::to_string(count_correct(m)) + "/" + std::to_string(m.correct.size()),
-                    up_to_text(s, m), run_text(s, m), scientific_text(median(good_mse)),
+                    up_to_text(s, m), run_text(s, m), scientific_text(median(correct_mse(m))),
                     fixed_text(median(m.time_ms), 2)});
   }
   return markdown_table({"method", "correct", "correct from 0", "longest correct run", "median MSE when correct [m^2]",
@@ -91,13 +96,33 @@ std::string detail_table(const SweepSummary& s) {
 
 }  // namespace
 
+CsvTable bunny_sweep_summary_csv(const std::vector<SweepSummary>& sweeps) {
+  CsvTable t;
+  t.header = {"test",           "test_name",        "rotation_axis",        "method",
+              "unit",           "cases",            "correct",              "correct_from_zero_to",
+              "longest_run_from", "longest_run_to", "median_mse_correct_m2", "median_time_ms"};
+  for (const SweepSummary& s : sweeps) {
+    for (const MethodSweep& m : s.methods) {
+      const int last = correct_from_start(m.correct);
+      const auto [a, b] = longest_correct_run(m.correct);
+      auto value_at = [&](int i) { return i < 0 ? std::string() : csv_number(s.values[static_cast<std::size_t>(i)]); };
+      const double mse = median(correct_mse(m));
+      t.add_row({std::to_string(s.test.number), s.test.name, s.axis, m.method, s.unit, std::to_string(m.correct.size()),
+                 std::to_string(count_correct(m)), value_at(last), value_at(a), value_at(b),
+                 std::isnan(mse) ? std::string() : csv_number(mse), csv_number(median(m.time_ms))});
+    }
+  }
+  return t;
+}
+
 std::string bunny_sweep_markdown(const std::vector<SweepSummary>& sweeps, const SweepSummaryContext& context) {
   std::string md = "# bunny-sweep: the study's Table 2 on the Stanford bunny\n\n";
   md += "Source: PCL's `bunny.pcd` (" + std::to_string(context.num_points) +
         " points); target: the same cloud moved by the listed motion (p' = R p + t, rotation about the file's "
         "origin); every registration starts from the identity. ICP, NICP, GICP and NDT use the study's phase-1 "
-        "parameters (no rejection; stop on a step below 3.16e-4 m and 0.5 deg, or 1000 iterations); NDT uses a "
-        "5 cm grid; global+fine is FPFH + RANSAC (6 mm voxel) followed by GICP gated at 18 mm. A registration is "
+        "parameters (no rejection; stop on a step below 3.16e-4 m and 0.5 deg, or 1000 iterations); NDT runs "
+        "coarse to fine over 20, 10 and 3 cm cells; global+fine is FPFH + RANSAC (6 mm voxel) followed by GICP "
+        "gated at 18 mm. MSE is eq. (32) over every bunny point and its nearest target point. A registration is "
         "correct within " +
         fixed_text(context.correctness.translation_m * 100, 1) + " cm and " +
         fixed_text(context.correctness.rotation_deg, 1) + " deg of the applied motion.\n\n";

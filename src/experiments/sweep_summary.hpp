@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "recal/experiments/bunny_sweep.hpp"
+#include "recal/experiments/csv.hpp"
 
 namespace recal::experiments {
 
@@ -22,6 +23,7 @@ struct SweepSummary {
   std::string title;
   SweepTest test;
   bool primary = true;  ///< false: the robustness repeat about the second axis
+  std::string axis;     ///< rotation axis ("z", "y") or "-" for translation tests
   std::string unit;     ///< "m" or "deg"
   std::vector<double> values;
   std::vector<MethodSweep> methods;
@@ -35,6 +37,10 @@ struct SweepSummaryContext {
   CorrectnessThresholds correctness;
   std::size_t num_points = 0;
 };
+
+/// One row per test, axis and method: cases, correct, how far from 0 they are all correct, the longest correct
+/// run, the median MSE of the correct cases and the median time (empty fields where there is no such value).
+CsvTable bunny_sweep_summary_csv(const std::vector<SweepSummary>& sweeps);
 
 std::string bunny_sweep_markdown(const std::vector<SweepSummary>& sweeps, const SweepSummaryContext& context);
 

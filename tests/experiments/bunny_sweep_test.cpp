@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
 #include "recal/experiments/study_parameters.hpp"
 #include "recal/geometry/normals.hpp"
@@ -75,6 +76,11 @@ TEST(StudyParameters, PhaseOneMapsPclsCriteria) {
                  s.rejection.max_normal_angle_deg || s.rejection.one_to_one || s.mutual);
     EXPECT_TRUE(s.kernel.empty());
   }
+  // NDT: coarse to fine, ending on 3 cm cells.
+  const RegistrationSettings ndt = study_bunny_settings(RegistrationMethod::kNdt);
+  ASSERT_EQ(ndt.schedule.size(), 3u);
+  EXPECT_DOUBLE_EQ(ndt.schedule.back().ndt_resolution_m.value(), 0.03);
+  EXPECT_TRUE(study_bunny_settings(RegistrationMethod::kIcp).schedule.empty());
   const RegistrationSettings work = study_workcell_settings(RegistrationMethod::kIcp);
   EXPECT_DOUBLE_EQ(work.max_correspondence_distance_m, 0.5);
   EXPECT_DOUBLE_EQ(work.criteria.rotation_epsilon_deg.value(), 0.1);
@@ -100,6 +106,22 @@ TEST(Methods, PoseErrorAndCorrectness) {
   EXPECT_TRUE(is_correct(e, {0.01, 2.5}));
   EXPECT_FALSE(is_correct(e, {0.001, 2.5}));
   EXPECT_EQ(pose_error(estimate, truth).max_displacement_m, 0);
+}
+
+TEST(Methods, MseIsEquation32WithNearestNeighbours) {
+  PointCloud target;
+  for (float x : {0.0f, 1.0f, 2.0f}) target.push_back(Eigen::Vector3f(x, 0, 0));
+  PointCloud source;
+  source.push_back(Eigen::Vector3f(0, 0.1f, 0));    // 0.1 m from (0, 0, 0)
+  source.push_back(Eigen::Vector3f(1.2f, 0, 0));    // 0.2 m from (1, 0, 0)
+  source.push_back(Eigen::Vector3f(50, 0, 0));      // far: no gate, 48 m from (2, 0, 0)
+  const double expected = (0.01 + 0.04 + 48.0 * 48.0) / 3;
+  EXPECT_NEAR(nearest_neighbour_mse_m2(source, target, Eigen::Isometry3d::Identity()), expected, 1e-5);
+  // Moving the source moves the pairs.
+  const Eigen::Isometry3d shift = make_pose(Eigen::Vector3d::UnitZ(), 0, Eigen::Vector3d(0, -0.1, 0));
+  EXPECT_NEAR(nearest_neighbour_mse_m2(source, target, shift), (0 + 0.04 + 0.01 + 48.0 * 48.0 + 0.01) / 3, 1e-5);
+  EXPECT_EQ(nearest_neighbour_mse_m2(PointCloud{}, target, Eigen::Isometry3d::Identity()), 0);
+  EXPECT_THROW(nearest_neighbour_mse_m2(source, PointCloud{}, Eigen::Isometry3d::Identity()), Error);
 }
 
 // recal's global+fine needs no initial guess: the bunny 3 m and 60 degrees away is found, where ICP is lost.

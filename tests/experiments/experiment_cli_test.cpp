@@ -65,7 +65,7 @@ TEST(ExperimentCli, BunnySweepQuickWritesSaneResults) {
   const CsvTable csv = read_csv(out / "bunny_sweep.csv");
   // 3 translation tests + 4 rotation tests x 2 axes, 5 values each, 5 methods.
   ASSERT_EQ(csv.rows.size(), (3 + 4 * 2) * 5 * kMethods.size());
-  expect_finite_columns(csv, {"value", "tx_m", "ty_m", "tz_m", "angle_deg", "iterations", "mse_m2",
+  expect_finite_columns(csv, {"value", "tx_m", "ty_m", "tz_m", "angle_deg", "iterations", "correspondences", "mse_m2",
                               "translation_error_m", "rotation_error_deg", "max_displacement_m", "fitness",
                               "time_ms"});
   std::map<std::string, std::set<std::string>> methods_per_group;
@@ -89,7 +89,10 @@ TEST(ExperimentCli, BunnySweepQuickWritesSaneResults) {
   EXPECT_LT(correct_per_method["icp"], 45);
 
   const std::vector<fs::path> files = listed_files(r.out);
-  EXPECT_EQ(files.size(), 11u + 2u);
+  EXPECT_EQ(files.size(), 11u + 3u);
+  const CsvTable per_method = read_csv(out / "bunny_sweep_summary.csv");
+  EXPECT_EQ(per_method.rows.size(), 11u * kMethods.size());
+  expect_finite_columns(per_method, {"cases", "correct", "median_time_ms"});
   int pngs = 0;
   for (const fs::path& f : files) {
     EXPECT_TRUE(fs::is_regular_file(f)) << f;

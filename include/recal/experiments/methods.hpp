@@ -36,7 +36,12 @@ struct MethodOutcome {
   RegistrationStatus status = RegistrationStatus::kTooFewCorrespondences;
   StopCriterion criterion = StopCriterion::kNone;
   int iterations = 0;       ///< of the fine stage
-  double mse_m2 = 0;        ///< the study's eq. (32) at the final pose [m^2]
+  /// The study's eq. (32) at the final pose, evaluated the same way for every method: the mean squared distance
+  /// of every source point to its nearest target point, without a distance gate (as the study's phase 1, which
+  /// rejected nothing) [m^2]. The loop's own MSE is not comparable across methods (NDT measures to cell means,
+  /// gated methods leave far points out).
+  double mse_m2 = 0;
+  std::size_t num_correspondences = 0;  ///< pairs the fine stage had at its final pose (after its gate)
   double fitness = 0;       ///< inliers / usable source points at the final pose
   double time_ms = 0;       ///< global (when run) + fine, wall time [ms]
   /// Global stage only: its status; when it failed the fine stage started from the caller's initial guess.
@@ -48,6 +53,12 @@ struct MethodOutcome {
 /// register_clouds and register_global do); every data-driven failure is in the outcome.
 MethodOutcome run_method(const MethodSpec& spec, const PointCloud& source, const PointCloud& target,
                          const Eigen::Isometry3d& initial_T_target_source, const Viewpoints& viewpoints = {});
+
+/// The study's eq. (32) with nearest neighbours: mean over the valid source points of the squared distance from
+/// T_target_source x p to the closest target point [m^2] (0 for an empty source; throws recal::Error (kUsage) for
+/// an empty target).
+double nearest_neighbour_mse_m2(const PointCloud& source, const PointCloud& target,
+                                const Eigen::Isometry3d& T_target_source);
 
 /// An estimate against the true T_target_source.
 struct PoseError {

@@ -18,7 +18,13 @@
 namespace recal::experiments {
 
 /// Phase 1, the bunny (4.1.1): no filtering, no rejection; stop on a squared translation step of 1e-7 m^2
-/// (3.16e-4 m), a rotation step of 0.5 deg or 1000 iterations.
+/// (3.16e-4 m), a rotation step of 0.5 deg or 1000 iterations (per level).
+///
+/// NDT was not run by the study (its cell size depends on the scene's scale, 4 intro); recal's choice for the
+/// 15 cm bunny is coarse to fine over 20, 10 and 3 cm cells (Magnusson 2009, sec. 6.3), each cell scored on its own
+/// (no neighbour search). Measured on the bunny against single grids of 2-8 cm with and without the neighbour
+/// search: as accurate at the identity as a 3 cm grid (0.8 mm, 0.3 deg) and correct over the widest range (x
+/// translations to 0.1 m instead of 0.06 m, 14 of 16 rotations of 0-45 deg about z instead of at most 10).
 RegistrationSettings study_bunny_settings(RegistrationMethod method);
 
 /// Phase 2, the empty work bench (4.2): correspondences farther than 0.5 m rejected; stop on 1e-7 m^2, 0.1 deg or
@@ -28,10 +34,5 @@ RegistrationSettings study_workcell_settings(RegistrationMethod method);
 /// Phase 3, IR keypoints (4.3): correspondences farther than 0.5 m rejected; stop on 1e-8 m^2 (1e-4 m), 0.1 deg or
 /// 100 iterations.
 RegistrationSettings study_keypoint_settings(RegistrationMethod method);
-
-/// NDT was not run by the study (its voxel size depends on the scene's scale, 4 intro); recal's choice for the
-/// 15 cm bunny: a 5 cm grid (about 20 of the 397 points per occupied cell, so every cell gets a Gaussian), with the
-/// Gaussians of the adjacent cells searched too.
-NdtOptions bunny_ndt_options();
 
 }  // namespace recal::experiments
