@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "recal/core/error.hpp"
+#include "recal/geometry/filters.hpp"
 #include "recal/registration/kd_tree_associator.hpp"
 #include "recal/registration/plane_to_plane.hpp"
 #include "recal/registration/point_to_plane.hpp"
@@ -51,6 +52,9 @@ void RegistrationSettings::validate() const {
           "a level's max_correspondence_distance_m must be positive");
     check(!level.max_iterations || *level.max_iterations >= 1, "a level's max_iterations must be at least 1");
     check(!level.ndt_resolution_m || *level.ndt_resolution_m > 0, "a level's ndt_resolution_m must be positive");
+    check(level.voxel_m >= 0, "a level's voxel_m must not be negative");
+    check(level.voxel_m == 0 || association != AssociationKind::kProjective || method == RegistrationMethod::kNdt,
+          "voxel levels make clouds unorganized: use pyramid levels with projective association");
   }
   make_robust_kernel(kernel);  // throws for an unknown name
   criteria.validate();
@@ -126,8 +130,11 @@ ProblemAttributes attributes_for(const RegistrationSettings& settings, const Poi
   if (settings.method != RegistrationMethod::kNdt) a = make_point_model(settings.method)->attributes();
   a.plane_epsilon = settings.plane_epsilon;
   a.target_grid = settings.association == AssociationKind::kProjective && settings.method != RegistrationMethod::kNdt;
-  // Target normals, when present, also serve the degeneracy report (point-to-plane information).
-  if (target.has_normals() && settings.method != RegistrationMethod::kNdt) a.target.normals = true;
+  // Target normals also serve the degeneracy report (point-to-plane information: point-to-point ICP's own H
+  // constrains every translation by construction).
+  if ((target.has_normals() || settings.estimate_missing_normals) && settings.method != RegistrationMethod::kNdt) {
+    a.target.normals = true;
+  }
   if (settings.rejection.max_normal_angle_deg) {
     a.source.normals = true;
     a.target.normals = true;
@@ -185,6 +192,34 @@ LevelPieces make_level_pieces(const RegistrationSettings& settings, const Schedu
   return pieces;
 }
 
+// The cloud a level works on: subsampled (pyramid), downsampled (voxel) and with normals estimated as needed.
+// Returns `input` itself when nothing had to change, else `storage`.
+// An unorganized source is used whole on pyramid levels (only the target's grid is needed).
+const PointCloud& level_cloud(const PointCloud& input, bool is_target, const ScheduleLevel& level,
+                              const RegistrationSettings& settings, const CloudAttributes& needs, PointCloud& storage) {
+  const PointCloud* cloud = &input;
+  if (level.pyramid_level > 0 && (input.organized() || is_target)) {
+    if (!input.organized()) {
+      throw Error("registration settings: pyramid levels need an organized target", ErrorKind::kUsage);
+    }
+    storage = subsample_grid(input, 1 << level.pyramid_level);
+    cloud = &storage;
+  }
+  if (level.voxel_m > 0) {
+    storage = voxel_grid(*cloud, static_cast<float>(level.voxel_m));
+    cloud = &storage;
+  }
+  const bool wants_normals = needs.normals || needs.covariances;
+  const bool has_what_it_needs = needs.covariances && !needs.normals ? (cloud->has_covariances() || cloud->has_normals())
+                                                                     : cloud->has_normals();
+  if (wants_normals && !has_what_it_needs && !cloud->empty() && settings.estimate_missing_normals) {
+    if (cloud != &storage) storage = *cloud;
+    estimate_normals(storage, settings.normals);
+    cloud = &storage;
+  }
+  return *cloud;
+}
+
 }  // namespace
 
 RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
@@ -201,25 +236,13 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
   std::vector<IterationRecord> trace;
   for (std::size_t k = 0; k < levels.size(); ++k) {
     const ScheduleLevel& level = levels[k];
-    const PointCloud* level_source = &source;
-    const PointCloud* level_target = &target;
+    const ProblemAttributes attributes = attributes_for(settings, target);
     std::optional<Intrinsics> intrinsics = settings.target_intrinsics;
-    PointCloud subsampled_source, subsampled_target;
-    if (level.pyramid_level > 0) {
-      const int step = 1 << level.pyramid_level;
-      if (source.organized()) {
-        subsampled_source = subsample_grid(source, step);
-        level_source = &subsampled_source;
-      }
-      if (!target.organized()) {
-        throw Error("registration settings: pyramid levels need an organized target", ErrorKind::kUsage);
-      }
-      subsampled_target = subsample_grid(target, step);
-      level_target = &subsampled_target;
-      if (intrinsics) intrinsics = subsample_intrinsics(*intrinsics, step);
-    }
-    const RegistrationProblem problem(*level_source, *level_target,
-                                      attributes_for(settings, *level_target));
+    if (level.pyramid_level > 0 && intrinsics) intrinsics = subsample_intrinsics(*intrinsics, 1 << level.pyramid_level);
+    PointCloud source_storage, target_storage;
+    const PointCloud& level_source = level_cloud(source, false, level, settings, attributes.source, source_storage);
+    const PointCloud& level_target = level_cloud(target, true, level, settings, attributes.target, target_storage);
+    const RegistrationProblem problem(level_source, level_target, attributes);
     const LevelPieces pieces = make_level_pieces(settings, level, problem, intrinsics);
 
     LoopSettings loop;

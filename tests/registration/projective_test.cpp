@@ -123,7 +123,14 @@ TEST(ProjectiveRegistration, RecoversTheMotionOfAFramePair) {
 TEST(ProjectiveRegistration, APyramidScheduleConvergesToTheSamePose) {
   const FramePair f = frame_pair(1, 0.001);
   RegistrationSettings s = projective_settings(f.K, RegistrationMethod::kNicp);
-  s.schedule = {ScheduleLevel{2, 0.1, 10, {}}, ScheduleLevel{1, 0.05, 10, {}}, ScheduleLevel{0, 0.02, 10, {}}};
+  auto level = [](int pyramid, double max_distance_m) {
+    ScheduleLevel l;
+    l.pyramid_level = pyramid;
+    l.max_correspondence_distance_m = max_distance_m;
+    l.max_iterations = 10;
+    return l;
+  };
+  s.schedule = {level(2, 0.1), level(1, 0.05), level(0, 0.02)};
   s.keep_trace = true;
   const RegistrationResult r = register_clouds(f.source, f.target, s);
   EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(r.criterion);

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "recal/core/error.hpp"
 #include "recal/registration/registration.hpp"
 #include "synthetic_scenes.hpp"
 
@@ -114,6 +115,43 @@ INSTANTIATE_TEST_SUITE_P(AllMethods, MethodTest,
                                            RegistrationMethod::kGicp, RegistrationMethod::kNdt,
                                            RegistrationMethod::kSymmetric),
                          [](const auto& test_info) { return to_string(test_info.param); });
+
+}  // namespace
+}  // namespace recal
+
+namespace recal {
+namespace {
+
+TEST(CoarseToFine, VoxelLevelsOnCloudsWithoutNormals) {
+  const Intrinsics K = testing::pinhole_camera(2);
+  const Eigen::Isometry3d truth =
+      make_pose_rpy(deg_to_rad(1.0), deg_to_rad(2.0), deg_to_rad(-3.0), Eigen::Vector3d(0.04, 0.02, -0.02));
+  PointCloud target = drop_invalid(testing::render(testing::work_cell_scene(), K, testing::bench_camera(), 0.001, 1));
+  PointCloud source =
+      drop_invalid(testing::render(testing::work_cell_scene(), K, testing::bench_camera() * truth, 0.001, 2));
+  target.normals.clear();
+  source.normals.clear();
+  RegistrationSettings s;
+  s.method = RegistrationMethod::kSymmetric;
+  auto level = [](double voxel_m, double max_distance_m) {
+    ScheduleLevel l;
+    l.voxel_m = voxel_m;
+    l.max_correspondence_distance_m = max_distance_m;
+    return l;
+  };
+  s.schedule = {level(0.04, 0.15), level(0.02, 0.05), level(0.01, 0.02)};
+  s.keep_trace = true;
+  const RegistrationResult r = register_clouds(source, target, s);
+  EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(r.criterion);
+  EXPECT_LT(translation_distance_m(r.T_target_source, truth), 2e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, truth)), 0.2);
+  EXPECT_EQ(r.trace.back().level, 2);
+  // The last level's clouds are the 1 cm voxel grids, smaller than the input.
+  EXPECT_LT(r.num_source_points, source.size());
+
+  s.estimate_missing_normals = false;
+  EXPECT_THROW(register_clouds(source, target, s), Error);
+}
 
 }  // namespace
 }  // namespace recal

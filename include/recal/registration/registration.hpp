@@ -22,6 +22,7 @@
 
 #include "recal/core/intrinsics.hpp"
 #include "recal/core/point_cloud.hpp"
+#include "recal/geometry/normals.hpp"
 #include "recal/registration/convergence.hpp"
 #include "recal/registration/ndt.hpp"
 #include "recal/registration/registration_result.hpp"
@@ -56,6 +57,9 @@ struct RejectionSettings {
 struct ScheduleLevel {
   /// Organized clouds: use every 2^pyramid_level-th pixel of both clouds in each direction (intrinsics scaled).
   int pyramid_level = 0;
+  /// > 0: voxel-grid both clouds at this edge [m] first (geometry/filters.hpp; the result is unorganized, so not
+  /// with projective association).
+  double voxel_m = 0;
   /// Unset: the settings' max_correspondence_distance_m.
   std::optional<double> max_correspondence_distance_m;
   /// Unset: criteria.max_iterations.
@@ -78,6 +82,11 @@ struct RegistrationSettings {
 
   NdtOptions ndt;
   float plane_epsilon = 1e-3f;  ///< GICP: regularisation when covariances are derived from normals
+  /// When the method needs normals (nicp, symmetric, the normal-angle rejector; gicp without covariances) and a
+  /// cloud has none, estimate them with `normals` (geometry/normals.hpp; viewpoint: the origin of each cloud's frame,
+  /// the camera for backprojected clouds). false: missing normals are an error.
+  bool estimate_missing_normals = true;
+  NormalOptions normals;
 
   RejectionSettings rejection;
   std::string kernel;           ///< "", "huber", "cauchy", "tukey", "geman_mcclure"

@@ -1,0 +1,122 @@
+// Every method on the Stanford bunny clouds of PCL's test data (../shared/data/pcl_bunny): a known transform of
+// bunny.pcd (forward, inverse, perturbed starts, 1 and 2 threads) and the bun0 -> bun4 pair against the ground truth
+// stated in PCL's tests (SOURCE.md).
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "recal/io/point_cloud_io.hpp"
+#include "recal/registration/registration.hpp"
+#include "support/test_data.hpp"
+#include "synthetic_scenes.hpp"
+
+namespace recal {
+namespace {
+
+const std::vector<RegistrationMethod> kAllMethods = {RegistrationMethod::kIcp, RegistrationMethod::kNicp,
+                                                     RegistrationMethod::kGicp, RegistrationMethod::kNdt,
+                                                     RegistrationMethod::kSymmetric};
+
+RegistrationSettings bunny_settings(RegistrationMethod method) {
+  RegistrationSettings s;
+  s.method = method;
+  s.max_correspondence_distance_m = 0.05;  // the bunny is 15 cm across
+  s.criteria.max_iterations = 100;
+  s.normals.k = 10;                        // 397 points: small neighbourhoods
+  s.ndt.resolution_m = 0.05;
+  return s;
+}
+
+// Same points moved: the answer is exact for the correspondence methods. NDT scores points against cell Gaussians,
+// whose optimum sits slightly off the truth on a cloud this sparse.
+double translation_tolerance_m(RegistrationMethod m) { return m == RegistrationMethod::kNdt ? 2e-3 : 1e-6; }
+double rotation_tolerance_deg(RegistrationMethod m) { return m == RegistrationMethod::kNdt ? 1.0 : 1e-4; }
+
+// The study's bunny test moved the cloud along x and rotated it; this is a 2 cm, 10 degree motion about a skew axis.
+const Eigen::Isometry3d kMotion =
+    make_pose(Eigen::Vector3d(0.3, 1.0, 0.2), deg_to_rad(10.0), Eigen::Vector3d(0.02, -0.01, 0.0067));
+
+TEST(BunnyRegistration, EveryMethodRecoversAKnownMotionForwardAndInverse) {
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  const PointCloud bunny = read_point_cloud(file);
+  ASSERT_EQ(bunny.size(), 397u);
+  const PointCloud moved = transformed(bunny, kMotion.inverse());  // T_bunny_moved = kMotion
+  for (RegistrationMethod method : kAllMethods) {
+    const RegistrationResult forward = register_clouds(moved, bunny, bunny_settings(method));
+    EXPECT_EQ(forward.status, RegistrationStatus::kConverged) << to_string(method);
+    EXPECT_LT(translation_distance_m(forward.T_target_source, kMotion), translation_tolerance_m(method))
+        << to_string(method);
+    EXPECT_LT(rad_to_deg(rotation_distance_rad(forward.T_target_source, kMotion)), rotation_tolerance_deg(method))
+        << to_string(method);
+    const RegistrationResult inverse = register_clouds(bunny, moved, bunny_settings(method));
+    EXPECT_EQ(inverse.status, RegistrationStatus::kConverged) << to_string(method);
+    EXPECT_LT(translation_distance_m(inverse.T_target_source, kMotion.inverse()), translation_tolerance_m(method))
+        << to_string(method);
+    EXPECT_LT(rad_to_deg(rotation_distance_rad(inverse.T_target_source, kMotion.inverse())),
+              rotation_tolerance_deg(method))
+        << to_string(method);
+  }
+}
+
+TEST(BunnyRegistration, EveryMethodConvergesFromPerturbedStarts) {
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  const PointCloud bunny = read_point_cloud(file);
+  const PointCloud moved = transformed(bunny, kMotion.inverse());
+  for (RegistrationMethod method : kAllMethods) {
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+      const Eigen::Isometry3d start = kMotion * testing::random_motion(0.01, 5.0, seed);
+      const RegistrationResult r = register_clouds(moved, bunny, bunny_settings(method), start);
+      EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(method) << " seed " << seed;
+      EXPECT_LT(translation_distance_m(r.T_target_source, kMotion), translation_tolerance_m(method))
+          << to_string(method) << " seed " << seed;
+    }
+  }
+}
+
+TEST(BunnyRegistration, OneAndTwoThreadsAgreeBitwise) {
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  const PointCloud bunny = read_point_cloud(file);
+  const PointCloud moved = transformed(bunny, kMotion.inverse());
+  for (RegistrationMethod method : kAllMethods) {
+    RegistrationSettings one = bunny_settings(method), two = one;
+    one.normals.num_threads = 1;
+    two.num_threads = two.normals.num_threads = 2;
+    const RegistrationResult a = register_clouds(moved, bunny, one);
+    const RegistrationResult b = register_clouds(moved, bunny, two);
+    EXPECT_EQ(a.iterations, b.iterations) << to_string(method);
+    EXPECT_EQ(0, std::memcmp(a.T_target_source.data(), b.T_target_source.data(), sizeof(double) * 16))
+        << to_string(method);
+    EXPECT_EQ(0, std::memcmp(a.covariance.data(), b.covariance.data(), sizeof(double) * 36)) << to_string(method);
+  }
+}
+
+TEST(BunnyRegistration, Bun0OntoBun4MatchesPclsGroundTruth) {
+  RECAL_SHARED_DATA_OR_SKIP(file0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(file4, "pcl_bunny/bun4.pcd");
+  PointCloud bun0 = read_point_cloud(file0);
+  const PointCloud bun4 = read_point_cloud(file4);
+  bun0.normals.clear();  // estimate both clouds' normals the same way
+  // SOURCE.md: bun0_to_bun4_groundtruth, a 34.4 degree rotation about +y (given to 6 digits).
+  Eigen::Matrix4d M;
+  M << 0.825336, 0, -0.564642, 0.037267, 0, 1, 0, 0, 0.564642, 0, 0.825336, 0.038325, 0, 0, 0, 1;
+  Eigen::Isometry3d truth(M);
+  truth.linear() = nearest_rotation(truth.linear());
+  // Two views of the bunny overlap partly: trimmed ICP keeps the best 70 % of the pairs. From the identity, 34 degrees
+  // away, every correspondence method lands within a millimetre and a degree of PCL's ground truth, which itself
+  // leaves a 3.5 mm median gap between the scans.
+  for (RegistrationMethod method : {RegistrationMethod::kIcp, RegistrationMethod::kNicp, RegistrationMethod::kGicp,
+                                    RegistrationMethod::kSymmetric}) {
+    RegistrationSettings s = bunny_settings(method);
+    s.rejection.trimmed_keep_fraction = 0.7;
+    s.criteria.max_iterations = 200;
+    s.criteria.max_similar_iterations = 10;  // trimming lets the pair set flicker at the optimum
+    const RegistrationResult r = register_clouds(bun0, bun4, s);
+    EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(method) << " " << to_string(r.criterion);
+    EXPECT_LT(translation_distance_m(r.T_target_source, truth), 1.5e-3) << to_string(method);
+    EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, truth)), 1.5) << to_string(method);
+    EXPECT_LT(r.inlier_rmse_m, 3.5e-3) << to_string(method);
+  }
+}
+
+}  // namespace
+}  // namespace recal
