@@ -8,5 +8,6 @@ namespace recal::cli {
 Command add_version_command(CLI::App& parent);
 Command add_info_command(CLI::App& parent);
 Command add_convert_command(CLI::App& parent);
+Command add_register_command(CLI::App& parent);
 
 }  // namespace recal::cli

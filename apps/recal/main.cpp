@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
       add_version_command(app),
       add_info_command(app),
       add_convert_command(app),
+      add_register_command(app),
   };
 
   try {

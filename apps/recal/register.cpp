@@ -1,0 +1,351 @@
+// recal register --source S --target T: registers one point cloud (or recording frame) onto another with the
+// registration engine (include/recal/registration/registration.hpp), optionally after a global (FPFH + RANSAC)
+// initial guess. Exit 0 when the run converged with a fully constrained pose, 1 when it ran but the result should
+// not be trusted (diverged, too few pairs, degenerate, budget spent), 2 for bad input.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "recal/core/error.hpp"
+#include "recal/geometry/backproject.hpp"
+#include "recal/io/calibration_io.hpp"
+#include "recal/io/point_cloud_io.hpp"
+#include "recal/io/recording.hpp"
+#include "recal/registration/global_registration.hpp"
+#include "recal/registration/registration.hpp"
+
+namespace recal::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct RegisterOptions {
+  std::string source, target;
+  int source_frame = -1, target_frame = -1;  // recordings: frame index (default: the first)
+  std::string method = "nicp";
+  std::string association = "kdtree";
+  std::string calibration;  // target camera for projective association of point cloud files
+  std::string init;
+  bool global = false;
+  double global_voxel_m = 0.02;
+  double max_distance_m = 0.05;
+  int max_iterations = 50;
+  double voxel_m = 0;
+  std::string kernel = "none";
+  std::string kernel_scale = "adaptive";
+  std::vector<std::string> rejectors;
+  bool mutual = false;
+  double ndt_resolution_m = 0.1;
+  double translation_epsilon_m = 1e-5;
+  double rotation_epsilon_deg = 1e-3;
+  int threads = 1;
+  bool trace = false;
+  bool json = false;
+};
+
+// A cloud from a .pcd/.ply file, or frame `frame` of a recording directory (backprojected, camera frame).
+struct LoadedCloud {
+  PointCloud cloud;
+  std::optional<Intrinsics> camera;  // recordings: their camera
+};
+
+LoadedCloud load(const std::string& path, int frame) {
+  LoadedCloud loaded;
+  if (fs::is_directory(path)) {
+    const RecordingReader recording(path);
+    if (recording.frame_count() == 0) throw Error(path, "the recording has no frames");
+    const int index = frame >= 0 ? frame : recording.frame_indices().front();
+    loaded.cloud = Backprojector(recording.calibration()).backproject(recording.read_frame(index));
+    loaded.camera = recording.calibration().camera;
+    return loaded;
+  }
+  if (frame >= 0) throw Error(path, "a frame index was given but this is not a recording directory", ErrorKind::kUsage);
+  loaded.cloud = read_point_cloud(path);
+  return loaded;
+}
+
+// --init FILE: a JSON 4x4 row-major matrix (bare, or under "T_target_source"), or 16 whitespace-separated numbers.
+Eigen::Isometry3d read_initial_guess(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw Error(file, "cannot read the initial guess");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  const json parsed = json::parse(text, nullptr, false);
+  if (!parsed.is_discarded()) {
+    const json& matrix = parsed.is_object() && parsed.contains("T_target_source") ? parsed["T_target_source"] : parsed;
+    return pose_from_json(matrix, file);
+  }
+  std::istringstream numbers(text);
+  Eigen::Matrix4d M;
+  for (int k = 0; k < 16; ++k) {
+    if (!(numbers >> M(k / 4, k % 4))) throw Error(file, "expected a JSON 4x4 matrix or 16 numbers (row-major)");
+  }
+  std::string rest;
+  if (numbers >> rest) throw Error(file, "more than 16 numbers in the initial guess");
+  return to_pose_checked(M, file, 1e-4);
+}
+
+// "distance:0.02", "median:3", "one-to-one", "normal-angle:30", "trimmed:0.8".
+void add_rejector(const std::string& spec, RejectionSettings& r) {
+  const std::size_t colon = spec.find(':');
+  const std::string name = spec.substr(0, colon);
+  const std::string value = colon == std::string::npos ? "" : spec.substr(colon + 1);
+  auto number = [&]() {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (value.empty() || used != value.size()) {
+      throw Error("--rejector " + spec + ": '" + name + "' needs a number (" + name + ":VALUE)", ErrorKind::kUsage);
+    }
+    return v;
+  };
+  if (name == "distance") {
+    r.max_distance_m = number();
+  } else if (name == "median") {
+    r.median_factor = number();
+  } else if (name == "one-to-one" && value.empty()) {
+    r.one_to_one = true;
+  } else if (name == "normal-angle") {
+    r.max_normal_angle_deg = number();
+  } else if (name == "trimmed") {
+    r.trimmed_keep_fraction = number();
+  } else {
+    throw Error("--rejector " + spec + ": unknown (distance:M, median:FACTOR, one-to-one, normal-angle:DEG, trimmed:F)",
+                ErrorKind::kUsage);
+  }
+}
+
+RegistrationSettings settings_from(const RegisterOptions& o, const LoadedCloud& target) {
+  RegistrationSettings s;
+  s.method = parse_registration_method(o.method);
+  s.association = o.association == "projective" ? AssociationKind::kProjective : AssociationKind::kKdTree;
+  if (s.association == AssociationKind::kProjective) {
+    if (!o.calibration.empty()) {
+      s.target_intrinsics = read_calibration(o.calibration).camera;
+    } else if (target.camera) {
+      s.target_intrinsics = target.camera;
+    } else {
+      throw Error("--association projective needs the target camera: a recording target or --calibration FILE",
+                  ErrorKind::kUsage);
+    }
+    if (!target.cloud.organized()) {
+      throw Error(o.target, "--association projective needs an organized target (a recording frame or an organized "
+                            "PCD)",
+                  ErrorKind::kUsage);
+    }
+  }
+  s.max_correspondence_distance_m = o.max_distance_m;
+  s.mutual = o.mutual;
+  s.criteria.max_iterations = o.max_iterations;
+  s.criteria.translation_epsilon_m = o.translation_epsilon_m;
+  s.criteria.rotation_epsilon_deg = o.rotation_epsilon_deg;
+  s.ndt.resolution_m = o.ndt_resolution_m;
+  if (o.voxel_m > 0) {
+    ScheduleLevel level;
+    level.voxel_m = o.voxel_m;
+    s.schedule = {level};
+  }
+  s.kernel = o.kernel;
+  if (o.kernel_scale == "adaptive") {
+    s.kernel_scale.adaptive = true;
+  } else {
+    try {
+      s.kernel_scale.value = std::stod(o.kernel_scale);
+    } catch (const std::exception&) {
+      throw Error("--kernel-scale must be a number or 'adaptive' (got '" + o.kernel_scale + "')", ErrorKind::kUsage);
+    }
+  }
+  for (const std::string& spec : o.rejectors) add_rejector(spec, s.rejection);
+  s.num_threads = o.threads;
+  s.normals.num_threads = o.threads;
+  s.keep_trace = o.trace;
+  s.validate();
+  return s;
+}
+
+json matrix_json(const Eigen::MatrixXd& M) {
+  json rows = json::array();
+  for (Eigen::Index r = 0; r < M.rows(); ++r) {
+    json row = json::array();
+    for (Eigen::Index c = 0; c < M.cols(); ++c) row.push_back(M(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+json result_json(const RegisterOptions& o, const RegistrationResult& r, double time_ms,
+                 const std::optional<GlobalRegistrationResult>& global) {
+  json directions = json::array();
+  for (const DegenerateDirection& d : r.degeneracy.directions) {
+    directions.push_back({{"description", d.description},
+                          {"relative_eigenvalue", d.relative_eigenvalue},
+                          {"rotation_share", d.rotation_share},
+                          {"rotation_axis", {d.rotation_axis.x(), d.rotation_axis.y(), d.rotation_axis.z()}},
+                          {"translation", {d.translation.x(), d.translation.y(), d.translation.z()}}});
+  }
+  json j = {{"source", o.source},
+            {"target", o.target},
+            {"method", o.method},
+            {"T_target_source", matrix_json(r.T_target_source.matrix())},
+            {"status", to_string(r.status)},
+            {"criterion", to_string(r.criterion)},
+            {"iterations", r.iterations},
+            {"num_source_points", r.num_source_points},
+            {"num_correspondences", r.num_correspondences},
+            {"num_inliers", r.num_inliers},
+            {"fitness", r.fitness},
+            {"inlier_rmse_m", r.inlier_rmse_m},
+            {"mse_m2", r.mse_m2},
+            {"covariance_6x6", matrix_json(r.covariance)},
+            {"hessian_6x6", matrix_json(r.hessian)},
+            {"degenerate_dofs", r.degeneracy.degenerate_dofs},
+            {"degeneracy",
+             {{"relative_eigenvalues", std::vector<double>(r.degeneracy.relative_eigenvalues.data(),
+                                                           r.degeneracy.relative_eigenvalues.data() + 6)},
+              {"threshold", r.degeneracy.threshold},
+              {"directions", directions}}},
+            {"time_ms", time_ms}};
+  if (global) {
+    j["global"] = {{"status", to_string(global->status)},
+                   {"T_target_source", matrix_json(global->T_target_source.matrix())},
+                   {"fitness", global->fitness},
+                   {"num_matches", global->num_matches},
+                   {"num_inliers", global->num_inliers}};
+  }
+  if (o.trace) {
+    json trace = json::array();
+    for (const IterationRecord& t : r.trace) {
+      trace.push_back({{"level", t.level},
+                       {"iteration", t.iteration},
+                       {"num_correspondences", t.num_correspondences},
+                       {"num_inliers", t.num_inliers},
+                       {"mse_m2", t.mse_m2},
+                       {"cost", t.cost},
+                       {"step_translation_m", t.step_translation_m},
+                       {"step_rotation_deg", t.step_rotation_deg}});
+    }
+    j["trace"] = trace;
+  }
+  return j;
+}
+
+void print_text(const RegistrationResult& r, double time_ms) {
+  const Eigen::Matrix4d& M = r.T_target_source.matrix();
+  std::printf("status: %s (%s) after %d iterations, %.1f ms\n", to_string(r.status).c_str(),
+              to_string(r.criterion).c_str(), r.iterations, time_ms);
+  std::printf("T_target_source:\n");
+  for (int row = 0; row < 4; ++row) {
+    std::printf("  %12.8f %12.8f %12.8f %12.8f\n", M(row, 0), M(row, 1), M(row, 2), M(row, 3));
+  }
+  std::printf("translation %.4f m, rotation %.3f deg\n", r.T_target_source.translation().norm(),
+              rad_to_deg(rotation_angle_rad(r.T_target_source)));
+  std::printf("pairs %zu of %zu source points, inliers %zu, fitness %.3f, inlier RMSE %.2f mm, MSE %.3g m^2\n",
+              r.num_correspondences, r.num_source_points, r.num_inliers, r.fitness, 1000 * r.inlier_rmse_m, r.mse_m2);
+  const Vector6d sigma = r.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  std::printf("1-sigma: rotation %.3f %.3f %.3f deg, translation %.2f %.2f %.2f mm\n", rad_to_deg(sigma(0)),
+              rad_to_deg(sigma(1)), rad_to_deg(sigma(2)), 1000 * sigma(3), 1000 * sigma(4), 1000 * sigma(5));
+  std::printf("unconstrained directions: %d\n", r.degeneracy.degenerate_dofs);
+  for (const DegenerateDirection& d : r.degeneracy.directions) std::printf("  %s\n", d.description.c_str());
+}
+
+int run(const RegisterOptions& o) {
+  const LoadedCloud source = load(o.source, o.source_frame);
+  const LoadedCloud target = load(o.target, o.target_frame);
+  const RegistrationSettings settings = settings_from(o, target);
+  Eigen::Isometry3d initial = o.init.empty() ? Eigen::Isometry3d::Identity() : read_initial_guess(o.init);
+
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<GlobalRegistrationResult> global;
+  if (o.global) {
+    GlobalRegistrationOptions g;
+    g.voxel_m = static_cast<float>(o.global_voxel_m);
+    g.num_threads = o.threads;
+    global = register_global(source.cloud, target.cloud, g);
+    if (global->success()) initial = global->T_target_source;
+  }
+  const RegistrationResult result = register_clouds(source.cloud, target.cloud, settings, initial);
+  const double time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+  if (o.json) {
+    print_json(result_json(o, result, time_ms, global));
+  } else {
+    if (global) std::printf("global registration: %s\n", to_string(global->status));
+    print_text(result, time_ms);
+  }
+  return result.ok() ? kExitSuccess : kExitRejected;
+}
+
+}  // namespace
+
+Command add_register_command(CLI::App& parent) {
+  auto options = std::make_shared<RegisterOptions>();
+  Command command;
+  command.app = parent.add_subcommand(
+      "register",
+      "Register a source cloud onto a target cloud (PCD/PLY files or recording frames) and print T_target_source.\n"
+      "Exit 0: converged and fully constrained; 1: computed but not to be trusted; 2: bad input.");
+  CLI::App& app = *command.app;
+  app.add_option("--source", options->source, "Source: .pcd/.ply file or recording directory")->required();
+  app.add_option("--target", options->target, "Target: .pcd/.ply file or recording directory")->required();
+  app.add_option("--source-frame", options->source_frame, "Recording source: frame index (default: the first)");
+  app.add_option("--target-frame", options->target_frame, "Recording target: frame index (default: the first)");
+  app.add_option("--method", options->method, "Residual model")
+      ->check(CLI::IsMember({"icp", "nicp", "gicp", "ndt", "symmetric"}))
+      ->capture_default_str();
+  app.add_option("--association", options->association, "Correspondence search (projective: organized target)")
+      ->check(CLI::IsMember({"kdtree", "projective"}))
+      ->capture_default_str();
+  app.add_option("--calibration", options->calibration,
+                 "calibration.json with the target camera (projective association of point cloud files)");
+  app.add_option("--init", options->init, "Initial T_target_source: JSON 4x4 (row-major) or 16 numbers");
+  app.add_flag("--global", options->global, "Start from a global registration (FPFH + RANSAC) instead of --init");
+  app.add_option("--global-voxel", options->global_voxel_m, "Global registration sampling scale [m]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-correspondence-distance", options->max_distance_m, "Pairing gate [m]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-iterations", options->max_iterations, "Iteration budget")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--voxel", options->voxel_m, "Voxel-grid both clouds first [m] (0: no)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--kernel", options->kernel, "Robust kernel")
+      ->check(CLI::IsMember({"none", "huber", "cauchy", "tukey", "geman_mcclure"}))
+      ->capture_default_str();
+  app.add_option("--kernel-scale", options->kernel_scale, "Kernel scale [m], or 'adaptive' (3 x robust sigma)")
+      ->capture_default_str();
+  app.add_option("--rejector", options->rejectors,
+                 "Repeatable: distance:M, median:FACTOR, one-to-one, normal-angle:DEG, trimmed:FRACTION");
+  app.add_flag("--mutual", options->mutual, "kd-tree: keep reciprocal nearest neighbours only");
+  app.add_option("--ndt-resolution", options->ndt_resolution_m, "NDT voxel edge [m]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--translation-epsilon", options->translation_epsilon_m, "Converged below this update [m]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--rotation-epsilon", options->rotation_epsilon_deg, "... and below this rotation [deg]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--threads", options->threads, "OpenMP threads (results do not depend on it)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_flag("--trace", options->trace, "JSON: include every iteration");
+  app.add_flag("--json", options->json, "Machine-readable output (one JSON object)");
+  command.run = [options] { return run(*options); };
+  return command;
+}
+
+}  // namespace recal::cli
