@@ -3,8 +3,9 @@
 //
 //   build/bench/bench_registration --benchmark_counters_tabular=true
 //
-// Counters: ns_per_point = time per source point per iteration; peak_rss_MB (Memory benchmark) = the process's
-// peak resident set after registering a full 512 x 424 frame pair.
+// Counters: ns_per_point = time per source point per iteration (CPU time for one thread, wall time for two);
+// peak_rss_MB (Memory benchmark) = the process's peak resident set after registering a full 512 x 424 frame pair,
+// which includes the two rendered input clouds.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -72,7 +73,8 @@ void BM_ProjectivePointToPlane(benchmark::State& state) {
   const ProjectiveAssociator associator(problem, options);
   time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
 }
-BENCHMARK(BM_ProjectivePointToPlane)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ProjectivePointToPlane)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ProjectivePointToPlane)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_KdTreePointToPlane(benchmark::State& state) {
   const FramePair& f = frame_pair();
@@ -82,7 +84,8 @@ void BM_KdTreePointToPlane(benchmark::State& state) {
   const KdTreeAssociator associator(problem, {0.05, false});
   time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
 }
-BENCHMARK(BM_KdTreePointToPlane)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KdTreePointToPlane)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KdTreePointToPlane)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_KdTreeGicp(benchmark::State& state) {
   const FramePair& f = frame_pair();
@@ -92,7 +95,8 @@ void BM_KdTreeGicp(benchmark::State& state) {
   const KdTreeAssociator associator(problem, {0.05, false});
   time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
 }
-BENCHMARK(BM_KdTreeGicp)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KdTreeGicp)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KdTreeGicp)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Whole projective point-to-plane registrations of the full frame pair, and the process's peak memory after them.
 void BM_ProjectiveRegistrationMemory(benchmark::State& state) {

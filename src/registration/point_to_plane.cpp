@@ -38,9 +38,12 @@ void PointToPlaneModel::linearise(const RegistrationProblem& problem, const Eige
   const RegistrationCloud& target = problem.target();
   // The fast path: a vectorised kernel over the float structure-of-arrays (point_to_plane_kernel.cpp), which
   // implements point_to_plane_residual() for every pair of a block at once.
-  detail::PointToPlaneKernelInput in{source.x.data(),     source.y.data(),     source.z.data(),
-                                     pairs.target.data(), target.planes.data(), weights.empty() ? nullptr : weights.data(),
-                                     {},                  {}};
+  detail::PointToPlaneKernelInput in{};
+  in.sx = source.x.data(), in.sy = source.y.data(), in.sz = source.z.data();
+  in.pair = pairs.target.data();
+  in.target_planes = target.planes.data();
+  in.zero_row = static_cast<std::uint32_t>(target.size());
+  in.weights = weights.empty() ? nullptr : weights.data();
   const Eigen::Matrix3f R = T_centred.linear().cast<float>();
   const Eigen::Vector3f t = T_centred.translation().cast<float>();
   for (int r = 0; r < 3; ++r) {

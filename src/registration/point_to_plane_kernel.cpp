@@ -22,7 +22,8 @@ using Double8 = double __attribute__((vector_size(64)));
 using Long8 = std::int64_t __attribute__((vector_size(64)));
 
 struct Accumulator {
-  Double8 sum[29];  // normal_equations.hpp layout without the pair count
+  Double8 sum[28];             // normal_equations.hpp layout up to the cost
+  std::uint64_t pairs = 0;     // pairs with positive weight (= scalar residuals)
 };
 
 // One group of eight lanes. pair[l] == kNoMatch (or weight <= 0) marks a lane that contributes nothing.
@@ -30,18 +31,20 @@ template <bool kWeighted>
 inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& in, const float* sx,
                                                  const float* sy, const float* sz, const std::uint32_t* pair,
                                                  const double* weights, Accumulator& acc) {
-  // Lane masks and weights in vector registers (scalar stores followed by a vector load would stall).
-  Int8 pair_vector;
-  std::memcpy(&pair_vector, pair, sizeof pair_vector);
-  const Int8 matched = pair_vector != static_cast<std::int32_t>(kNoMatch);
-  Double8 w = Double8{} + 1.0;
-  if constexpr (kWeighted) std::memcpy(&w, weights, sizeof w);
-  const Long8 used64 = __builtin_convertvector(matched, Long8) & (w > 0.0);
-  w = used64 ? w : Double8{};
-  const Int8 mask = __builtin_convertvector(used64, Int8);
-  // Row indices straight from memory: extracting them from a vector register costs more than reloading.
+  // A lane without a pair reads the zero row after the last plane (n = 0, d = 0): its residual and Jacobian come
+  // out as exact zeros, so no lane needs masking. Weights multiply, so a zero weight removes a pair as well.
+  const std::uint32_t zero_row = in.zero_row;
   std::uint32_t j[kLanes];
-  for (int l = 0; l < kLanes; ++l) j[l] = pair[l] != kNoMatch ? pair[l] : 0u;
+  for (int l = 0; l < kLanes; ++l) {
+    const bool matched = pair[l] != kNoMatch;
+    j[l] = matched ? pair[l] : zero_row;
+    acc.pairs += matched && (!kWeighted || weights[l] > 0) ? 1 : 0;
+  }
+  Double8 w = Double8{} + 1.0;
+  if constexpr (kWeighted) {
+    std::memcpy(&w, weights, sizeof w);
+    w = w > 0.0 ? w : Double8{};
+  }
   // Rows j0 | j4, j1 | j5, j2 | j6, j3 | j7 in the two 128-bit halves, then a 4 x 4 transpose within each half:
   // the columns come out as nx, ny, nz, d of the eight lanes in order.
   Float8 row[4];
@@ -67,19 +70,16 @@ inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& 
   const Float8 px = in.R[0] * vx + in.R[1] * vy + in.R[2] * vz + in.t[0];
   const Float8 py = in.R[3] * vx + in.R[4] * vy + in.R[5] * vz + in.t[1];
   const Float8 pz = in.R[6] * vx + in.R[7] * vy + in.R[8] * vz + in.t[2];
-  const Float8 zero = Float8{};
-  // Chen & Medioni 1991: r = (p - q) . n = n . p - d, J = [(p x n)^T, n^T]; unused lanes (target possibly NaN)
-  // become 0.
-  const Float8 rf = mask ? px * mx + py * my + pz * mz - md : zero;
-  const Float8 c0 = mask ? py * mz - pz * my : zero, c1 = mask ? pz * mx - px * mz : zero;
-  const Float8 c2 = mask ? px * my - py * mx : zero;
-  const Float8 c3 = mask ? mx : zero, c4 = mask ? my : zero, c5 = mask ? mz : zero;
+  // Chen & Medioni 1991: r = (p - q) . n = n . p - d, J = [(p x n)^T, n^T].
+  const Float8 rf = px * mx + py * my + pz * mz - md;
+  const Float8 c0 = py * mz - pz * my, c1 = pz * mx - px * mz, c2 = px * my - py * mx;
+  const Float8 c3 = mx, c4 = my, c5 = mz;
   const Double8 r = __builtin_convertvector(rf, Double8);
   const Double8 J[6] = {__builtin_convertvector(c0, Double8), __builtin_convertvector(c1, Double8),
                         __builtin_convertvector(c2, Double8), __builtin_convertvector(c3, Double8),
                         __builtin_convertvector(c4, Double8), __builtin_convertvector(c5, Double8)};
   Double8* s = acc.sum;
-  // Unweighted, J is already zero in unused lanes, so w J = J and the multiplications can go.
+  // Unweighted, w = 1: the multiplications can go.
   const Double8 w0 = kWeighted ? w * J[0] : J[0], w1 = kWeighted ? w * J[1] : J[1];
   const Double8 w2 = kWeighted ? w * J[2] : J[2], w3 = kWeighted ? w * J[3] : J[3];
   const Double8 w4 = kWeighted ? w * J[4] : J[4], w5 = kWeighted ? w * J[5] : J[5];
@@ -92,7 +92,6 @@ inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& 
   s[20] += w5 * J[5];
   s[21] += w0 * r, s[22] += w1 * r, s[23] += w2 * r, s[24] += w3 * r, s[25] += w4 * r, s[26] += w5 * r;
   s[27] += (kWeighted ? w * r : r) * r;  // halved at the end
-  s[28] += used64 ? Double8{} + 1.0 : Double8{};
 }
 
 template <bool kWeighted>
@@ -120,14 +119,13 @@ inline __attribute__((always_inline)) void block(const PointToPlaneKernelInput& 
     }
     group<kWeighted>(in, sx, sy, sz, pair, weights, acc);
   }
-  double pairs = 0;
-  for (int k = 0; k < 29; ++k) {
+  for (int k = 0; k < 28; ++k) {
     double total = 0;
     for (int l = 0; l < kLanes; ++l) total += acc.sum[k][l];
     sums[k] += k == 27 ? 0.5 * total : total;
-    if (k == 28) pairs = total;
   }
-  sums[29] += pairs;  // one scalar residual per pair
+  sums[28] += static_cast<double>(acc.pairs);  // one scalar residual per pair
+  sums[29] += static_cast<double>(acc.pairs);
 }
 
 }  // namespace

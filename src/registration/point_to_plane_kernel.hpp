@@ -14,6 +14,7 @@ struct PointToPlaneKernelInput {
   const float* sz;
   const std::uint32_t* pair;  ///< target element per source element, or kNoMatch
   const float* target_planes;  ///< per target element: nx ny nz d (centred), see RegistrationCloud::planes
+  std::uint32_t zero_row;      ///< index of the all-zero row after the last element
   const double* weights;  ///< per source element, or nullptr for all 1
   float R[9];             ///< row-major rotation of the centred estimate
   float t[3];

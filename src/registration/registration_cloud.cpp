@@ -100,7 +100,7 @@ RegistrationCloud::RegistrationCloud(const PointCloud& cloud, const Eigen::Vecto
     height = cloud.height;
   }
   if (attributes.normals) {
-    planes.resize(4 * x.size());
+    planes.assign(4 * (x.size() + 1), 0.0f);  // the last row stays zero
     for (std::size_t i = 0; i < x.size(); ++i) {
       float* row = planes.data() + 4 * i;
       row[0] = nx[i], row[1] = ny[i], row[2] = nz[i];

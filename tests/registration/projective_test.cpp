@@ -2,6 +2,8 @@
 // (with and without a pyramid schedule).
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "recal/core/error.hpp"
 #include "recal/registration/projective_associator.hpp"
 #include "recal/registration/registration.hpp"
@@ -118,6 +120,19 @@ TEST(ProjectiveRegistration, RecoversTheMotionOfAFramePair) {
     EXPECT_LT(translation_distance_m(r.T_target_source, f.truth), 1e-3) << to_string(method);
     EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, f.truth)), 0.15) << to_string(method);
   }
+}
+
+TEST(ProjectiveRegistration, TwoThreadsGiveBitwiseTheSameResult) {
+  const FramePair f = frame_pair(2, 0.001);
+  RegistrationSettings one = projective_settings(f.K, RegistrationMethod::kNicp), two = one;
+  two.num_threads = 2;
+  one.kernel = two.kernel = "cauchy";  // the weighted kernel path too
+  one.kernel_scale.adaptive = two.kernel_scale.adaptive = true;
+  const RegistrationResult a = register_clouds(f.source, f.target, one);
+  const RegistrationResult b = register_clouds(f.source, f.target, two);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(0, std::memcmp(a.T_target_source.data(), b.T_target_source.data(), sizeof(double) * 16));
+  EXPECT_EQ(0, std::memcmp(a.hessian.data(), b.hessian.data(), sizeof(double) * 36));
 }
 
 TEST(ProjectiveRegistration, APyramidScheduleConvergesToTheSamePose) {

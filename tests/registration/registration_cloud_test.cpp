@@ -29,8 +29,9 @@ TEST(RegistrationCloud, CentresInDoubleAndDropsUnusablePoints) {
   EXPECT_FLOAT_EQ(rc.x[0], -0.25f);
   EXPECT_FLOAT_EQ(rc.y[2], 0.25f);
   EXPECT_FLOAT_EQ(rc.nz[2], 1.0f);
-  ASSERT_EQ(rc.planes.size(), 12u);
+  ASSERT_EQ(rc.planes.size(), 16u);               // three rows and the zero row
   EXPECT_FLOAT_EQ(rc.planes[4 * 2 + 3], 0.25f);  // d = n . p of the centred point
+  EXPECT_EQ(rc.planes[12] + rc.planes[13] + rc.planes[14] + rc.planes[15], 0.0f);
 }
 
 TEST(RegistrationCloud, TheGridLayoutKeepsEveryPixel) {

@@ -67,7 +67,8 @@ class RegistrationCloud {
   std::array<std::vector<float>, 6> cov;
   /// With normals: each element's tangent plane as one 16-byte row (nx ny nz d) with d = n . p (centred), for
   /// kernels that read target elements in random order: one load instead of six scattered ones, and half the bytes
-  /// of position + normal (point-to-plane needs only n . p - d).
+  /// of position + normal (point-to-plane needs only n . p - d). One extra all-zero row follows the last element
+  /// (index size()): kernels point lanes without a pair at it instead of masking them.
   std::vector<float> planes;
   std::vector<std::uint32_t> source_index;  ///< element -> index in the PointCloud it was built from
   std::size_t width = 0;                    ///< grid layout only: pixels per row
