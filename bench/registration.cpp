@@ -119,6 +119,28 @@ void BM_ProjectiveRegistrationMemory(benchmark::State& state) {
 }
 BENCHMARK(BM_ProjectiveRegistrationMemory)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
+// A whole GICP registration with kd-tree association of the same pair as unorganized clouds (normals, covariances
+// and both trees included), and the peak memory after it. Run it alone (--benchmark_filter=Gicp.*Memory) for a
+// peak that belongs to it.
+void BM_KdTreeGicpRegistrationMemory(benchmark::State& state) {
+  const FramePair& f = frame_pair();
+  const PointCloud source = drop_invalid(f.source), target = drop_invalid(f.target);
+  RegistrationSettings settings;
+  settings.method = RegistrationMethod::kGicp;
+  settings.max_correspondence_distance_m = 0.05;
+  int iterations = 0;
+  for (auto _ : state) {
+    const RegistrationResult result = register_clouds(source, target, settings);
+    iterations = result.iterations;
+    benchmark::DoNotOptimize(result.T_target_source);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["iterations"] = iterations;
+  state.counters["peak_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+BENCHMARK(BM_KdTreeGicpRegistrationMemory)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
 }  // namespace
 }  // namespace recal
 

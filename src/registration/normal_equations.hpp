@@ -32,18 +32,26 @@ inline void add_scalar_residual(double* sums, const double* J, double r, double 
 /// already folded in): H += J_d^T W J_d, b += J_d^T W d, cost += d^T W d / 2.
 inline void add_point_residual(double* sums, const Eigen::Vector3d& p, const Eigen::Vector3d& d,
                                const Eigen::Matrix3d& W) {
-  Eigen::Matrix<double, 3, 6> J;
-  J.leftCols<3>() << 0, p.z(), -p.y(), -p.z(), 0, p.x(), p.y(), -p.x(), 0;  // -[p]x
-  J.rightCols<3>().setIdentity();
-  const Eigen::Matrix<double, 6, 3> JtW = J.transpose() * W;
-  const Eigen::Matrix<double, 6, 6> H = JtW * J;
-  const Eigen::Matrix<double, 6, 1> b = JtW * d;
+  // With P = [p]x and J_d = [-P, I]: J_d^T W J_d = [[-P W P, P W], [-W P, W]] and J_d^T W d = [p x (W d); W d]
+  // (P^T = -P). P W is three cross products, and so is -P W P: a row x of P W times -P is (p x x^T)^T.
+  Eigen::Matrix3d PW, PWP;
+  for (int c = 0; c < 3; ++c) PW.col(c) = p.cross(W.col(c));
+  for (int r = 0; r < 3; ++r) PWP.row(r) = p.cross(PW.row(r).transpose()).transpose();
+  const Eigen::Vector3d Wd = W * d;
+  const Eigen::Vector3d pWd = p.cross(Wd);
   int k = 0;
-  for (int a = 0; a < 6; ++a) {
-    for (int c = a; c < 6; ++c) sums[k++] += H(a, c);
-    sums[21 + a] += b(a);
+  for (int a = 0; a < 3; ++a) {
+    for (int c = a; c < 3; ++c) sums[k++] += PWP(a, c);  // rotation x rotation
+    for (int c = 0; c < 3; ++c) sums[k++] += PW(a, c);   // rotation x translation
   }
-  sums[27] += 0.5 * d.dot(W * d);
+  for (int a = 0; a < 3; ++a) {
+    for (int c = a; c < 3; ++c) sums[k++] += W(a, c);  // translation x translation
+  }
+  for (int a = 0; a < 3; ++a) {
+    sums[21 + a] += pWd(a);
+    sums[24 + a] += Wd(a);
+  }
+  sums[27] += 0.5 * d.dot(Wd);
   sums[28] += 3;
   sums[29] += 1;
 }
