@@ -9,6 +9,7 @@ Command add_version_command(CLI::App& parent);
 Command add_info_command(CLI::App& parent);
 Command add_convert_command(CLI::App& parent);
 Command add_simulate_command(CLI::App& parent);
+Command add_register_command(CLI::App& parent);
 Command add_experiment_command(CLI::App& parent);
 
 }  // namespace recal::cli
