@@ -18,7 +18,6 @@ class ProgressTracker {
   void start_stage(const std::string& stage);
   /// One case finished. Thread-safe.
   void case_done();
-  std::size_t done() const { return done_; }
 
  private:
   ProgressCallback callback_;

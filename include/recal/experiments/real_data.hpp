@@ -6,6 +6,8 @@
 // identity (no guess) with the study's phase-1 parameters and global+fine, and the same methods started from the
 // global pose (how much the fine stage alone gains).
 //
+// `quick` changes nothing yet (one pair of small scans); it will select fewer frame pairs of the RGB-D datasets.
+//
 // Outputs (in <out>/real/): real.csv (one row per pair, start and method), real_trace.csv (every iteration),
 // one PNG per pair (MSE and true error against the iteration), summary.md.
 
