@@ -463,6 +463,7 @@ void render_panel(cv::Mat& img, const Panel& panel, cv::Rect area) {
   for (std::size_t i = 0; i < panel.series.size(); ++i) {
     const Series& s = panel.series[i];
     if (s.label.empty()) continue;
+    if (y > bottom) break;  // more entries than the panel is tall: the rest stay unlisted
     const SeriesLook look = look_of(s, i);
     if (s.line == LineStyle::kSolid) {
       draw_segment(img, {static_cast<double>(x0), static_cast<double>(y)}, {x0 + 28.0, static_cast<double>(y)},

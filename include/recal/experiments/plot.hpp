@@ -2,9 +2,9 @@
 // Line plots for experiment reports, drawn with OpenCV (anti-aliased lines and Hershey text) and written as PNG.
 //
 // A Figure is a title over one or more Panels stacked vertically. A Panel has its own axes (linear or log10 y),
-// title, axis labels, a legend on its right, optional horizontal reference lines and any number of Series. Axis
-// ranges not given are taken from the data and widened to "nice" tick values (1, 2, 2.5 or 5 x 10^k steps; decades
-// on a log axis). Points that are not finite, or not positive on a log axis, break the line (unless the panel has
+// title, axis labels, a legend on its right (as many entries as fit), optional horizontal reference lines and any
+// number of Series. Axis ranges not given are taken from the data and widened to "nice" tick values (1, 2, 2.5 or
+// 5 x 10^k steps; decades on a log axis). Points that are not finite, or not positive on a log axis, break the line (unless the panel has
 // a y_floor, which draws smaller values on the floor instead). Series without an explicit colour or marker take
 // the next ones of a fixed palette, so the same series index always gets the same look.
 //
