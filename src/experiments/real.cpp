@@ -3,6 +3,7 @@
 #include "bunny_common.hpp"
 #include "case_runner.hpp"
 #include "error_figure.hpp"
+#include "rgbd_pairs.hpp"
 #include "recal/core/pose.hpp"
 #include "recal/experiments/csv.hpp"
 #include "recal/experiments/plot.hpp"
@@ -51,11 +52,6 @@ RealPair bunny_pair(const ExperimentOptions& options) {
   pair.note = "ground truth from PCL's test suite (SOURCE.md), good to about 1-2 deg";
   return pair;
 }
-
-// TODO(real datasets through the pipeline): the TUM fr1/xyz pairs (tum_fr1_xyz_dvo_pairs) and the 7-Scenes frames
-// (7scenes_tsdf_fusion_sample) with their ground-truth poses go here once the recalibration pipeline is on main:
-// import with the io importers, run recalibrate() on every frame pair of a stated selection, and add their rows to
-// the same CSV and summary. No numbers are reported for them until then.
 
 // Every method from the identity, every method from the global pose, and recal's global+fine.
 std::vector<MethodSpec> real_methods(std::uint64_t seed) {
@@ -114,7 +110,7 @@ ExperimentOutput run_real(const ExperimentOptions& options, const std::filesyste
   pairs.push_back(bunny_pair(options));
   const std::vector<MethodSpec> methods = real_methods(options.seed);
 
-  ProgressTracker progress(options.progress, "real", pairs.size() * methods.size());
+  ProgressTracker progress(options.progress, "real", pairs.size() * methods.size() + rgbd_case_count(options.quick));
   ExperimentOutput output;
   output.directory = directory;
   CsvTable csv;
@@ -174,8 +170,10 @@ ExperimentOutput run_real(const ExperimentOptions& options, const std::filesyste
                          rows);
     md += "\n![" + pair.name + "](" + plot_file + ")\n";
   }
-  md += "\n## TUM fr1/xyz and 7-Scenes\n\nNot run yet: these go through the recalibration pipeline, which this "
-        "experiment will call once it is available.\n";
+  const RgbdSection rgbd = run_rgbd_pairs(options, directory, progress);
+  md += rgbd.markdown;
+  output.files.insert(output.files.end(), rgbd.files.begin(), rgbd.files.end());
+  output.cases += rgbd.cases;
 
   write_csv(csv, directory / "real.csv");
   output.files.push_back(directory / "real.csv");

@@ -62,11 +62,15 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
   s.min_correspondences = 500;
   s.num_threads = options.num_threads;
   s.max_correspondence_distance_m = 0.01;
-  s.schedule = {
-      ScheduleLevel{2, 0.10, 30, std::nullopt},
-      ScheduleLevel{1, 0.03, 15, std::nullopt},
-      ScheduleLevel{0, 0.01, 8, std::nullopt},
+  // Named fields: ScheduleLevel gains members over time, and positional initialisation would shift silently.
+  auto level = [](int pyramid_level, double gate_m, int iterations) {
+    ScheduleLevel l;
+    l.pyramid_level = pyramid_level;
+    l.max_correspondence_distance_m = gate_m;
+    l.max_iterations = iterations;
+    return l;
   };
+  s.schedule = {level(2, 0.10, 30), level(1, 0.03, 15), level(0, 0.01, 8)};
   return s;
 }
 

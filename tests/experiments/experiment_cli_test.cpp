@@ -132,9 +132,27 @@ TEST(ExperimentCli, RealQuickWritesSaneResults) {
   EXPECT_GE(trace.rows.size(), csv.rows.size());
   expect_finite_columns(trace, {"iteration", "mse_m2", "translation_error_m", "rotation_error_deg"});
   expect_png(out / "pcl_bunny_bun0_bun4.png", 1000);
+
+  // The RGB-D pairs through the pipeline: TUM case_1 and three 7-Scenes pairs, two pipeline variants.
+  const CsvTable pipeline = read_csv(out / "real_pipeline.csv");
+  EXPECT_EQ(pipeline.rows.size(), (1u + 3u) * 2u);
+  expect_finite_columns(pipeline, {"true_translation_m", "true_rotation_deg", "keypoint_inliers", "iterations",
+                                   "translation_error_m", "rotation_error_deg", "inlier_rmse_m", "time_ms"});
+  std::set<std::string> datasets;
+  for (const auto& row : pipeline.rows) {
+    datasets.insert(row[pipeline.column("dataset")]);
+    const std::string accepted = row[pipeline.column("accepted")];
+    ASSERT_TRUE(accepted == "0" || accepted == "1");
+    EXPECT_EQ(accepted == "1", row[pipeline.column("reason")] == "none");
+    // A wrong pose must never be accepted.
+    EXPECT_EQ(row[pipeline.column("accepted_and_wrong")], "0") << row[pipeline.column("pair")];
+  }
+  EXPECT_EQ(datasets, (std::set<std::string>{"TUM fr1/xyz", "7-Scenes"}));
+  expect_png(out / "pipeline_7scenes.png", 1000);
   const std::string summary = testing::read_file(out / "summary.md");
   EXPECT_NE(summary.find("bun0 -> bun4"), std::string::npos);
-  EXPECT_NE(summary.find("TUM"), std::string::npos);  // says what is not run yet
+  EXPECT_NE(summary.find("### TUM fr1/xyz"), std::string::npos);
+  EXPECT_NE(summary.find("### 7-Scenes"), std::string::npos);
 }
 
 // Cases run in parallel, but their results do not depend on the thread count (only the timings do).
@@ -154,10 +172,14 @@ TEST(Experiment, ResultsDoNotDependOnThreads) {
     };
     const ExperimentOutput out = run_experiment("real", options);
     EXPECT_GT(updates, out.cases);  // one per case, plus the stage starts
-    CsvTable csv = read_csv(out.directory / "real.csv");
-    const std::size_t time = csv.column("time_ms");
-    for (auto& row : csv.rows) row[time].clear();
-    return csv.rows;
+    std::vector<std::vector<std::string>> rows;
+    for (const char* file : {"real.csv", "real_pipeline.csv"}) {
+      CsvTable csv = read_csv(out.directory / file);
+      const std::size_t time = csv.column("time_ms");
+      for (auto& row : csv.rows) row[time].clear();
+      rows.insert(rows.end(), csv.rows.begin(), csv.rows.end());
+    }
+    return rows;
   };
   EXPECT_EQ(run(1), run(3));
 }
