@@ -195,7 +195,8 @@ RgbdSection run_rgbd_pairs(const ExperimentOptions& options, const fs::path& dir
   RgbdSection section;
   CsvTable csv;
   csv.header = {"dataset",         "pair",           "variant",           "true_translation_m", "true_rotation_deg",
-                "accepted",        "reason",         "coarse",            "keypoint_inliers",   "iterations",
+                "accepted",        "reason",         "coarse",            "keypoint_inliers",   "fine_status",
+                "fine_criterion",  "iterations",
                 "translation_error_m", "rotation_error_deg", "correct",   "accepted_and_wrong", "inlier_rmse_m",
                 "time_ms"};
   section.markdown = "\n## RGB-D frame pairs through recal's pipeline\n\n"
@@ -267,8 +268,8 @@ RgbdSection run_rgbd_pairs(const ExperimentOptions& options, const fs::path& dir
                       " deg");
         csv.add_row({d.name, pair_name(d, d.pairs[i]), variants[v].name, csv_number(o.truth.translation().norm()),
                      csv_number(rad_to_deg(rotation_angle_rad(o.truth))), r.accepted ? "1" : "0", to_string(r.reason),
-                     to_string(r.coarse_source), std::to_string(r.keypoint_inliers),
-                     std::to_string(r.fine.iterations), csv_number(o.error.translation_m),
+                     to_string(r.coarse_source), std::to_string(r.keypoint_inliers), to_string(r.fine.status),
+                     to_string(r.fine.criterion), std::to_string(r.fine.iterations), csv_number(o.error.translation_m),
                      csv_number(o.error.rotation_deg), o.correct ? "1" : "0",
                      r.accepted && !o.correct ? "1" : "0", csv_number(r.fine.inlier_rmse_m),
                      csv_number(r.timings.total_ms)});
