@@ -76,58 +76,25 @@ void BM_ProjectivePointToPlane(benchmark::State& state) {
 BENCHMARK(BM_ProjectivePointToPlane)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProjectivePointToPlane)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_KdTreePointToPlane(benchmark::State& state) {
+// kd-tree association with `Model` on the pair as unorganized clouds.
+template <class Model>
+void BM_KdTree(benchmark::State& state) {
   const FramePair& f = frame_pair();
   const PointCloud source = drop_invalid(f.source), target = drop_invalid(f.target);
-  const PointToPlaneModel model;
+  const Model model;
   const RegistrationProblem problem(source, target, model.attributes());
   const KdTreeAssociator associator(problem, {0.05, false});
   time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
 }
-BENCHMARK(BM_KdTreePointToPlane)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_KdTreePointToPlane)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KdTree<PointToPlaneModel>)->Name("BM_KdTreePointToPlane")->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KdTree<PointToPlaneModel>)->Name("BM_KdTreePointToPlane")->Arg(2)->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_KdTree<PlaneToPlaneModel>)->Name("BM_KdTreeGicp")->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KdTree<PlaneToPlaneModel>)->Name("BM_KdTreeGicp")->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_KdTreeGicp(benchmark::State& state) {
-  const FramePair& f = frame_pair();
-  const PointCloud source = drop_invalid(f.source), target = drop_invalid(f.target);
-  const PlaneToPlaneModel model;
-  const RegistrationProblem problem(source, target, model.attributes());
-  const KdTreeAssociator associator(problem, {0.05, false});
-  time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
-}
-BENCHMARK(BM_KdTreeGicp)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_KdTreeGicp)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-// Whole projective point-to-plane registrations of the full frame pair, and the process's peak memory after them.
-void BM_ProjectiveRegistrationMemory(benchmark::State& state) {
-  const FramePair& f = frame_pair();
-  RegistrationSettings settings;
-  settings.method = RegistrationMethod::kNicp;
-  settings.association = AssociationKind::kProjective;
-  settings.target_intrinsics = f.K;
-  settings.max_correspondence_distance_m = 0.05;
-  int iterations = 0;
-  for (auto _ : state) {
-    const RegistrationResult result = register_clouds(f.source, f.target, settings);
-    iterations = result.iterations;
-    benchmark::DoNotOptimize(result.T_target_source);
-  }
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  state.counters["iterations"] = iterations;
-  state.counters["peak_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
-}
-BENCHMARK(BM_ProjectiveRegistrationMemory)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-
-// A whole GICP registration with kd-tree association of the same pair as unorganized clouds (normals, covariances
-// and both trees included), and the peak memory after it. Run it alone (--benchmark_filter=Gicp.*Memory) for a
-// peak that belongs to it.
-void BM_KdTreeGicpRegistrationMemory(benchmark::State& state) {
-  const FramePair& f = frame_pair();
-  const PointCloud source = drop_invalid(f.source), target = drop_invalid(f.target);
-  RegistrationSettings settings;
-  settings.method = RegistrationMethod::kGicp;
-  settings.max_correspondence_distance_m = 0.05;
+// Whole registrations, and the process's peak resident memory after them.
+void time_registrations(benchmark::State& state, const PointCloud& source, const PointCloud& target,
+                        const RegistrationSettings& settings) {
   int iterations = 0;
   for (auto _ : state) {
     const RegistrationResult result = register_clouds(source, target, settings);
@@ -138,6 +105,28 @@ void BM_KdTreeGicpRegistrationMemory(benchmark::State& state) {
   getrusage(RUSAGE_SELF, &usage);
   state.counters["iterations"] = iterations;
   state.counters["peak_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+// Projective point-to-plane on the full frame pair.
+void BM_ProjectiveRegistrationMemory(benchmark::State& state) {
+  const FramePair& f = frame_pair();
+  RegistrationSettings settings;
+  settings.method = RegistrationMethod::kNicp;
+  settings.association = AssociationKind::kProjective;
+  settings.target_intrinsics = f.K;
+  settings.max_correspondence_distance_m = 0.05;
+  time_registrations(state, f.source, f.target, settings);
+}
+BENCHMARK(BM_ProjectiveRegistrationMemory)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+// GICP with kd-tree association of the pair as unorganized clouds (normals, covariances and both trees included).
+// Run it alone (--benchmark_filter=GicpRegistrationMemory) for a peak that belongs to it.
+void BM_KdTreeGicpRegistrationMemory(benchmark::State& state) {
+  const FramePair& f = frame_pair();
+  RegistrationSettings settings;
+  settings.method = RegistrationMethod::kGicp;
+  settings.max_correspondence_distance_m = 0.05;
+  time_registrations(state, drop_invalid(f.source), drop_invalid(f.target), settings);
 }
 BENCHMARK(BM_KdTreeGicpRegistrationMemory)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 

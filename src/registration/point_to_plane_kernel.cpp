@@ -4,6 +4,7 @@
 
 #include "recal/registration/correspondences.hpp"
 #include "simd_clones.hpp"
+#include "simd_rows.hpp"
 
 namespace recal::detail {
 
@@ -15,11 +16,7 @@ namespace {
 // short tail is padded with unmatched lanes, so every point goes through the same arithmetic, and the lanes are
 // added in a fixed order at the end: the result does not depend on the thread count.
 constexpr int kLanes = 8;
-using Float4 = float __attribute__((vector_size(16)));
-using Float8 = float __attribute__((vector_size(32)));
-using Int8 = std::int32_t __attribute__((vector_size(32)));
-using Double8 = double __attribute__((vector_size(64)));
-using Long8 = std::int64_t __attribute__((vector_size(64)));
+
 
 struct Accumulator {
   Double8 sum[28];             // normal_equations.hpp layout up to the cost
@@ -45,23 +42,10 @@ inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& 
     std::memcpy(&w, weights, sizeof w);
     w = w > 0.0 ? w : Double8{};
   }
-  // Rows j0 | j4, j1 | j5, j2 | j6, j3 | j7 in the two 128-bit halves, then a 4 x 4 transpose within each half:
-  // the columns come out as nx, ny, nz, d of the eight lanes in order.
-  Float8 row[4];
-  for (int l = 0; l < 4; ++l) {
-    Float4 low, high;
-    std::memcpy(&low, in.target_planes + 4 * static_cast<std::size_t>(j[l]), sizeof low);
-    std::memcpy(&high, in.target_planes + 4 * static_cast<std::size_t>(j[l + 4]), sizeof high);
-    row[l] = __builtin_shufflevector(low, high, 0, 1, 2, 3, 4, 5, 6, 7);
-  }
-  const Float8 t0 = __builtin_shufflevector(row[0], row[1], 0, 8, 1, 9, 4, 12, 5, 13);
-  const Float8 t1 = __builtin_shufflevector(row[0], row[1], 2, 10, 3, 11, 6, 14, 7, 15);
-  const Float8 t2 = __builtin_shufflevector(row[2], row[3], 0, 8, 1, 9, 4, 12, 5, 13);
-  const Float8 t3 = __builtin_shufflevector(row[2], row[3], 2, 10, 3, 11, 6, 14, 7, 15);
-  const Float8 mx = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
-  const Float8 my = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
-  const Float8 mz = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
-  const Float8 md = __builtin_shufflevector(t1, t3, 2, 3, 10, 11, 6, 7, 14, 15);
+  // The eight target planes as columns nx, ny, nz, d.
+  Float8 plane[4];
+  gather_rows(in.target_planes, j, plane);
+  const Float8 mx = plane[0], my = plane[1], mz = plane[2], md = plane[3];
 
   Float8 vx, vy, vz;
   std::memcpy(&vx, sx, sizeof vx);

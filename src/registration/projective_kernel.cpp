@@ -4,15 +4,14 @@
 
 #include "recal/registration/correspondences.hpp"
 #include "simd_clones.hpp"
+#include "simd_rows.hpp"
 
 namespace recal::detail {
 
 namespace {
 
 constexpr int kLanes = 8;
-using Float4 = float __attribute__((vector_size(16)));
-using Float8 = float __attribute__((vector_size(32)));
-using Int8 = std::int32_t __attribute__((vector_size(32)));
+
 
 // Eight source points: positions in sx/sy/sz, results to target/distance_sq (all eight lanes written).
 inline __attribute__((always_inline)) void group(const ProjectiveKernelInput& in, const float* sx, const float* sy,
@@ -44,24 +43,12 @@ inline __attribute__((always_inline)) void group(const ProjectiveKernelInput& in
   const Int8 ui = __builtin_convertvector(inside ? u + 0.5f : Float8{}, Int8);
   const Int8 vi = __builtin_convertvector(inside ? v + 0.5f : Float8{}, Int8);
   const Int8 pixel = vi * in.width + ui;
-  std::int32_t j[kLanes];
+  std::uint32_t j[kLanes];  // 0 for lanes outside the image (their result is dropped)
   std::memcpy(j, &pixel, sizeof j);
-  // Target rows j0 | j4, j1 | j5, ... in the two 128-bit halves, transposed within each half (as in the
-  // point-to-plane kernel): x, y, z of the eight lanes in order.
-  Float8 row[4];
-  for (int l = 0; l < 4; ++l) {
-    Float4 low, high;
-    std::memcpy(&low, in.target_points + 4 * static_cast<std::size_t>(j[l]), sizeof low);
-    std::memcpy(&high, in.target_points + 4 * static_cast<std::size_t>(j[l + 4]), sizeof high);
-    row[l] = __builtin_shufflevector(low, high, 0, 1, 2, 3, 4, 5, 6, 7);
-  }
-  const Float8 t0 = __builtin_shufflevector(row[0], row[1], 0, 8, 1, 9, 4, 12, 5, 13);
-  const Float8 t1 = __builtin_shufflevector(row[0], row[1], 2, 10, 3, 11, 6, 14, 7, 15);
-  const Float8 t2 = __builtin_shufflevector(row[2], row[3], 0, 8, 1, 9, 4, 12, 5, 13);
-  const Float8 t3 = __builtin_shufflevector(row[2], row[3], 2, 10, 3, 11, 6, 14, 7, 15);
-  const Float8 qx = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
-  const Float8 qy = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
-  const Float8 qz = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
+  // The eight target pixels as columns x, y, z.
+  Float8 q[4];
+  gather_rows(in.target_points, j, q);
+  const Float8 qx = q[0], qy = q[1], qz = q[2];
   // Distance in the camera frame (the same as in any other).
   const Float8 dx = cx - qx, dy = cy - qy, dz = cz - qz;
   const Float8 d2 = dx * dx + dy * dy + dz * dz;
