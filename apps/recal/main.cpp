@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
       add_simulate_command(app),
       add_register_command(app),
       add_experiment_command(app),
+      add_recalibrate_command(app),
+      add_monitor_command(app),
+      add_demo_command(app),
   };
 
   try {
