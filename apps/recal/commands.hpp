@@ -9,6 +9,8 @@ Command add_version_command(CLI::App& parent);
 Command add_info_command(CLI::App& parent);
 Command add_convert_command(CLI::App& parent);
 Command add_simulate_command(CLI::App& parent);
+Command add_register_command(CLI::App& parent);
+Command add_experiment_command(CLI::App& parent);
 Command add_recalibrate_command(CLI::App& parent);
 Command add_monitor_command(CLI::App& parent);
 Command add_demo_command(CLI::App& parent);

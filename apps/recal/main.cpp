@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
       add_info_command(app),
       add_convert_command(app),
       add_simulate_command(app),
+      add_register_command(app),
+      add_experiment_command(app),
       add_recalibrate_command(app),
       add_monitor_command(app),
       add_demo_command(app),

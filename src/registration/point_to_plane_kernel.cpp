@@ -1,0 +1,126 @@
+#include "point_to_plane_kernel.hpp"
+
+#include <cstring>
+
+#include "recal/registration/correspondences.hpp"
+#include "simd_clones.hpp"
+#include "simd_rows.hpp"
+
+namespace recal::detail {
+
+namespace {
+
+// Eight points at a time in GCC/Clang vector types: the compiler maps them onto whatever the clone's ISA has
+// (2 x SSE, AVX2, AVX-512), with no branch in the loop. The target side is read as one 16-byte tangent-plane row
+// per point (nx ny nz d) and transposed in registers, far cheaper than four separate gathers. A
+// short tail is padded with unmatched lanes, so every point goes through the same arithmetic, and the lanes are
+// added in a fixed order at the end: the result does not depend on the thread count.
+constexpr int kLanes = 8;
+
+
+struct Accumulator {
+  Double8 sum[28];             // normal_equations.hpp layout up to the cost
+  std::uint64_t pairs = 0;     // pairs with positive weight (= scalar residuals)
+};
+
+// One group of eight lanes. pair[l] == kNoMatch (or weight <= 0) marks a lane that contributes nothing.
+template <bool kWeighted>
+inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& in, const float* sx,
+                                                 const float* sy, const float* sz, const std::uint32_t* pair,
+                                                 const double* weights, Accumulator& acc) {
+  // A lane without a pair reads the zero row after the last plane (n = 0, d = 0): its residual and Jacobian come
+  // out as exact zeros, so no lane needs masking. Weights multiply, so a zero weight removes a pair as well.
+  const std::uint32_t zero_row = in.zero_row;
+  std::uint32_t j[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    const bool matched = pair[l] != kNoMatch;
+    j[l] = matched ? pair[l] : zero_row;
+    acc.pairs += matched && (!kWeighted || weights[l] > 0) ? 1 : 0;
+  }
+  Double8 w = Double8{} + 1.0;
+  if constexpr (kWeighted) {
+    std::memcpy(&w, weights, sizeof w);
+    w = w > 0.0 ? w : Double8{};
+  }
+  // The eight target planes as columns nx, ny, nz, d.
+  Float8 plane[4];
+  gather_rows(in.target_planes, j, plane);
+  const Float8 mx = plane[0], my = plane[1], mz = plane[2], md = plane[3];
+
+  Float8 vx, vy, vz;
+  std::memcpy(&vx, sx, sizeof vx);
+  std::memcpy(&vy, sy, sizeof vy);
+  std::memcpy(&vz, sz, sizeof vz);
+  const Float8 px = in.R[0] * vx + in.R[1] * vy + in.R[2] * vz + in.t[0];
+  const Float8 py = in.R[3] * vx + in.R[4] * vy + in.R[5] * vz + in.t[1];
+  const Float8 pz = in.R[6] * vx + in.R[7] * vy + in.R[8] * vz + in.t[2];
+  // Chen & Medioni 1991: r = (p - q) . n = n . p - d, J = [(p x n)^T, n^T].
+  const Float8 rf = px * mx + py * my + pz * mz - md;
+  const Float8 c0 = py * mz - pz * my, c1 = pz * mx - px * mz, c2 = px * my - py * mx;
+  const Float8 c3 = mx, c4 = my, c5 = mz;
+  const Double8 r = __builtin_convertvector(rf, Double8);
+  const Double8 J[6] = {__builtin_convertvector(c0, Double8), __builtin_convertvector(c1, Double8),
+                        __builtin_convertvector(c2, Double8), __builtin_convertvector(c3, Double8),
+                        __builtin_convertvector(c4, Double8), __builtin_convertvector(c5, Double8)};
+  Double8* s = acc.sum;
+  // Unweighted, w = 1: the multiplications can go.
+  const Double8 w0 = kWeighted ? w * J[0] : J[0], w1 = kWeighted ? w * J[1] : J[1];
+  const Double8 w2 = kWeighted ? w * J[2] : J[2], w3 = kWeighted ? w * J[3] : J[3];
+  const Double8 w4 = kWeighted ? w * J[4] : J[4], w5 = kWeighted ? w * J[5] : J[5];
+  s[0] += w0 * J[0], s[1] += w0 * J[1], s[2] += w0 * J[2], s[3] += w0 * J[3], s[4] += w0 * J[4];
+  s[5] += w0 * J[5];
+  s[6] += w1 * J[1], s[7] += w1 * J[2], s[8] += w1 * J[3], s[9] += w1 * J[4], s[10] += w1 * J[5];
+  s[11] += w2 * J[2], s[12] += w2 * J[3], s[13] += w2 * J[4], s[14] += w2 * J[5];
+  s[15] += w3 * J[3], s[16] += w3 * J[4], s[17] += w3 * J[5];
+  s[18] += w4 * J[4], s[19] += w4 * J[5];
+  s[20] += w5 * J[5];
+  s[21] += w0 * r, s[22] += w1 * r, s[23] += w2 * r, s[24] += w3 * r, s[25] += w4 * r, s[26] += w5 * r;
+  s[27] += (kWeighted ? w * r : r) * r;  // halved at the end
+}
+
+template <bool kWeighted>
+inline __attribute__((always_inline)) void block(const PointToPlaneKernelInput& in, std::size_t begin,
+                                                  std::size_t end, double* sums) {
+  Accumulator acc;
+  for (Double8& a : acc.sum) a = Double8{};
+  std::size_t i = begin;
+  for (; i + kLanes <= end; i += kLanes) {
+    group<kWeighted>(in, in.sx + i, in.sy + i, in.sz + i, in.pair + i, kWeighted ? in.weights + i : nullptr, acc);
+  }
+  if (i < end) {
+    // Tail: copy into padded lanes (unmatched, at the origin).
+    float sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
+    std::uint32_t pair[kLanes];
+    double weights[kLanes] = {};
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const bool inside = i + l < end;
+      pair[l] = inside ? in.pair[i + l] : kNoMatch;
+      if (!inside) continue;
+      sx[l] = in.sx[i + l];
+      sy[l] = in.sy[i + l];
+      sz[l] = in.sz[i + l];
+      if (kWeighted) weights[l] = in.weights[i + l];
+    }
+    group<kWeighted>(in, sx, sy, sz, pair, weights, acc);
+  }
+  for (int k = 0; k < 28; ++k) {
+    double total = 0;
+    for (int l = 0; l < kLanes; ++l) total += acc.sum[k][l];
+    sums[k] += k == 27 ? 0.5 * total : total;
+  }
+  sums[28] += static_cast<double>(acc.pairs);  // one scalar residual per pair
+  sums[29] += static_cast<double>(acc.pairs);
+}
+
+}  // namespace
+
+RECAL_SIMD_CLONES
+void point_to_plane_block(const PointToPlaneKernelInput& in, std::size_t begin, std::size_t end, double* sums) {
+  if (in.weights != nullptr) {
+    block<true>(in, begin, end, sums);
+  } else {
+    block<false>(in, begin, end, sums);
+  }
+}
+
+}  // namespace recal::detail
