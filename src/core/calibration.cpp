@@ -30,6 +30,7 @@ void Calibration::validate(const std::string& context) const {
       throw Error(context, "depth_range_m must be two finite values with 0 <= near < far");
     }
   }
+  depth_noise.validate(context);
   if (!is_rigid(T_world_camera.matrix())) {
     throw Error(context, "T_world_camera is not a rigid transform (orthonormal rotation within 1e-6, last row 0 0 0 1)");
   }

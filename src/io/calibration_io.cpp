@@ -176,6 +176,14 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
     c.depth_range_m = std::make_pair(finite_number((*it)[0], "depth_range_m[0]", context),
                                      finite_number((*it)[1], "depth_range_m[1]", context));
   }
+  if (const auto it = j.find("depth_noise_mm"); it != j.end()) {
+    if (!it->is_array() || it->size() != 3) {
+      throw Error(context, "depth_noise_mm must be [a, b, c] with sigma_z [mm] = a + b z + c z^2 (z in metres)");
+    }
+    c.depth_noise = {finite_number((*it)[0], "depth_noise_mm[0]", context),
+                     finite_number((*it)[1], "depth_noise_mm[1]", context),
+                     finite_number((*it)[2], "depth_noise_mm[2]", context)};
+  }
   c.T_world_camera = parse_pose(require_field(j, "T_world_camera", "T_world_camera", context), "T_world_camera", context);
   if (const auto it = j.find("workspace_world"); it != j.end()) {
     require_object(*it, "workspace_world", context);
@@ -189,8 +197,8 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
     if (c.keypoint_detector->empty()) throw Error(context, "keypoint_detector must not be empty");
   }
   warn_unknown_fields(j,
-                      {"format", "camera", "depth_scale_m", "invalid_depth_values", "depth_range_m", "T_world_camera",
-                       "workspace_world", "keypoint_detector"},
+                      {"format", "camera", "depth_scale_m", "invalid_depth_values", "depth_range_m", "depth_noise_mm",
+                       "T_world_camera", "workspace_world", "keypoint_detector"},
                       "", context);
   c.validate(context);
   return c;
@@ -220,6 +228,9 @@ json calibration_to_json(const Calibration& c) {
             {"invalid_depth_values", c.invalid_depth_values},
             {"T_world_camera", pose_to_json(c.T_world_camera)}};
   if (c.depth_range_m) j["depth_range_m"] = json::array({c.depth_range_m->first, c.depth_range_m->second});
+  if (c.depth_noise != DepthNoiseModel{}) {
+    j["depth_noise_mm"] = json::array({c.depth_noise.a_mm, c.depth_noise.b_mm_per_m, c.depth_noise.c_mm_per_m2});
+  }
   if (c.workspace_world) {
     j["workspace_world"] = {{"min", vector_to_json(c.workspace_world->min)},
                             {"max", vector_to_json(c.workspace_world->max)}};

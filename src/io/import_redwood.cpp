@@ -128,6 +128,7 @@ ImportResult import_redwood(const fs::path& input, const fs::path& output, const
 
   const DepthImage first = read_png16(depth_files.begin()->second, "depth");
   Calibration calibration;
+  calibration.depth_noise = DepthNoiseModel::structured_light();  // a Kinect v1 / PrimeSense class sensor
   if (const auto camera = find_camera_json(input)) {
     calibration.camera = read_open3d_intrinsics(*camera);
     result.notes.push_back("intrinsics from " + camera->string());

@@ -73,6 +73,7 @@ ImportResult import_seven_scenes(const fs::path& input, const fs::path& output, 
   const DepthImage first = read_png16(frames[0].depth, "depth");
 
   Calibration calibration;
+  calibration.depth_noise = DepthNoiseModel::structured_light();  // a Kinect v1 / PrimeSense class sensor
   std::error_code ec;
   fs::path intrinsics = folder / "camera-intrinsics.txt";
   if (!fs::exists(intrinsics, ec)) intrinsics = folder.parent_path() / "camera-intrinsics.txt";

@@ -25,6 +25,7 @@ constexpr double kMaxGroundTruthGap_s = 0.1;
 // kinect_params.txt says the same.
 Calibration tum_default_calibration(int width, int height, ImportResult& result) {
   Calibration c;
+  c.depth_noise = DepthNoiseModel::structured_light();  // a Kinect v1 / PrimeSense class sensor
   c.camera = pinhole(width, height, 525.0, 319.5, 239.5);
   c.depth_scale_m = kTumDepthScale;
   c.invalid_depth_values = {0};
@@ -211,6 +212,7 @@ ImportResult import_tum_pair(const fs::path& input, const fs::path& output, cons
     frames.push_back(std::move(frame));
   }
   Calibration calibration;
+  calibration.depth_noise = DepthNoiseModel::structured_light();  // a Kinect v1 / PrimeSense class sensor
   std::error_code ec;
   fs::path params = input / "kinect_params.txt";
   if (!fs::exists(params, ec)) params = input.parent_path() / "kinect_params.txt";

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "recal/core/error.hpp"
-#include "recal/features/depth_noise.hpp"
 #include "recal/registration/associator.hpp"
 #include "recal/registration/point_to_plane.hpp"
 #include "recal/registration/registration_loop.hpp"
@@ -67,6 +66,7 @@ std::string to_string(MonitorState state) {
 
 BumpMonitor::BumpMonitor(const ReferenceModel& reference, MonitorOptions options)
     : reference_(reference), options_(options) {
+  options_.consistency.noise = reference.calibration().depth_noise;
   if (options_.stride < 1 || options_.confirm_frames < 1 || options_.quiet_frames < 1) {
     throw Error("monitor: stride, confirm_frames and quiet_frames must be at least 1", ErrorKind::kUsage);
   }
@@ -115,7 +115,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
   source.points.resize(pixels_.size());
   std::size_t quiet_compared = 0, quiet_agreeing = 0, far_behind = 0;
   ConsistencyCounts& counts = observation.counts;
-  const ConsistencyOptions& c = options_.consistency;
+  const ConsistencyOptions& c = options_.consistency;  // with the calibration's noise model
   for (std::size_t k = 0; k < pixels_.size(); ++k) {
     const std::uint32_t i = pixels_[k];
     const std::uint16_t raw = frame.depth.pixels[i];
@@ -169,7 +169,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
     // pairs; the Tukey scale is a few sensor sigmas, so occluders have no weight at all.
     const PointToPlaneModel model;
     const RegistrationProblem problem(source, target_, model.attributes());
-    const double noise = std::sqrt(2.0) * kinect_axial_sigma_m(reference_.median_depth_m());
+    const double noise = std::sqrt(2.0) * calibration.depth_noise.sigma_m(reference_.median_depth_m());
     const SamePixelAssociator associator(problem, 0.05);
     const TukeyKernel kernel;
     RegistrationPieces pieces;

@@ -4,11 +4,10 @@
 #include <cmath>
 
 #include "recal/core/error.hpp"
-#include "recal/features/depth_noise.hpp"
 
 namespace recal {
 
-double ConsistencyOptions::tau_m(double z_m) const { return noise_factor * kinect_axial_sigma_m(z_m) + margin_m; }
+double ConsistencyOptions::tau_m(double z_m) const { return noise_factor * noise.sigma_m(z_m) + margin_m; }
 
 double ConsistencyOptions::gross_m(double z_m) const { return std::max(gross_min_m, gross_factor * tau_m(z_m)); }
 

@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "recal/core/error.hpp"
-#include "recal/features/depth_noise.hpp"
 
 namespace recal {
 
@@ -45,9 +44,10 @@ Eigen::Isometry3d gravity_guess(const Eigen::Vector3d& gravity_current, const Ei
 
 // Dense stage: projective point-to-plane (or the chosen method), coarse to fine. The gates shrink with the pyramid
 // so that the first level absorbs a coarse guess that is a few centimetres off and the last one sees only the
-// same surface; the Tukey kernel's scale follows the residuals (3 robust sigmas) so people and moved objects that
-// pass the gate still get no weight.
-RegistrationSettings fine_settings(const RecalibrationOptions& options, const Intrinsics& camera) {
+// same surface (but never less than 4 noise sigmas of this sensor); the Tukey kernel's scale follows the residuals
+// (3 robust sigmas, at least one noise sigma) so people and moved objects that pass the gate get no weight.
+// Convergence: an update below 0.05 mm and 0.002 deg, far inside the accuracy the verdict asks for.
+RegistrationSettings fine_settings(const RecalibrationOptions& options, const Intrinsics& camera, double noise_m) {
   RegistrationSettings s;
   s.method = options.method;
   s.association = options.method == RegistrationMethod::kNdt ? AssociationKind::kKdTree : AssociationKind::kProjective;
@@ -55,13 +55,14 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
   s.kernel = "tukey";
   s.kernel_scale.adaptive = true;
   s.kernel_scale.mad_factor = 3.0;
-  s.kernel_scale.min_value = 0.002;
+  s.kernel_scale.min_value = std::max(0.002, noise_m);
   s.criteria.max_iterations = 30;
-  s.criteria.translation_epsilon_m = 2e-5;
-  s.criteria.rotation_epsilon_deg = 1e-3;
+  s.criteria.translation_epsilon_m = 5e-5;
+  s.criteria.rotation_epsilon_deg = 2e-3;
   s.min_correspondences = 500;
   s.num_threads = options.num_threads;
-  s.max_correspondence_distance_m = 0.01;
+  const double final_gate = std::max(0.01, 4 * noise_m);
+  s.max_correspondence_distance_m = final_gate;
   // Named fields: ScheduleLevel gains members over time, and positional initialisation would shift silently.
   auto level = [](int pyramid_level, double gate_m, int iterations) {
     ScheduleLevel l;
@@ -70,7 +71,8 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
     l.max_iterations = iterations;
     return l;
   };
-  s.schedule = {level(2, 0.10, 30), level(1, 0.03, 15), level(0, 0.01, 8)};
+  s.schedule = {level(2, std::max(0.10, 4 * final_gate), 30), level(1, std::max(0.03, 2 * final_gate), 15),
+                level(0, final_gate, 10)};
   return s;
 }
 
@@ -119,7 +121,9 @@ std::string to_string(RejectReason reason) {
 }
 
 Recalibrator::Recalibrator(const ReferenceModel& reference, RecalibrationOptions options)
-    : reference_(reference), options_(std::move(options)) {}
+    : reference_(reference), options_(std::move(options)) {
+  options_.consistency.noise = reference.calibration().depth_noise;
+}
 
 RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   const auto start = Clock::now();
@@ -221,7 +225,8 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
 
   // Fine.
   stage = Clock::now();
-  result.fine = register_clouds(cloud, target, fine_settings(options_, camera), initial);
+  result.expected_noise_m = std::sqrt(2.0) * calibration.depth_noise.sigma_m(reference_.median_depth_m());
+  result.fine = register_clouds(cloud, target, fine_settings(options_, camera, result.expected_noise_m), initial);
   result.T_reference_current = result.fine.T_target_source;
   result.T_world_camera = calibration.T_world_camera * result.T_reference_current;
   result.translation_change_m = result.T_reference_current.translation().norm();
@@ -235,7 +240,6 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   check.reference_mask = bench ? &reference_.workspace_mask() : nullptr;
   check.invert_mask = false;
   result.consistency = compare_with_reference(cloud, result.T_reference_current, reference_.cloud(), camera, check);
-  result.expected_noise_m = std::sqrt(2.0) * kinect_axial_sigma_m(reference_.median_depth_m());
   result.translation_sigma_m = block_sigma(result.fine.covariance, 3);
   result.rotation_sigma_deg = rad_to_deg(block_sigma(result.fine.covariance, 0));
   result.timings.verdict_ms = ms_since(stage);
@@ -287,6 +291,14 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
     return reject(RejectReason::kMotionTooLarge, "the estimated motion " + format(result.translation_change_m, 3) +
                                                      " m / " + format(result.rotation_change_deg, 2) +
                                                      " deg is beyond the supported range");
+  }
+  if (result.coarse_source == CoarseSource::kIdentity &&
+      (result.translation_change_m > limits.max_unconfirmed_translation_m ||
+       result.rotation_change_deg > limits.max_unconfirmed_rotation_deg)) {
+    return reject(RejectReason::kCoarseFailed,
+                  "the dense registration moved " + format(result.translation_change_m, 3) + " m / " +
+                      format(result.rotation_change_deg, 2) +
+                      " deg from the identity and no coarse estimate confirms it");
   }
   result.accepted = true;
   result.reason = RejectReason::kNone;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "recal/core/box.hpp"
+#include "recal/core/depth_noise.hpp"
 #include "recal/core/intrinsics.hpp"
 
 namespace recal {
@@ -19,6 +20,8 @@ struct Calibration {
   std::vector<std::uint16_t> invalid_depth_values{0, 65535};  ///< raw codes meaning "no measurement"
   /// Sensor range [m]; raw values outside it are invalid too. Kinect v2: 0.5 - 4.5 m.
   std::optional<std::pair<double, double>> depth_range_m;
+  /// Axial depth noise of the sensor; time-of-flight (Kinect v2) unless the calibration says otherwise.
+  DepthNoiseModel depth_noise;
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   std::optional<AlignedBox> workspace_world;  ///< the bench region in the world frame [m]
   std::optional<std::string> keypoint_detector;  ///< chosen by `recal experiment select-detector`, used by recalibrate

@@ -9,7 +9,7 @@
 //                                                 and a moved object or a hand on the bench produces locally
 //   unrelated    farther apart than gross(z)      a different surface: a person in front in either frame, the
 //                                                 floor seen where the bench was, parallax - not evidence either way
-// with tau(z) = noise_factor x sigma_z(z) + margin_m (sigma_z: Kinect v2 axial noise, depth_noise.hpp) and
+// with tau(z) = noise_factor x sigma_z(z) + margin_m (sigma_z: the sensor's axial noise, core/depth_noise.hpp) and
 // gross(z) = max(gross_min_m, gross_factor x tau(z)). The agreement of a pose is consistent / (consistent + near
 // misses); a pose that is off by more than the noise turns most of the scene into near misses (or, far off, makes
 // it unrelated, which `consistent_fraction` catches). Counts are also kept per tile of the reference image, so a
@@ -22,12 +22,14 @@
 #include <cstdint>
 #include <vector>
 
+#include "recal/core/depth_noise.hpp"
 #include "recal/core/intrinsics.hpp"
 #include "recal/core/point_cloud.hpp"
 
 namespace recal {
 
 struct ConsistencyOptions {
+  DepthNoiseModel noise;      ///< the sensor's (the pipeline sets it from the calibration)
   double noise_factor = 3.0;  ///< tau = noise_factor x sigma_z(z) + margin_m
   double margin_m = 0.002;    ///< [m] quantisation and calibration slack
   double gross_factor = 8.0;  ///< gross = max(gross_min_m, gross_factor x tau)

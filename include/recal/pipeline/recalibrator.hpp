@@ -48,6 +48,11 @@ struct VerdictThresholds {
   double max_rotation_sigma_deg = 0.02;    ///< 1-sigma rotation uncertainty [deg]
   double max_translation_m = 0.6;          ///< larger motions are outside what recal claims to handle [m]
   double max_rotation_deg = 50.0;          ///< [deg]
+  /// Without a coarse estimate the dense stage starts at the identity, and a larger motion than this may be a
+  /// neighbouring minimum that agrees with the reference just as well (measured on 7-Scenes: 7 deg of motion
+  /// converged 1.8 cm off): reject it as coarse_failed rather than trust it.
+  double max_unconfirmed_translation_m = 0.02;  ///< [m]
+  double max_unconfirmed_rotation_deg = 2.0;    ///< [deg]
 };
 
 struct RecalibrationOptions {
