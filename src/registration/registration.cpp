@@ -45,6 +45,7 @@ void RegistrationSettings::validate() const {
   check(association != AssociationKind::kProjective || target_intrinsics.has_value(),
         "projective association needs target_intrinsics");
   check(projective_window_radius_px >= 0, "projective_window_radius_px must not be negative");
+  check(!mutual || association == AssociationKind::kKdTree, "mutual matching needs kd-tree association");
   check(plane_epsilon > 0 && plane_epsilon <= 1, "plane_epsilon must be in (0, 1]");
   for (const ScheduleLevel& level : schedule) {
     check(level.pyramid_level >= 0 && level.pyramid_level <= 6, "pyramid_level must be in [0, 6]");
