@@ -57,15 +57,25 @@ struct RejectionSettings {
 struct ScheduleLevel {
   /// Organized clouds: use every 2^pyramid_level-th pixel of both clouds in each direction (intrinsics scaled).
   int pyramid_level = 0;
-  /// > 0: voxel-grid both clouds at this edge [m] first (geometry/filters.hpp; the result is unorganized, so not
-  /// with projective association).
-  double voxel_m = 0;
   /// Unset: the settings' max_correspondence_distance_m.
   std::optional<double> max_correspondence_distance_m;
   /// Unset: criteria.max_iterations.
   std::optional<int> max_iterations;
   /// NDT only; unset: ndt.resolution_m. Coarse cells first widen NDT's basin (Magnusson 2009, sec. 6.3).
   std::optional<double> ndt_resolution_m;
+  /// > 0: voxel-grid both clouds at this edge [m] first (geometry/filters.hpp; the result is unorganized, so not
+  /// with projective association).
+  double voxel_m = 0;
+
+  /// In field order, so ScheduleLevel{pyramid, gate, iterations} reads as before voxel levels existed.
+  ScheduleLevel(int pyramid = 0, std::optional<double> gate_m = std::nullopt,
+                std::optional<int> iterations = std::nullopt, std::optional<double> ndt_cell_m = std::nullopt,
+                double voxel_edge_m = 0)
+      : pyramid_level(pyramid),
+        max_correspondence_distance_m(gate_m),
+        max_iterations(iterations),
+        ndt_resolution_m(ndt_cell_m),
+        voxel_m(voxel_edge_m) {}
 };
 
 struct RegistrationSettings {
