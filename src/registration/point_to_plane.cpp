@@ -21,23 +21,12 @@ ProblemAttributes PointToPlaneModel::attributes() const {
   return a;
 }
 
-void PointToPlaneModel::residual_sizes(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
-                                       const Correspondences& pairs, int num_threads,
-                                       std::vector<double>& sizes) const {
-  const RegistrationCloud& source = problem.source();
-  const RegistrationCloud& target = problem.target();
-  detail::pair_sizes(pairs, num_threads, sizes, [&](std::size_t i, std::uint32_t j) {
-    return std::abs((T_centred * source.point(i) - target.point(j)).dot(target.normal(j)));
-  });
-}
+namespace {
 
-void PointToPlaneModel::linearise(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
-                                  const Correspondences& pairs, const std::vector<double>& weights, int num_threads,
-                                  LinearSystem& system) const {
+detail::PointToPlaneKernelInput kernel_input(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                                             const Correspondences& pairs, const std::vector<double>& weights) {
   const RegistrationCloud& source = problem.source();
   const RegistrationCloud& target = problem.target();
-  // The fast path: a vectorised kernel over the float structure-of-arrays (point_to_plane_kernel.cpp), which
-  // implements point_to_plane_residual() for every pair of a block at once.
   detail::PointToPlaneKernelInput in{};
   in.sx = source.x.data(), in.sy = source.y.data(), in.sz = source.z.data();
   in.pair = pairs.target.data();
@@ -50,6 +39,28 @@ void PointToPlaneModel::linearise(const RegistrationProblem& problem, const Eige
     for (int c = 0; c < 3; ++c) in.R[3 * r + c] = R(r, c);
     in.t[r] = t(r);
   }
+  return in;
+}
+
+}  // namespace
+
+void PointToPlaneModel::residual_sizes(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                                       const Correspondences& pairs, int num_threads,
+                                       std::vector<double>& sizes) const {
+  // |n . p - d| from the float tangent-plane rows, as the linearisation kernel forms r.
+  const detail::PointToPlaneKernelInput in = kernel_input(problem, T_centred, pairs, {});
+  sizes.resize(pairs.size());
+  detail::for_each_block(pairs.size(), num_threads, [&](std::size_t begin, std::size_t end) {
+    detail::point_to_plane_sizes(in, begin, end, sizes.data());
+  });
+}
+
+void PointToPlaneModel::linearise(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                                  const Correspondences& pairs, const std::vector<double>& weights, int num_threads,
+                                  LinearSystem& system) const {
+  // The fast path: a vectorised kernel over the float structure-of-arrays (point_to_plane_kernel.cpp), which
+  // implements point_to_plane_residual() for every pair of a block at once.
+  const detail::PointToPlaneKernelInput in = kernel_input(problem, T_centred, pairs, weights);
   double total[detail::kSystemWidth];
   detail::reduce_blocks(pairs.size(), num_threads, detail::kSystemWidth, partial_sums_, total,
                         [&](std::size_t begin, std::size_t end, double* sums) {

@@ -35,7 +35,7 @@ inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& 
   for (int l = 0; l < kLanes; ++l) {
     const bool matched = pair[l] != kNoMatch;
     j[l] = matched ? pair[l] : zero_row;
-    acc.pairs += matched && (!kWeighted || weights[l] > 0) ? 1 : 0;
+    acc.pairs += static_cast<unsigned>(matched) & static_cast<unsigned>(!kWeighted || weights[l] > 0);
   }
   Double8 w = Double8{} + 1.0;
   if constexpr (kWeighted) {
@@ -112,7 +112,47 @@ inline __attribute__((always_inline)) void block(const PointToPlaneKernelInput& 
   sums[29] += static_cast<double>(acc.pairs);
 }
 
+// |n . p - d| for eight lanes (zero for lanes without a pair, which read the zero row).
+inline __attribute__((always_inline)) void sizes_group(const PointToPlaneKernelInput& in, const float* sx,
+                                                       const float* sy, const float* sz, const std::uint32_t* pair,
+                                                       double* sizes) {
+  std::uint32_t j[kLanes];
+  for (int l = 0; l < kLanes; ++l) j[l] = pair[l] != kNoMatch ? pair[l] : in.zero_row;
+  Float8 plane[4];
+  gather_rows(in.target_planes, j, plane);
+  Float8 vx, vy, vz;
+  std::memcpy(&vx, sx, sizeof vx);
+  std::memcpy(&vy, sy, sizeof vy);
+  std::memcpy(&vz, sz, sizeof vz);
+  const Float8 px = in.R[0] * vx + in.R[1] * vy + in.R[2] * vz + in.t[0];
+  const Float8 py = in.R[3] * vx + in.R[4] * vy + in.R[5] * vz + in.t[1];
+  const Float8 pz = in.R[6] * vx + in.R[7] * vy + in.R[8] * vz + in.t[2];
+  const Float8 r = px * plane[0] + py * plane[1] + pz * plane[2] - plane[3];
+  const Double8 size = __builtin_convertvector(r < 0.0f ? -r : r, Double8);
+  std::memcpy(sizes, &size, sizeof size);
+}
+
 }  // namespace
+
+RECAL_SIMD_CLONES
+void point_to_plane_sizes(const PointToPlaneKernelInput& in, std::size_t begin, std::size_t end, double* sizes) {
+  std::size_t i = begin;
+  for (; i + kLanes <= end; i += kLanes) sizes_group(in, in.sx + i, in.sy + i, in.sz + i, in.pair + i, sizes + i);
+  if (i == end) return;
+  float sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
+  std::uint32_t pair[kLanes];
+  double out[kLanes];
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    const bool inside = i + l < end;
+    pair[l] = inside ? in.pair[i + l] : kNoMatch;
+    if (!inside) continue;
+    sx[l] = in.sx[i + l];
+    sy[l] = in.sy[i + l];
+    sz[l] = in.sz[i + l];
+  }
+  sizes_group(in, sx, sy, sz, pair, out);
+  for (std::size_t l = 0; i + l < end; ++l) sizes[i + l] = out[l];
+}
 
 RECAL_SIMD_CLONES
 void point_to_plane_block(const PointToPlaneKernelInput& in, std::size_t begin, std::size_t end, double* sums) {

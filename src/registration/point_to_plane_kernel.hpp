@@ -22,5 +22,7 @@ struct PointToPlaneKernelInput {
 
 /// Adds the block [begin, end) into sums (normal_equations.hpp layout).
 void point_to_plane_block(const PointToPlaneKernelInput& in, std::size_t begin, std::size_t end, double* sums);
+/// sizes[i] = |r_i| for the block [begin, end) (0 without a pair); `weights` is not read.
+void point_to_plane_sizes(const PointToPlaneKernelInput& in, std::size_t begin, std::size_t end, double* sizes);
 
 }  // namespace recal::detail

@@ -76,9 +76,16 @@ double compute_weights(const RegistrationProblem& problem, const RegistrationPie
   pieces.model->residual_sizes(problem, T, ws.pairs, num_threads, ws.sizes);
   double scale = pieces.kernel_scale.value;
   if (pieces.kernel_scale.adaptive) {
+    // The median of at most kScaleSamples evenly spaced pairs: a scale needs two digits, not an exact median of
+    // 200k values, and the sample is fixed by the pair count (deterministic).
+    constexpr std::size_t kScaleSamples = 16384;
+    const std::size_t matched = ws.pairs.count_matched();
+    const std::size_t stride = std::max<std::size_t>(1, matched / kScaleSamples);
     ws.matched_sizes.clear();
-    for (std::size_t i = 0; i < ws.pairs.size(); ++i) {
-      if (ws.pairs.matched(i)) ws.matched_sizes.push_back(std::abs(ws.sizes[i]));
+    for (std::size_t i = 0, skip = 0; i < ws.pairs.size(); ++i) {
+      if (!ws.pairs.matched(i)) continue;
+      if (skip == 0) ws.matched_sizes.push_back(std::abs(ws.sizes[i]));
+      skip = skip + 1 == stride ? 0 : skip + 1;
     }
     double median = 0;
     if (!ws.matched_sizes.empty()) {

@@ -47,6 +47,17 @@ double GemanMcClureKernel::weight(double r, double c) const {
   return 1.0 / (d * d);
 }
 
+template <class Kernel>
+void BatchedKernel<Kernel>::weights(const double* r, std::size_t n, double c, double* w) const {
+  const Kernel& kernel = static_cast<const Kernel&>(*this);
+  for (std::size_t i = 0; i < n; ++i) w[i] = kernel.Kernel::weight(r[i], c);
+}
+
+template class BatchedKernel<HuberKernel>;
+template class BatchedKernel<CauchyKernel>;
+template class BatchedKernel<TukeyKernel>;
+template class BatchedKernel<GemanMcClureKernel>;
+
 std::unique_ptr<RobustKernel> make_robust_kernel(const std::string& name) {
   if (name.empty() || name == "none") return nullptr;
   if (name == "huber") return std::make_unique<HuberKernel>();

@@ -240,7 +240,7 @@ TEST(ModelBatch, ResidualSizesAreWhatTheKernelsSee) {
     }
     const std::uint32_t j = b.pairs.target[i];
     const double r = (kPose * problem.source().point(i) - problem.target().point(j)).dot(problem.target().normal(j));
-    EXPECT_NEAR(sizes[i], std::abs(r), 1e-12);
+    EXPECT_NEAR(sizes[i], std::abs(r), 1e-6);  // formed in float, like the kernel
   }
 }
 

@@ -27,14 +27,12 @@ class RobustKernel {
   virtual void weights(const double* r, std::size_t n, double c, double* w) const = 0;
 };
 
-/// Implements the batch call once for every kernel (the final class makes weight() a direct, inlinable call).
+/// Implements the batch call once for every kernel; defined (and instantiated) next to the kernels' weight(), where
+/// the compiler can inline it into the loop.
 template <class Kernel>
 class BatchedKernel : public RobustKernel {
  public:
-  void weights(const double* r, std::size_t n, double c, double* w) const final {
-    const Kernel& kernel = static_cast<const Kernel&>(*this);
-    for (std::size_t i = 0; i < n; ++i) w[i] = kernel.Kernel::weight(r[i], c);
-  }
+  void weights(const double* r, std::size_t n, double c, double* w) const final;
 };
 
 /// Huber: rho = r^2 / 2 for |r| <= c, c |r| - c^2 / 2 beyond; w = 1 for |r| <= c, c / |r| beyond.
