@@ -17,6 +17,7 @@
 #include "recal/registration/point_to_plane.hpp"
 #include "recal/registration/projective_associator.hpp"
 #include "recal/registration/registration.hpp"
+#include "recal/registration/registration_loop.hpp"
 
 namespace recal {
 namespace {
@@ -75,6 +76,39 @@ void BM_ProjectivePointToPlane(benchmark::State& state) {
 }
 BENCHMARK(BM_ProjectivePointToPlane)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProjectivePointToPlane)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole loop (10 iterations and the final evaluation) on the projective pair, plain and with an adaptive Tukey
+// kernel (residual sizes, scale, weights and the weighted kernel added to each iteration); counters per iteration.
+void BM_ProjectiveLoop(benchmark::State& state) {
+  const FramePair& f = frame_pair();
+  const PointToPlaneModel model;
+  ProblemAttributes attributes = model.attributes();
+  attributes.target_grid = true;
+  const RegistrationProblem problem(f.source, f.target, attributes);
+  ProjectiveAssociationOptions options;
+  options.intrinsics = f.K;
+  options.max_distance_m = 0.05;
+  const ProjectiveAssociator associator(problem, options);
+  const TukeyKernel tukey;
+  RegistrationPieces pieces;
+  pieces.associator = &associator;
+  pieces.model = &model;
+  if (state.range(0) == 1) {
+    pieces.kernel = &tukey;
+    pieces.kernel_scale.adaptive = true;
+  }
+  LoopSettings settings;
+  settings.criteria.max_iterations = 10;
+  settings.criteria.translation_epsilon_m.reset();
+  settings.criteria.rotation_epsilon_deg.reset();
+  for (auto _ : state) {
+    const RegistrationResult result = run_registration_loop(problem, pieces, f.truth, settings);
+    benchmark::DoNotOptimize(result.T_target_source);
+  }
+  state.counters["ms_per_iteration"] =
+      benchmark::Counter(11 * 1e3, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ProjectiveLoop)->Arg(0)->Arg(1)->ArgName("tukey")->Unit(benchmark::kMillisecond);
 
 // kd-tree association with `Model` on the pair as unorganized clouds.
 template <class Model>
