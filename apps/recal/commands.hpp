@@ -6,5 +6,7 @@
 namespace recal::cli {
 
 Command add_version_command(CLI::App& parent);
+Command add_features_command(CLI::App& parent);
+Command add_match_command(CLI::App& parent);
 
 }  // namespace recal::cli

@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
 
   const std::vector<Command> commands = {
       add_version_command(app),
+      add_features_command(app),
+      add_match_command(app),
   };
 
   try {

@@ -113,7 +113,24 @@ cv::Mat KeypointRegistration::image_of(const Frame& frame, const Calibration& ca
   return image8;
 }
 
+std::shared_ptr<const KeypointLifter> KeypointRegistration::lifter_for(
+    const Calibration& calibration, const std::shared_ptr<const KeypointLifter>& hint) const {
+  if (hint) {
+    const Calibration& c = hint->calibration();
+    if (c.camera == calibration.camera && c.depth_scale_m == calibration.depth_scale_m &&
+        c.invalid_depth_values == calibration.invalid_depth_values && c.depth_range_m == calibration.depth_range_m) {
+      return hint;
+    }
+  }
+  return std::make_shared<const KeypointLifter>(calibration, options_.lifting);
+}
+
 KeypointFrame KeypointRegistration::prepare(const Frame& frame, const Calibration& calibration) const {
+  return prepare_with(frame, calibration, nullptr);
+}
+
+KeypointFrame KeypointRegistration::prepare_with(const Frame& frame, const Calibration& calibration,
+                                                 const std::shared_ptr<const KeypointLifter>& lifter_hint) const {
   check_sizes(frame, calibration);
   KeypointFrame out;
   out.calibration = calibration;
@@ -121,9 +138,12 @@ KeypointFrame KeypointRegistration::prepare(const Frame& frame, const Calibratio
   out.image8 = image_of(frame, calibration, tone_map_ms);
   const Features all = extractor_->extract(out.image8);
   out.detected = static_cast<int>(all.size());
-  const KeypointLifter lifter(calibration, options_.lifting);
-  out.lift_report = lifter.lift(frame.depth, all.keypoints);
+  out.lifter = lifter_for(calibration, lifter_hint);
+  out.lift_report = out.lifter->lift(frame.depth, all.keypoints);
   out.features = all.subset(out.lift_report.source_index);
+  for (std::size_t i = 0; i < all.keypoints.size(); ++i) {
+    if (out.lift_report.status[i] != LiftStatus::kLifted) out.unlifted.push_back(all.keypoints[i]);
+  }
   out.points = out.lift_report.points;
   out.timings = all.timings;
   out.timings.tone_map_ms = tone_map_ms;
@@ -167,7 +187,7 @@ KeypointRegistrationResult KeypointRegistration::estimate(const KeypointFrame& r
                                                           const Calibration& current_calibration) const {
   if (options_.source == CorrespondenceSource::kDescriptorMatches) {
     detail::Stopwatch watch;
-    const KeypointFrame prepared = prepare(current, current_calibration);
+    const KeypointFrame prepared = prepare_with(current, current_calibration, reference.lifter);
     KeypointRegistrationResult result = estimate(reference, prepared);
     result.timings.total_ms = watch.lap_ms();
     return result;
@@ -192,8 +212,7 @@ KeypointRegistrationResult KeypointRegistration::estimate(const KeypointFrame& r
     tracked.push_back(static_cast<int>(i));
     to.push_back(tracks.points[i]);
   }
-  const KeypointLifter lifter(current_calibration, options_.lifting);
-  const LiftedKeypoints lifted = lifter.lift(current.depth, to);
+  const LiftedKeypoints lifted = lifter_for(current_calibration, reference.lifter)->lift(current.depth, to);
   timings.lift_ms = watch.lap_ms();
   std::vector<KeypointCorrespondence> pairs;
   pairs.reserve(lifted.size());

@@ -88,8 +88,12 @@ struct KeypointFrame {
   std::vector<Eigen::Vector3d> points;  ///< camera frame [m]
   int detected = 0;                     ///< keypoints before lifting
   LiftedKeypoints lift_report;          ///< per detected keypoint: lifted or why not
+  std::vector<cv::KeyPoint> unlifted;   ///< the detected keypoints that could not be lifted
   FeatureTimings timings;
   double lift_ms = 0;
+  /// The lifter of this calibration (its ray table costs milliseconds to build): estimate() reuses it for current
+  /// frames whose calibration has the same camera and depth model.
+  std::shared_ptr<const KeypointLifter> lifter;
 };
 
 enum class KeypointRegistrationStatus {
@@ -158,6 +162,11 @@ class KeypointRegistration {
 
  private:
   cv::Mat image_of(const Frame& frame, const Calibration& calibration, double& tone_map_ms) const;
+  /// `lifter_hint`: used when it was built for an equivalent calibration, else a new one is built.
+  KeypointFrame prepare_with(const Frame& frame, const Calibration& calibration,
+                             const std::shared_ptr<const KeypointLifter>& lifter_hint) const;
+  std::shared_ptr<const KeypointLifter> lifter_for(const Calibration& calibration,
+                                                   const std::shared_ptr<const KeypointLifter>& hint) const;
   KeypointRegistrationResult solve(const KeypointFrame& reference, std::vector<KeypointCorrespondence> pairs,
                                    int current_keypoints, KeypointRegistrationTimings timings) const;
 
