@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "recal/core/pose.hpp"
+#include "recal/features/feature_extractor.hpp"
 
 namespace recal {
 namespace {
@@ -106,6 +107,49 @@ cv::Mat warp_image(const cv::Mat& image, const cv::Matx33d& H_b_a, cv::Size size
   cv::Mat out;
   cv::warpPerspective(image, out, cv::Mat(H_b_a), size, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
   return out;
+}
+
+cv::Mat add_gaussian_noise(const cv::Mat& gray8, double sigma, std::uint64_t seed) {
+  cv::Mat noise(gray8.size(), CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, sigma);
+  cv::Mat sum;
+  gray8.convertTo(sum, CV_32F);
+  sum += noise;
+  cv::Mat out;
+  sum.convertTo(out, CV_8U);
+  return out;
+}
+
+DistortionScore evaluate_under_distortion(const FeatureExtractor& extractor, const std::vector<cv::Mat>& images,
+                                          const std::vector<ImageDistortion>& distortions, double repeat_tolerance_px,
+                                          double match_tolerance_px, const MatchOptions& matching) {
+  DistortionScore score;
+  int n = 0;
+  for (const cv::Mat& image : images) {
+    for (const ImageDistortion& d : distortions) {
+      const cv::Matx33d H = rotation_scale_homography({image.cols / 2.0, image.rows / 2.0}, d.angle_deg, d.scale);
+      cv::Mat warped = warp_image(image, H, image.size());
+      if (d.noise_sigma > 0) warped = add_gaussian_noise(warped, d.noise_sigma, 7);
+      const Features a = extractor.extract(image, overlap_mask(image.size(), H.inv(), image.size(), 8));
+      const Features b = extractor.extract(warped, overlap_mask(image.size(), H, image.size(), 8));
+      score.keypoints += static_cast<double>(a.size());
+      score.repeatability +=
+          repeatability(a.keypoints, b.keypoints, H, image.size(), image.size(), repeat_tolerance_px).rate();
+      const MatchingPrecision p =
+          matching_precision(a.keypoints, b.keypoints, match_features(a, b, matching), H, match_tolerance_px);
+      score.precision += p.precision();
+      score.correct += p.correct;
+      ++n;
+    }
+  }
+  if (n > 0) {
+    score.keypoints /= n;
+    score.repeatability /= n;
+    score.precision /= n;
+    score.correct /= n;
+  }
+  return score;
 }
 
 }  // namespace recal

@@ -2,6 +2,7 @@
 // max_features (OpenCV's own limit where the method has one).
 
 #include <functional>
+#include <mutex>
 #include <opencv2/features2d.hpp>
 
 #include "extractors.hpp"
@@ -11,11 +12,16 @@
 namespace recal::detail {
 namespace {
 
+// Most OpenCV methods cost nothing to create, so each call makes its own object and extract() may run
+// concurrently. BRISK builds its sampling pattern on creation (tens of milliseconds): it is created once and calls
+// on one extractor take turns.
 class OpenCvExtractor final : public FeatureExtractor {
  public:
-  OpenCvExtractor(const FeatureConfig& config, std::function<cv::Ptr<cv::Feature2D>()> create, DescriptorKind kind)
+  OpenCvExtractor(const FeatureConfig& config, std::function<cv::Ptr<cv::Feature2D>()> create, DescriptorKind kind,
+                  bool reuse = false)
       : FeatureExtractor(config), create_(std::move(create)), kind_(kind) {
-    create_();  // a bad parameter fails here, not at the first frame
+    cv::Ptr<cv::Feature2D> made = create_();  // a bad parameter fails here, not at the first frame
+    if (reuse) shared_ = made;
   }
 
   DescriptorKind descriptor_kind() const override { return kind_; }
@@ -24,10 +30,14 @@ class OpenCvExtractor final : public FeatureExtractor {
     check_input(gray8, mask);
     Features features;
     features.kind = kind_;
-    // A new OpenCV object per call: extract() stays const and safe to run concurrently.
-    const cv::Ptr<cv::Feature2D> method = create_();
     Stopwatch watch;
-    method->detectAndCompute(gray8, mask, features.keypoints, features.descriptors);
+    if (shared_) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      watch.lap_ms();
+      shared_->detectAndCompute(gray8, mask, features.keypoints, features.descriptors);
+    } else {
+      create_()->detectAndCompute(gray8, mask, features.keypoints, features.descriptors);
+    }
     features.timings.detect_ms = watch.lap_ms();
     retain_strongest(features, config_.max_features);
     return features;
@@ -36,6 +46,8 @@ class OpenCvExtractor final : public FeatureExtractor {
  private:
   std::function<cv::Ptr<cv::Feature2D>()> create_;
   DescriptorKind kind_;
+  cv::Ptr<cv::Feature2D> shared_;
+  mutable std::mutex mutex_;
 };
 
 float float_param(const FeatureConfig& config, const std::string& key, double fallback, double low, double high) {
@@ -86,7 +98,7 @@ std::unique_ptr<FeatureExtractor> make_opencv_extractor(const FeatureConfig& c) 
     const int octaves = int_param(c, "octaves", 3, 0, 8);
     const float pattern_scale = float_param(c, "pattern_scale", 1.0, 0.1, 10.0);
     return std::make_unique<OpenCvExtractor>(
-        c, [=] { return cv::BRISK::create(threshold, octaves, pattern_scale); }, DescriptorKind::kBinary);
+        c, [=] { return cv::BRISK::create(threshold, octaves, pattern_scale); }, DescriptorKind::kBinary, true);
   }
   if (name == "akaze") {
     // Alcantarilla et al. 2013: threshold on the determinant of the Hessian in the nonlinear scale space.

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "recal/features/cv_view.hpp"
+#include "recal/features/evaluation.hpp"
 #include "recal/io/importers.hpp"
 #include "recal/io/recording.hpp"
 #include "support/test_data.hpp"
@@ -44,15 +45,7 @@ AzureFrame azure_kinect_frame(const std::filesystem::path& scratch) {
 }
 
 cv::Mat add_noise(const cv::Mat& gray8, double sigma, std::uint64_t seed) {
-  cv::Mat noise(gray8.size(), CV_32F);
-  cv::RNG rng(seed);
-  rng.fill(noise, cv::RNG::NORMAL, 0.0, sigma);
-  cv::Mat sum;
-  gray8.convertTo(sum, CV_32F);
-  sum += noise;
-  cv::Mat out;
-  sum.convertTo(out, CV_8U);
-  return out;
+  return add_gaussian_noise(gray8, sigma, seed);
 }
 
 cv::Mat synthetic_ir(const cv::Mat& albedo8, const cv::Mat& depth_m, std::uint64_t seed, int hot_spots, double gain) {

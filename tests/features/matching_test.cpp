@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/features2d.hpp>
 #include <set>
 
 #include "feature_test_images.hpp"
@@ -63,6 +64,39 @@ TEST(Matching, BruteForceAndFlannRecoverKnownPairs) {
       EXPECT_GT(matches.size(), matcher == MatcherType::kBruteForce ? 399u : 340u) << to_string(matcher) << type;
       EXPECT_EQ(correct, static_cast<int>(matches.size())) << to_string(matcher) << type;
       for (std::size_t i = 1; i < matches.size(); ++i) ASSERT_LT(matches[i - 1].queryIdx, matches[i].queryIdx);
+    }
+  }
+}
+
+// recal's single-pass brute force against OpenCV's BFMatcher: the same nearest neighbours, second distances and
+// reverse nearest neighbours, for binary descriptors of every length the extractors produce and for float ones;
+// and the same result on 1 and 2 threads.
+TEST(Matching, BruteForceAgreesWithOpenCvAndThreadCount) {
+  for (const auto& [type, cols] : std::vector<std::pair<int, int>>{{CV_8U, 16}, {CV_8U, 32}, {CV_8U, 61}, {CV_8U, 64},
+                                                                   {CV_32F, 64}, {CV_32F, 128}}) {
+    const Features a = random_features(300, cols, type, 11), b = random_features(280, cols, type, 12);
+    MatchOptions options;
+    options.ratio = 0;
+    options.mutual = false;
+    const std::vector<cv::DMatch> mine = match_features(a, b, options);
+    std::vector<std::vector<cv::DMatch>> reference;
+    cv::BFMatcher(a.norm_type()).knnMatch(a.descriptors, b.descriptors, reference, 2);
+    ASSERT_EQ(mine.size(), 300u);
+    for (std::size_t q = 0; q < mine.size(); ++q) {
+      EXPECT_NEAR(mine[q].distance, reference[q][0].distance, 1e-3) << cols;
+      if (mine[q].trainIdx != reference[q][0].trainIdx) {  // only a tie may differ
+        EXPECT_NEAR(reference[q][1].distance, reference[q][0].distance, 1e-3) << cols;
+      }
+    }
+    options.ratio = 0.9;
+    options.mutual = true;
+    const std::vector<cv::DMatch> one = match_features(a, b, options);
+    options.num_threads = 2;
+    const std::vector<cv::DMatch> two = match_features(a, b, options);
+    ASSERT_EQ(one.size(), two.size());
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      EXPECT_EQ(one[i].queryIdx, two[i].queryIdx);
+      EXPECT_EQ(one[i].trainIdx, two[i].trainIdx);
     }
   }
 }

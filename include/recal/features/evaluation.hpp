@@ -7,10 +7,15 @@
 //   after mapping by H.
 // Used by the tests, bench/features.cpp and `recal experiment`; tolerance in pixels of image b.
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "recal/features/matching.hpp"
+
 namespace recal {
+
+class FeatureExtractor;
 
 struct Repeatability {
   int common_a = 0;         ///< keypoints of a that map inside b
@@ -42,5 +47,29 @@ cv::Point2d apply_homography(const cv::Matx33d& H, cv::Point2d p);
 cv::Mat overlap_mask(cv::Size size_a, const cv::Matx33d& H_b_a, cv::Size size_b, int margin_px);
 /// cv::warpPerspective of `image` by H_b_a into an image of `size` (bilinear; outside: black).
 cv::Mat warp_image(const cv::Mat& image, const cv::Matx33d& H_b_a, cv::Size size);
+/// Adds zero-mean Gaussian noise of `sigma` grey levels to an 8-bit image (seeded; saturating).
+cv::Mat add_gaussian_noise(const cv::Mat& gray8, double sigma, std::uint64_t seed);
+
+/// A synthetic change of an image: rotation and scaling about its centre, then noise.
+struct ImageDistortion {
+  double angle_deg = 0;
+  double scale = 1;
+  double noise_sigma = 0;  ///< grey levels
+};
+
+/// Means over images x distortions of one extractor's behaviour, detecting in the overlap of the two images only.
+struct DistortionScore {
+  double keypoints = 0;      ///< in the first image
+  double repeatability = 0;  ///< Repeatability::rate()
+  double precision = 0;      ///< MatchingPrecision::precision()
+  double correct = 0;        ///< correct matches
+};
+
+/// Warps each image by each distortion, extracts in both, and scores repeatability (within `repeat_tolerance_px`)
+/// and descriptor matching (ratio test + mutual check, correct within `match_tolerance_px`).
+DistortionScore evaluate_under_distortion(const FeatureExtractor& extractor, const std::vector<cv::Mat>& images,
+                                          const std::vector<ImageDistortion>& distortions,
+                                          double repeat_tolerance_px = 2.0, double match_tolerance_px = 3.0,
+                                          const MatchOptions& matching = {});
 
 }  // namespace recal

@@ -6,7 +6,8 @@
 // default default_tone_map(detector)). Both report the count (Features::size()) and the time of each stage.
 //
 // Thread-safety: extract() and extract_ir() are const and may run concurrently on one extractor; each call builds
-// its own OpenCV objects. OpenCV's methods use OpenCV's thread pool (cv::setNumThreads is the application's choice);
+// its own OpenCV objects, except BRISK (its pattern takes tens of milliseconds to build: concurrent calls on one
+// BRISK extractor take turns). OpenCV's methods use OpenCV's thread pool (cv::setNumThreads is the application's choice);
 // recal's SURF and BRIEF use FeatureConfig::num_threads and give the same result for any thread count.
 
 #include <memory>

@@ -12,7 +12,7 @@
 namespace recal {
 
 struct FlowOptions {
-  int window_px = 21;             ///< side of the LK integration window, odd
+  int window_px = 15;             ///< side of the LK integration window, odd (21 tracks no better on RGB-D data, 2x slower)
   int pyramid_levels = 3;         ///< levels above the full image (0: no pyramid)
   int max_iterations = 30;
   double epsilon_px = 0.01;       ///< stop when an iteration moves less than this

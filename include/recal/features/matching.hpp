@@ -4,10 +4,11 @@
 // Lowe's ratio test (Lowe 2004, sec. 7.1) and a mutual (cross) check.
 //
 // A match's queryIdx indexes `query`, trainIdx indexes `train`, distance is the descriptor distance (Hamming bits or
-// L2). Results are ordered by queryIdx. Brute force is exact and deterministic; FLANN is approximate, and its
+// L2). Results are ordered by queryIdx. Brute force is exact and deterministic (recal's own single pass over all
+// pairs, with the POPCNT instruction where the CPU has it; ties go to the lower index); FLANN is approximate, and its
 // randomised index is seeded from MatchOptions::seed through OpenCV's per-thread RNG (restored afterwards), so it
 // is reproducible too.
-// Thread-safety: a free function; safe to call concurrently. OpenCV's brute-force matcher uses OpenCV's pool.
+// Thread-safety: a free function; safe to call concurrently.
 
 #include <cstdint>
 #include <limits>
@@ -36,6 +37,7 @@ struct MatchOptions {
   int kd_trees = 4;
   int flann_checks = 64;  ///< leaves visited per query
   std::uint64_t seed = 1;
+  int num_threads = 1;  ///< brute force only (FLANN runs on the calling thread); results do not depend on it
 
   /// Throws recal::Error (kUsage) for out-of-range values.
   void validate() const;
