@@ -29,7 +29,9 @@ PackedBits pack(const cv::Mat& rows) {
 
 using HammingRow = void (*)(const std::uint64_t* q, const PackedBits& train, float* out);
 
-void hamming_row_generic(const std::uint64_t* q, const PackedBits& train, float* out) {
+// Hamming distances of one packed query row to every train row. Inlined into both variants below, so the POPCNT
+// one compiles __builtin_popcountll to the instruction.
+__attribute__((always_inline)) inline void hamming_row(const std::uint64_t* q, const PackedBits& train, float* out) {
   const int n = static_cast<int>(train.words.size() / static_cast<std::size_t>(train.words_per_row));
   for (int t = 0; t < n; ++t) {
     const std::uint64_t* w = train.row(t);
@@ -39,17 +41,13 @@ void hamming_row_generic(const std::uint64_t* q, const PackedBits& train, float*
   }
 }
 
+void hamming_row_generic(const std::uint64_t* q, const PackedBits& train, float* out) { hamming_row(q, train, out); }
+
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-// The same with the POPCNT instruction, chosen at run time: the build targets baseline x86-64 (no -march=native),
-// where __builtin_popcountll is a bit-twiddling sequence several times slower.
+// The build targets baseline x86-64 (no -march=native), where __builtin_popcountll is a bit-twiddling sequence
+// several times slower than the POPCNT instruction; this variant is chosen at run time where the CPU has it.
 __attribute__((target("popcnt"))) void hamming_row_popcnt(const std::uint64_t* q, const PackedBits& train, float* out) {
-  const int n = static_cast<int>(train.words.size() / static_cast<std::size_t>(train.words_per_row));
-  for (int t = 0; t < n; ++t) {
-    const std::uint64_t* w = train.row(t);
-    int d = 0;
-    for (int k = 0; k < train.words_per_row; ++k) d += __builtin_popcountll(q[k] ^ w[k]);
-    out[t] = static_cast<float>(d);
-  }
+  hamming_row(q, train, out);
 }
 
 HammingRow pick_hamming() { return __builtin_cpu_supports("popcnt") ? hamming_row_popcnt : hamming_row_generic; }
