@@ -127,13 +127,13 @@ cv::Mat equalize_if_requested(const cv::Mat& gray8, const ToneMapOptions& option
   return equalized;
 }
 
-ToneMapOptions default_tone_map(const std::string& detector) {
-  // Chosen on the real Azure Kinect IR frame (coverage, repeatability) and on synthetic IR from real images (correct
-  // matches under a small motion); docs/FEATURES.md has both measurements.
+ToneMapOptions default_tone_map(const std::string& /*detector*/) {
+  // One map serves every detector: on the real Azure Kinect IR frame, log + CLAHE with clip limit 4 gave each of them
+  // the widest coverage and the most correct matches under a small motion among the maps tried (docs/FEATURES.md,
+  // bench_features --tone-table); the detector stays a parameter so that a per-detector choice can return.
   ToneMapOptions options;  // percentile clipping 1 - 99.5 % without zeros and saturation, log curve
   options.clahe = true;
-  const bool corner = detector == "harris" || detector == "fast" || detector == "orb" || detector == "brisk";
-  options.clahe_clip_limit = corner ? 2.0 : 4.0;
+  options.clahe_clip_limit = 4.0;
   return options;
 }
 

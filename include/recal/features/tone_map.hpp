@@ -33,7 +33,7 @@ struct ToneMapOptions {
   double gamma = 2.2;             ///< y = x^(1/gamma), > 0
   double log_gain = 100.0;        ///< y = log(1 + g x) / log(1 + g), > 0
   bool clahe = false;
-  double clahe_clip_limit = 2.0;  ///< cv::CLAHE clip limit (histogram bins are clipped at this multiple of the mean)
+  double clahe_clip_limit = 4.0;  ///< cv::CLAHE clip limit (histogram bins are clipped at this multiple of the mean)
   int clahe_tiles = 8;            ///< tiles per image side
 
   /// Throws recal::Error (kUsage) for out-of-range values.
@@ -54,10 +54,9 @@ GrayImage tone_map(const Image<std::uint16_t>& ir, const ToneMapOptions& options
 cv::Mat equalize_if_requested(const cv::Mat& gray8, const ToneMapOptions& options);
 
 /// The tone map recal uses for `detector` (a name as in FeatureConfig::detector): percentile clipping, the log curve
-/// and CLAHE - clip limit 2 for the corner detectors (harris, fast, orb, brisk), 4 for the scale-space detectors
-/// (sift, surf, akaze, kaze), which smooth before detecting and take the stronger equalisation. On a real Azure Kinect
-/// IR frame (a near object 30x brighter than the room) CLAHE is what lets the absolute thresholds fire outside the
-/// brightest object; docs/FEATURES.md has the measurements. Unknown names get the scale-space setting.
+/// and CLAHE with clip limit 4, for every detector. On a real Azure Kinect IR frame (a near object 30x brighter than
+/// the room) CLAHE is what lets the absolute thresholds fire outside the brightest object, and this map gave every
+/// detector the widest coverage and the most correct matches of the maps tried (docs/FEATURES.md).
 ToneMapOptions default_tone_map(const std::string& detector);
 
 std::string to_string(ToneCurve curve);
