@@ -11,6 +11,7 @@
 // Tables for docs/FEATURES.md (quality, not speed):
 //        build/bench/bench_features --table        detectors: count, time, repeatability, matching precision
 //        build/bench/bench_features --tone-table   tone maps per detector on the real IR frame
+//        build/bench/bench_features --registration-table   keypoint registration against ground truth (RGB-D data)
 // Needs the shared data (RECAL_SHARED_DATA, default ../shared/data); without it the program says so and exits.
 
 #include <benchmark/benchmark.h>
@@ -26,7 +27,7 @@
 #include <set>
 #include <string>
 #include <unistd.h>
-#include <chrono>
+#include <ctime>
 #include <functional>
 
 #include "recal/core/pose.hpp"
@@ -126,7 +127,7 @@ void BM_Extract(benchmark::State& state, const std::string& spec) {
     count = f.size();
     benchmark::DoNotOptimize(f.descriptors.data);
   }
-  state.counters["keypoints"] = static_cast<double>(count);
+  state.SetLabel(std::to_string(count) + " keypoints");
 }
 
 void BM_OrbAndLifting(benchmark::State& state) {
@@ -144,9 +145,8 @@ void BM_OrbAndLifting(benchmark::State& state) {
     lifted = points.size();
     benchmark::DoNotOptimize(points.points.data());
   }
-  state.counters["keypoints"] = static_cast<double>(count);
-  state.counters["lifted"] = static_cast<double>(lifted);
-  state.SetLabel(with_tone_map ? "tone map + ORB + lifting" : "ORB + lifting (8-bit input)");
+  state.SetLabel(std::string(with_tone_map ? "tone map + ORB + lifting" : "ORB + lifting (8-bit input)") + ", " +
+                 std::to_string(count) + " keypoints, " + std::to_string(lifted) + " lifted");
 }
 BENCHMARK(BM_OrbAndLifting)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
@@ -173,8 +173,8 @@ void BM_SurfVersusSift(benchmark::State& state) {
     benchmark::DoNotOptimize(descriptors.data);
   }
   cv::setNumThreads(1);
-  state.counters["keypoints"] = static_cast<double>(count);
-  state.SetLabel(std::string(surf ? "recal SURF 64-D" : "OpenCV SIFT") + ", " + std::to_string(threads) + " thread(s)");
+  state.SetLabel(std::string(surf ? "recal SURF 64-D" : "OpenCV SIFT") + ", " + std::to_string(threads) +
+                 " thread(s), " + std::to_string(count) + " keypoints");
 }
 BENCHMARK(BM_SurfVersusSift)->Args({0, 1})->Args({1, 1})->Args({0, 2})->Args({1, 2})->Unit(benchmark::kMillisecond);
 
@@ -191,8 +191,8 @@ void BM_Match(benchmark::State& state, const std::string& spec, MatcherType matc
     count = matches.size();
     benchmark::DoNotOptimize(matches.data());
   }
-  state.counters["matches"] = static_cast<double>(count);
-  state.SetLabel(std::to_string(a.size()) + " x " + std::to_string(b.size()) + " descriptors");
+  state.SetLabel(std::to_string(a.size()) + " x " + std::to_string(b.size()) + " descriptors, " +
+                 std::to_string(count) + " matches");
 }
 
 void BM_Flow(benchmark::State& state) {
@@ -208,8 +208,7 @@ void BM_Flow(benchmark::State& state) {
     tracked = tracks.tracked;
     benchmark::DoNotOptimize(tracks.points.data());
   }
-  state.counters["tracked"] = tracked;
-  state.SetLabel(std::to_string(points.size()) + " points");
+  state.SetLabel(std::to_string(points.size()) + " points, " + std::to_string(tracked) + " tracked");
 }
 BENCHMARK(BM_Flow)->Unit(benchmark::kMillisecond);
 
@@ -225,9 +224,8 @@ void BM_KeypointRegistration(benchmark::State& state, const std::string& spec, C
     result = registration.estimate(reference, moved_frame(), ir_frame().calibration);
     benchmark::DoNotOptimize(result.T_reference_current.data());
   }
-  state.counters["inliers"] = result.inlier_count();
-  state.counters["matched"] = result.matched;
-  state.SetLabel(to_string(result.status));
+  state.SetLabel(to_string(result.status) + ", " + std::to_string(result.matched) + " matched, " +
+                 std::to_string(result.inlier_count()) + " inliers");
 }
 
 const std::vector<std::string>& extractor_specs() {
@@ -266,12 +264,20 @@ cv::Mat crop_gray(const fs::path& file) {
   return image(cv::Rect((image.cols - 512) / 2, (image.rows - 424) / 2, 512, 424)).clone();
 }
 
-double median_ms(const std::function<void()>& body, int runs) {
+// CPU time of the calling thread [ms]: with OpenCV and recal on one thread it is the single-thread cost, whatever
+// else the machine runs.
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+double median_cpu_ms(const std::function<void()>& body, int runs) {
   std::vector<double> times;
   for (int i = 0; i < runs; ++i) {
-    const auto start = std::chrono::steady_clock::now();
+    const double start = thread_cpu_ms();
     body();
-    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    times.push_back(thread_cpu_ms() - start);
   }
   std::nth_element(times.begin(), times.begin() + runs / 2, times.end());
   return times[static_cast<std::size_t>(runs / 2)];
@@ -294,7 +300,7 @@ int print_detector_table() {
   const std::vector<ImageDistortion> scale = {{0, 0.9, 0}, {0, 1.1, 0}, {0, 1.25, 0}};
   const std::vector<ImageDistortion> noise = {{0, 1, 4}, {0, 1, 8}};
   const std::vector<ImageDistortion> homography_like = {{4, 0.95, 2}, {-6, 1.05, 2}};
-  std::printf("| detector | keypoints | lifted | time [ms] | rep. rotation | rep. scale | rep. noise | precision | "
+  std::printf("| detector | keypoints | lifted | CPU time [ms] | rep. rotation | rep. scale | rep. noise | precision | "
               "correct |\n|---|---|---|---|---|---|---|---|---|\n");
   const cv::Mat ir = cv_view(*ir_frame().frame.ir);
   for (const std::string& spec : extractor_specs()) {
@@ -302,7 +308,7 @@ int print_detector_table() {
     const Features f = extractor->extract_ir(ir);
     const KeypointLifter lifter(ir_frame().calibration);
     const std::size_t lifted = lifter.lift(ir_frame().frame.depth, f.keypoints).size();
-    const double ms = median_ms([&] { extractor->extract_ir(ir); }, 11);
+    const double ms = median_cpu_ms([&] { extractor->extract_ir(ir); }, 11);
     std::vector<cv::Mat> images = grey;
     images.push_back(tone_map(ir, extractor->config().effective_tone_map()));
     const DistortionScore r = evaluate_under_distortion(*extractor, images, rotation);
@@ -362,6 +368,55 @@ int print_tone_table() {
   return 0;
 }
 
+// Keypoint registration against ground truth on the real RGB-D data in the shared folder (colour registered to
+// depth stands in for IR): every detector, descriptor matches and flow tracks.
+int print_registration_table() {
+  struct Pair {
+    const char* name;
+    const char* dataset;
+    int reference, current;
+  };
+  const std::vector<Pair> pairs = {{"TUM fr1_xyz case 1", "tum_fr1_xyz_dvo_pairs/case_1", 0, 1},
+                                   {"TUM fr1_xyz case 2", "tum_fr1_xyz_dvo_pairs/case_2", 0, 1},
+                                   {"Redwood living room 0-1", "open3d_redwood_livingroom1_sample", 0, 1},
+                                   {"Redwood living room 0-4", "open3d_redwood_livingroom1_sample", 0, 4}};
+  const fs::path scratch = fs::temp_directory_path() / ("recal_bench_registration_" + std::to_string(::getpid()));
+  std::printf("| data | motion | detector | source | status | error [deg] | error [mm] | matched | inliers | "
+              "CPU time [ms] |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Pair& pair : pairs) {
+    const fs::path input = shared_data(pair.dataset);
+    if (input.empty()) continue;
+    const fs::path recording = scratch / pair.dataset;
+    if (!fs::exists(recording)) import_dataset(input, recording);
+    const RecordingReader reader(recording);
+    const std::optional<GroundTruth> truth = reader.ground_truth();
+    const Eigen::Isometry3d T_truth =
+        truth->find(pair.reference)->T_world_camera.inverse() * truth->find(pair.current)->T_world_camera;
+    const Frame reference = reader.read_frame(pair.reference), current = reader.read_frame(pair.current);
+    for (const std::string spec : {"harris", "fast+brief", "sift", "surf", "orb", "brisk", "akaze", "kaze"}) {
+      for (const CorrespondenceSource source :
+           {CorrespondenceSource::kDescriptorMatches, CorrespondenceSource::kFlowTracks}) {
+        KeypointRegistrationOptions options;
+        options.features = parse_feature_config(spec);
+        options.source = source;
+        const KeypointRegistration registration(options);
+        const KeypointFrame prepared = registration.prepare(reference, reader.calibration());
+        KeypointRegistrationResult result;
+        const double ms = median_cpu_ms([&] { result = registration.estimate(prepared, current, reader.calibration()); }, 3);
+        std::printf("| %s | %.1f deg, %.0f mm | %s | %s | %s | %.2f | %.1f | %d | %d | %.1f |\n", pair.name,
+                    rad_to_deg(rotation_angle_rad(T_truth)), T_truth.translation().norm() * 1e3, spec.c_str(),
+                    to_string(source).c_str(), to_string(result.status).c_str(),
+                    rad_to_deg(rotation_distance_rad(result.T_reference_current, T_truth)),
+                    translation_distance_m(result.T_reference_current, T_truth) * 1e3, result.matched,
+                    result.inlier_count(), ms);
+        std::fflush(stdout);
+      }
+    }
+  }
+  fs::remove_all(scratch);
+  return 0;
+}
+
 }  // namespace
 }  // namespace recal
 
@@ -370,6 +425,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--table") return recal::print_detector_table();
     if (std::string(argv[i]) == "--tone-table") return recal::print_tone_table();
+    if (std::string(argv[i]) == "--registration-table") return recal::print_registration_table();
   }
   recal::register_benchmarks();
   benchmark::Initialize(&argc, argv);

@@ -102,7 +102,7 @@ cv::Mat Brief::describe_smoothed(const cv::Mat& smoothed, std::vector<cv::KeyPoi
   cv::Mat descriptors(static_cast<int>(keypoints.size()), bytes, CV_8U, cv::Scalar(0));
   const int n = static_cast<int>(keypoints.size());
   const bool oriented = options_.oriented;
-#pragma omp parallel for num_threads(options_.num_threads) schedule(static)
+#pragma omp parallel for num_threads(options_.num_threads) schedule(static) if (options_.num_threads > 1)
   for (int k = 0; k < n; ++k) {
     const cv::KeyPoint& kp = keypoints[static_cast<std::size_t>(k)];
     const int u = static_cast<int>(std::lround(kp.pt.x)), v = static_cast<int>(std::lround(kp.pt.y));

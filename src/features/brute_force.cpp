@@ -93,7 +93,7 @@ void brute_force_nearest(const cv::Mat& query, const cv::Mat& train, bool binary
   const HammingRow hamming = pick_hamming();
   const int threads = std::max(1, std::min(num_threads, nq));
   std::vector<std::vector<Best>> backward(static_cast<std::size_t>(threads), std::vector<Best>(static_cast<std::size_t>(nt)));
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (threads > 1)
   {
     int thread = 0;
 #ifdef _OPENMP

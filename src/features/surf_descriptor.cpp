@@ -185,7 +185,7 @@ void surf_describe(const IntegralImage& ii, std::vector<cv::KeyPoint>& keypoints
   const int dims = options.extended ? 128 : 64;
   descriptors.create(static_cast<int>(keypoints.size()), dims, CV_32F);
   const int n = static_cast<int>(keypoints.size());
-#pragma omp parallel num_threads(options.num_threads)
+#pragma omp parallel num_threads(options.num_threads) if (options.num_threads > 1)
   {
     std::vector<OrientationSample> samples;
     samples.reserve(orientation_pattern().offsets.size());

@@ -77,23 +77,28 @@ std::int8_t laplacian_sign(const IntegralImage& ii, int x, int y, int side) {
   return dxx + dyy >= 0 ? 1 : -1;
 }
 
-void compute_layer(const IntegralImage& ii, int step, int rows, int cols, ResponseLayer& layer, int num_threads) {
+// All layers of one octave in one parallel loop over (layer, row): one fork-join per octave, not per layer.
+void compute_layers(const IntegralImage& ii, int step, int rows, int cols, std::vector<ResponseLayer>& layers,
+                    int num_threads) {
   const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
-  layer.det.assign(n, 0.0f);
-  const int w = ii.width(), h = ii.height(), m = layer.margin;
-  // Grid columns where the filter fits: m <= c * step <= w - 1 - m.
-  const int c_begin = (m + step - 1) / step;
-  const int c_end = std::min(cols, (w - 1 - m) / step + 1);
-  if (c_end <= c_begin) return;
-#pragma omp parallel for num_threads(num_threads) schedule(static)
-  for (int r = 0; r < rows; ++r) {
+  for (ResponseLayer& layer : layers) layer.det.assign(n, 0.0f);
+  const int w = ii.width(), h = ii.height();
+  const int tasks = static_cast<int>(layers.size()) * rows;
+#pragma omp parallel for num_threads(num_threads) schedule(static) if (num_threads > 1)
+  for (int task = 0; task < tasks; ++task) {
+    ResponseLayer& layer = layers[static_cast<std::size_t>(task / rows)];
+    const int r = task % rows, m = layer.margin;
     const int y = r * step;
     if (y < m || y > h - 1 - m) continue;
-    const std::size_t offset = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols);
+    // Grid columns where the filter fits: m <= c * step <= w - 1 - m.
+    const int c_begin = (m + step - 1) / step;
+    const int c_end = std::min(cols, (w - 1 - m) / step + 1);
+    if (c_end <= c_begin) continue;
+    float* row = layer.det.data() + static_cast<std::size_t>(r) * static_cast<std::size_t>(cols);
     if (step == 1) {
-      hessian_row<1>(ii, y, step, c_begin, c_end, layer.side, layer.det.data() + offset);
+      hessian_row<1>(ii, y, step, c_begin, c_end, layer.side, row);
     } else {
-      hessian_row<0>(ii, y, step, c_begin, c_end, layer.side, layer.det.data() + offset);
+      hessian_row<0>(ii, y, step, c_begin, c_end, layer.side, row);
     }
   }
 }
@@ -117,77 +122,79 @@ std::vector<cv::KeyPoint> surf_detect(const IntegralImage& ii, const cv::Mat& ma
     }
     // Nothing of this octave fits when its largest filter does not (later octaves are larger still).
     if (2 * layers.back().margin + 2 * step >= std::min(w, h)) break;
-    for (ResponseLayer& layer : layers) compute_layer(ii, step, rows, cols, layer, options.num_threads);
+    compute_layers(ii, step, rows, cols, layers, options.num_threads);
 
     auto at = [&](int i, int r, int c) {
       return layers[static_cast<std::size_t>(i)].det[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
                                                      static_cast<std::size_t>(c)];
     };
-    for (int i = 1; i + 1 < options.layers; ++i) {
+    // Maxima of the inner layers, one parallel loop over (layer, row); found[] keeps the order deterministic.
+    const int inner = options.layers - 2;
+    std::vector<std::vector<cv::KeyPoint>> found(static_cast<std::size_t>(inner * rows));
+#pragma omp parallel for num_threads(options.num_threads) schedule(static) if (options.num_threads > 1)
+    for (int task = 0; task < inner * rows; ++task) {
+      const int i = 1 + task / rows, r = task % rows;
       // The neighbourhood in the next larger layer must lie where that filter fits.
       const int m = layers[static_cast<std::size_t>(i + 1)].margin;
-      std::vector<std::vector<cv::KeyPoint>> found(static_cast<std::size_t>(rows));
-#pragma omp parallel for num_threads(options.num_threads) schedule(static)
-      for (int r = 1; r < rows - 1; ++r) {
-        const int y = r * step;
-        if (y - step < m || y + step > h - 1 - m) continue;
-        for (int c = 1; c < cols - 1; ++c) {
-          const int x = c * step;
-          if (x - step < m || x + step > w - 1 - m) continue;
-          const float v = at(i, r, c);
-          if (v <= threshold) continue;
-          // 3x3x3 non-maximum suppression (sec. 3.3).
-          bool maximum = true;
-          for (int di = -1; di <= 1 && maximum; ++di) {
-            for (int dr = -1; dr <= 1 && maximum; ++dr) {
-              for (int dc = -1; dc <= 1; ++dc) {
-                if ((di | dr | dc) == 0) continue;
-                if (at(i + di, r + dr, c + dc) >= v) {
-                  maximum = false;
-                  break;
-                }
+      if (r < 1 || r >= rows - 1) continue;
+      const int y = r * step;
+      if (y - step < m || y + step > h - 1 - m) continue;
+      for (int c = 1; c < cols - 1; ++c) {
+        const int x = c * step;
+        if (x - step < m || x + step > w - 1 - m) continue;
+        const float v = at(i, r, c);
+        if (v <= threshold) continue;
+        // 3x3x3 non-maximum suppression (sec. 3.3).
+        bool maximum = true;
+        for (int di = -1; di <= 1 && maximum; ++di) {
+          for (int dr = -1; dr <= 1 && maximum; ++dr) {
+            for (int dc = -1; dc <= 1; ++dc) {
+              if ((di | dr | dc) == 0) continue;
+              if (at(i + di, r + dr, c + dc) >= v) {
+                maximum = false;
+                break;
               }
             }
           }
-          if (!maximum) continue;
-          // Sub-sample refinement: fit a quadratic in (x, y, layer) to the 3x3x3 neighbourhood and step to its
-          // extremum (Brown & Lowe 2002, eq. 6, as the paper prescribes): offset = -H^-1 g.
-          const Eigen::Vector3d g(0.5 * (at(i, r, c + 1) - at(i, r, c - 1)), 0.5 * (at(i, r + 1, c) - at(i, r - 1, c)),
-                                  0.5 * (at(i + 1, r, c) - at(i - 1, r, c)));
-          Eigen::Matrix3d H;
-          H(0, 0) = at(i, r, c + 1) + at(i, r, c - 1) - 2.0 * v;
-          H(1, 1) = at(i, r + 1, c) + at(i, r - 1, c) - 2.0 * v;
-          H(2, 2) = at(i + 1, r, c) + at(i - 1, r, c) - 2.0 * v;
-          H(0, 1) = H(1, 0) = 0.25 * (at(i, r + 1, c + 1) - at(i, r + 1, c - 1) - at(i, r - 1, c + 1) +
-                                      at(i, r - 1, c - 1));
-          H(0, 2) = H(2, 0) = 0.25 * (at(i + 1, r, c + 1) - at(i + 1, r, c - 1) - at(i - 1, r, c + 1) +
-                                      at(i - 1, r, c - 1));
-          H(1, 2) = H(2, 1) = 0.25 * (at(i + 1, r + 1, c) - at(i + 1, r - 1, c) - at(i - 1, r + 1, c) +
-                                      at(i - 1, r - 1, c));
-          const Eigen::FullPivLU<Eigen::Matrix3d> lu(H);
-          if (!lu.isInvertible()) continue;
-          const Eigen::Vector3d offset = -lu.solve(g);
-          // Beyond one sample the quadratic is extrapolated outside the neighbourhood it was fitted to.
-          if (!offset.allFinite() || offset.cwiseAbs().maxCoeff() >= 1.0) continue;
-          const float kx = static_cast<float>((c + offset.x()) * step);
-          const float ky = static_cast<float>((r + offset.y()) * step);
-          if (!mask.empty()) {
-            const int mx = std::clamp(static_cast<int>(std::lround(kx)), 0, w - 1);
-            const int my = std::clamp(static_cast<int>(std::lround(ky)), 0, h - 1);
-            if (mask.at<std::uint8_t>(my, mx) == 0) continue;
-          }
-          cv::KeyPoint kp;
-          kp.pt = cv::Point2f(kx, ky);
-          kp.size = static_cast<float>(layers[static_cast<std::size_t>(i)].side + offset.z() * side_step);
-          kp.response = static_cast<float>(v + 0.5 * g.dot(offset));
-          kp.angle = -1;
-          kp.octave = octave;
-          kp.class_id = laplacian_sign(ii, x, y, layers[static_cast<std::size_t>(i)].side);
-          found[static_cast<std::size_t>(r)].push_back(kp);
         }
+        if (!maximum) continue;
+        // Sub-sample refinement: fit a quadratic in (x, y, layer) to the 3x3x3 neighbourhood and step to its
+        // extremum (Brown & Lowe 2002, eq. 6, as the paper prescribes): offset = -H^-1 g.
+        const Eigen::Vector3d g(0.5 * (at(i, r, c + 1) - at(i, r, c - 1)), 0.5 * (at(i, r + 1, c) - at(i, r - 1, c)),
+                                0.5 * (at(i + 1, r, c) - at(i - 1, r, c)));
+        Eigen::Matrix3d H;
+        H(0, 0) = at(i, r, c + 1) + at(i, r, c - 1) - 2.0 * v;
+        H(1, 1) = at(i, r + 1, c) + at(i, r - 1, c) - 2.0 * v;
+        H(2, 2) = at(i + 1, r, c) + at(i - 1, r, c) - 2.0 * v;
+        H(0, 1) = H(1, 0) = 0.25 * (at(i, r + 1, c + 1) - at(i, r + 1, c - 1) - at(i, r - 1, c + 1) +
+                                    at(i, r - 1, c - 1));
+        H(0, 2) = H(2, 0) = 0.25 * (at(i + 1, r, c + 1) - at(i + 1, r, c - 1) - at(i - 1, r, c + 1) +
+                                    at(i - 1, r, c - 1));
+        H(1, 2) = H(2, 1) = 0.25 * (at(i + 1, r + 1, c) - at(i + 1, r - 1, c) - at(i - 1, r + 1, c) +
+                                    at(i - 1, r - 1, c));
+        const Eigen::FullPivLU<Eigen::Matrix3d> lu(H);
+        if (!lu.isInvertible()) continue;
+        const Eigen::Vector3d offset = -lu.solve(g);
+        // Beyond one sample the quadratic is extrapolated outside the neighbourhood it was fitted to.
+        if (!offset.allFinite() || offset.cwiseAbs().maxCoeff() >= 1.0) continue;
+        const float kx = static_cast<float>((c + offset.x()) * step);
+        const float ky = static_cast<float>((r + offset.y()) * step);
+        if (!mask.empty()) {
+          const int mx = std::clamp(static_cast<int>(std::lround(kx)), 0, w - 1);
+          const int my = std::clamp(static_cast<int>(std::lround(ky)), 0, h - 1);
+          if (mask.at<std::uint8_t>(my, mx) == 0) continue;
+        }
+        cv::KeyPoint kp;
+        kp.pt = cv::Point2f(kx, ky);
+        kp.size = static_cast<float>(layers[static_cast<std::size_t>(i)].side + offset.z() * side_step);
+        kp.response = static_cast<float>(v + 0.5 * g.dot(offset));
+        kp.angle = -1;
+        kp.octave = octave;
+        kp.class_id = laplacian_sign(ii, x, y, layers[static_cast<std::size_t>(i)].side);
+        found[static_cast<std::size_t>(task)].push_back(kp);
       }
-      for (const auto& row : found) keypoints.insert(keypoints.end(), row.begin(), row.end());
     }
+    for (const auto& row : found) keypoints.insert(keypoints.end(), row.begin(), row.end());
   }
 
   const std::vector<int> order = strongest_indices(keypoints, options.max_features);
