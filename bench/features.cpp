@@ -150,14 +150,21 @@ void BM_OrbAndLifting(benchmark::State& state) {
 }
 BENCHMARK(BM_OrbAndLifting)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-// Side by side on one 8-bit image: recal's SURF (64-D, detection + description) and OpenCV's SIFT.
+// Side by side on one 8-bit image: recal's SURF (64-D, detection + description) and OpenCV's SIFT. Variant 2 is
+// SURF with as many keypoints as SIFT finds (threshold 0, the strongest kept), since description costs per keypoint.
 void BM_SurfVersusSift(benchmark::State& state) {
   if (!require_frame(state)) return;
-  const bool surf = state.range(0) == 0;
+  const bool surf = state.range(0) != 1;
   const int threads = static_cast<int>(state.range(1));
   const cv::Mat gray8 = tone_map(cv_view(*ir_frame().frame.ir), default_tone_map("surf"));
   SurfOptions options;
   options.num_threads = threads;
+  if (state.range(0) == 2) {
+    std::vector<cv::KeyPoint> sift;
+    cv::SIFT::create()->detect(gray8, sift);
+    options.hessian_threshold = 0;
+    options.max_features = static_cast<int>(sift.size());
+  }
   const Surf own(options);
   std::size_t count = 0;
   cv::setNumThreads(threads);
@@ -173,10 +180,19 @@ void BM_SurfVersusSift(benchmark::State& state) {
     benchmark::DoNotOptimize(descriptors.data);
   }
   cv::setNumThreads(1);
-  state.SetLabel(std::string(surf ? "recal SURF 64-D" : "OpenCV SIFT") + ", " + std::to_string(threads) +
+  state.SetLabel(std::string(surf ? (state.range(0) == 2 ? "recal SURF 64-D at SIFT's count" : "recal SURF 64-D")
+                                   : "OpenCV SIFT") +
+                 ", " + std::to_string(threads) +
                  " thread(s), " + std::to_string(count) + " keypoints");
 }
-BENCHMARK(BM_SurfVersusSift)->Args({0, 1})->Args({1, 1})->Args({0, 2})->Args({1, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SurfVersusSift)
+    ->Args({0, 1})
+    ->Args({2, 1})
+    ->Args({1, 1})
+    ->Args({0, 2})
+    ->Args({2, 2})
+    ->Args({1, 2})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_Match(benchmark::State& state, const std::string& spec, MatcherType matcher) {
   if (!require_frame(state)) return;
