@@ -335,6 +335,19 @@ int print_detector_table() {
                 r.repeatability, s.repeatability, n.repeatability, h.precision, h.correct);
     std::fflush(stdout);
   }
+  // The bar for recal's SURF: repeatability at least ORB's with as many keypoints (ORB keeps its strongest
+  // that many), per family of distortions.
+  std::printf("\n| family | SURF repeatability | ORB at SURF's count | SURF keypoints |\n|---|---|---|---|\n");
+  const auto surf = make_feature_extractor("surf:max=0");
+  std::vector<cv::Mat> images = grey;
+  images.push_back(tone_map(ir, surf->config().effective_tone_map()));
+  for (const auto& [name, family] : std::vector<std::pair<std::string, std::vector<ImageDistortion>>>{
+           {"rotation 5, 10, 20, 90 deg", rotation}, {"scale 0.9, 1.1, 1.25", scale}, {"noise 4, 8 grey levels", noise}}) {
+    const DistortionScore mine = evaluate_under_distortion(*surf, images, family);
+    const auto orb = make_feature_extractor("orb:max=" + std::to_string(static_cast<int>(mine.keypoints)));
+    const DistortionScore theirs = evaluate_under_distortion(*orb, images, family);
+    std::printf("| %s | %.2f | %.2f | %.0f |\n", name.c_str(), mine.repeatability, theirs.repeatability, mine.keypoints);
+  }
   return 0;
 }
 
