@@ -153,6 +153,14 @@ KeypointFrame KeypointRegistration::prepare_with(const Frame& frame, const Calib
 
 KeypointRegistrationResult KeypointRegistration::estimate(const KeypointFrame& reference,
                                                           const KeypointFrame& current) const {
+  if (options_.source != CorrespondenceSource::kDescriptorMatches) {
+    throw Error("keypoint registration: flow tracking needs the current Frame, not a prepared one", ErrorKind::kUsage);
+  }
+  return match_prepared(reference, current);
+}
+
+KeypointRegistrationResult KeypointRegistration::match_prepared(const KeypointFrame& reference,
+                                                                const KeypointFrame& current) const {
   detail::Stopwatch watch;
   KeypointRegistrationTimings timings;
   timings.tone_map_ms = current.timings.tone_map_ms;
@@ -188,7 +196,7 @@ KeypointRegistrationResult KeypointRegistration::estimate(const KeypointFrame& r
   if (options_.source == CorrespondenceSource::kDescriptorMatches) {
     detail::Stopwatch watch;
     const KeypointFrame prepared = prepare_with(current, current_calibration, reference.lifter);
-    KeypointRegistrationResult result = estimate(reference, prepared);
+    KeypointRegistrationResult result = match_prepared(reference, prepared);
     result.timings.total_ms = watch.lap_ms();
     return result;
   }

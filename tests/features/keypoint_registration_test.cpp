@@ -123,6 +123,11 @@ TEST(KeypointRegistration, BadInputIsAnError) {
   bad.noise_scale = 0;
   EXPECT_THROW(KeypointRegistration{bad}, Error);
   EXPECT_THROW(correspondence_source_from_string("icp"), Error);
+  KeypointRegistrationOptions flow;
+  flow.source = CorrespondenceSource::kFlowTracks;
+  const KeypointRegistration tracker(flow);
+  const KeypointFrame prepared = tracker.prepare(testing::render(testing::work_cell(), calibration, testing::overhead_camera(), 8), calibration);
+  EXPECT_THROW(tracker.estimate(prepared, prepared), Error);  // flow needs the current Frame
 }
 
 // Real RGB-D data with ground truth (colour registered to depth, so colour stands in for IR).

@@ -7,6 +7,7 @@
 //   after mapping by H.
 // Used by the tests, bench/features.cpp and `recal experiment`; tolerance in pixels of image b.
 
+#include <algorithm>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>

@@ -155,7 +155,8 @@ class KeypointRegistration {
   /// T_reference_current from a prepared reference and a current frame.
   KeypointRegistrationResult estimate(const KeypointFrame& reference, const Frame& current,
                                       const Calibration& current_calibration) const;
-  /// Same with a current frame prepared already (descriptor matching only; flow tracking needs the Frame).
+  /// Same with a current frame prepared already: descriptor matching only (throws recal::Error, kUsage, when the
+  /// options ask for flow tracks, which need the current Frame).
   KeypointRegistrationResult estimate(const KeypointFrame& reference, const KeypointFrame& current) const;
 
   const KeypointRegistrationOptions& options() const { return options_; }
@@ -167,6 +168,7 @@ class KeypointRegistration {
                              const std::shared_ptr<const KeypointLifter>& lifter_hint) const;
   std::shared_ptr<const KeypointLifter> lifter_for(const Calibration& calibration,
                                                    const std::shared_ptr<const KeypointLifter>& hint) const;
+  KeypointRegistrationResult match_prepared(const KeypointFrame& reference, const KeypointFrame& current) const;
   KeypointRegistrationResult solve(const KeypointFrame& reference, std::vector<KeypointCorrespondence> pairs,
                                    int current_keypoints, KeypointRegistrationTimings timings) const;
 
