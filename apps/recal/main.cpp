@@ -13,6 +13,9 @@ int main(int argc, char** argv) {
 
   const std::vector<Command> commands = {
       add_version_command(app),
+      add_info_command(app),
+      add_convert_command(app),
+      add_simulate_command(app),
       add_features_command(app),
       add_match_command(app),
   };
