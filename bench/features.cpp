@@ -41,6 +41,7 @@
 #include "recal/features/surf.hpp"
 #include "recal/io/importers.hpp"
 #include "recal/io/recording.hpp"
+#include "recal/sim/scenario.hpp"
 
 namespace recal {
 namespace {
@@ -443,6 +444,41 @@ int print_registration_table() {
     }
   }
   fs::remove_all(scratch);
+
+  // The study's phase-3 cases in the simulator (filled bench, sensor moved): each case's error for three detectors.
+  std::printf("\n| study case | truth | ORB matches | ORB flow | SURF matches | SURF flow | FAST+BRIEF matches | "
+              "FAST+BRIEF flow |\n|---|---|---|---|---|---|---|---|\n");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"keypoints-x", "5"},  {"keypoints-x", "10"},  {"keypoints-x", "15"},  {"keypoints-x", "20"},
+      {"keypoints-rotation", "medium"}, {"keypoints-rotation", "large"}, {"keypoints-rotation", "small"},
+      {"keypoints-xy", "5"}, {"keypoints-xy", "10"}, {"keypoints-xy", "15"}, {"keypoints-xy", "20"},
+      {"keypoints-z", "11"}};
+  for (const auto& [name, variant] : cases) {
+    const sim::ScenarioResult scenario = sim::make_scenario(name, variant, 1);
+    const Eigen::Isometry3d& T = scenario.T_reference_current;
+    std::printf("| %s %s | %.1f deg, %.0f mm |", name.c_str(), variant.c_str(), rad_to_deg(rotation_angle_rad(T)),
+                T.translation().norm() * 1e3);
+    for (const std::string spec : {"orb", "surf", "fast+brief"}) {
+      for (const CorrespondenceSource source :
+           {CorrespondenceSource::kDescriptorMatches, CorrespondenceSource::kFlowTracks}) {
+        KeypointRegistrationOptions options;
+        options.features = parse_feature_config(spec);
+        options.source = source;
+        const KeypointRegistration registration(options);
+        const KeypointRegistrationResult result =
+            registration.estimate(registration.prepare(scenario.reference.frames[0].frame, scenario.reference.calibration),
+                                  scenario.current.frames[0].frame, scenario.current.calibration);
+        if (result.ok()) {
+          std::printf(" %.2f deg, %.1f mm |", rad_to_deg(rotation_distance_rad(result.T_reference_current, T)),
+                      translation_distance_m(result.T_reference_current, T) * 1e3);
+        } else {
+          std::printf(" %s |", to_string(result.status).c_str());
+        }
+      }
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+  }
   return 0;
 }
 
