@@ -398,6 +398,13 @@ int print_tone_table() {
   return 0;
 }
 
+KeypointRegistration registration_for(const std::string& spec, CorrespondenceSource source) {
+  KeypointRegistrationOptions options;
+  options.features = parse_feature_config(spec);
+  options.source = source;
+  return KeypointRegistration(options);
+}
+
 // Keypoint registration against ground truth on the real RGB-D data in the shared folder (colour registered to
 // depth stands in for IR): every detector, descriptor matches and flow tracks.
 int print_registration_table() {
@@ -426,10 +433,7 @@ int print_registration_table() {
     for (const std::string spec : {"harris", "fast+brief", "sift", "surf", "orb", "brisk", "akaze", "kaze"}) {
       for (const CorrespondenceSource source :
            {CorrespondenceSource::kDescriptorMatches, CorrespondenceSource::kFlowTracks}) {
-        KeypointRegistrationOptions options;
-        options.features = parse_feature_config(spec);
-        options.source = source;
-        const KeypointRegistration registration(options);
+        const KeypointRegistration registration = registration_for(spec, source);
         const KeypointFrame prepared = registration.prepare(reference, reader.calibration());
         KeypointRegistrationResult result;
         const double ms = median_cpu_ms([&] { result = registration.estimate(prepared, current, reader.calibration()); }, 3);
@@ -461,10 +465,7 @@ int print_registration_table() {
     for (const std::string spec : {"orb", "surf", "fast+brief"}) {
       for (const CorrespondenceSource source :
            {CorrespondenceSource::kDescriptorMatches, CorrespondenceSource::kFlowTracks}) {
-        KeypointRegistrationOptions options;
-        options.features = parse_feature_config(spec);
-        options.source = source;
-        const KeypointRegistration registration(options);
+        const KeypointRegistration registration = registration_for(spec, source);
         const KeypointRegistrationResult result =
             registration.estimate(registration.prepare(scenario.reference.frames[0].frame, scenario.reference.calibration),
                                   scenario.current.frames[0].frame, scenario.current.calibration);
