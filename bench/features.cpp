@@ -38,6 +38,7 @@
 #include "recal/features/keypoint_registration.hpp"
 #include "recal/features/lifting.hpp"
 #include "recal/features/matching.hpp"
+#include "recal/features/study_keypoint_icp.hpp"
 #include "recal/features/surf.hpp"
 #include "recal/io/importers.hpp"
 #include "recal/io/recording.hpp"
@@ -478,6 +479,34 @@ int print_registration_table() {
       }
     }
     std::printf("\n");
+    std::fflush(stdout);
+  }
+
+  // The study's method on the same cases: ICP and NICP on the SURF keypoint clouds (study_keypoint_icp), against
+  // recal's method on the same keypoints (descriptor matches + RANSAC).
+  std::printf("\n| study case | ICP (study) | NICP (study) | ICP MSE [m^2] | recal, SURF matches |\n|---|---|---|---|---|\n");
+  for (const auto& [name, variant] : cases) {
+    const sim::ScenarioResult scenario = sim::make_scenario(name, variant, 1);
+    const Eigen::Isometry3d& T = scenario.T_reference_current;
+    const KeypointRegistration registration = registration_for("surf", CorrespondenceSource::kDescriptorMatches);
+    const KeypointFrame reference = registration.prepare(scenario.reference.frames[0].frame, scenario.reference.calibration);
+    const KeypointFrame current = registration.prepare(scenario.current.frames[0].frame, scenario.current.calibration);
+    auto error = [&](bool ok, const Eigen::Isometry3d& estimate, const std::string& status) {
+      if (!ok) return status;
+      char text[64];
+      std::snprintf(text, sizeof text, "%.2f deg, %.1f mm", rad_to_deg(rotation_distance_rad(estimate, T)),
+                    translation_distance_m(estimate, T) * 1e3);
+      return std::string(text);
+    };
+    StudyKeypointIcpOptions nicp;
+    nicp.method = RegistrationMethod::kNicp;
+    const StudyKeypointIcpResult a = study_keypoint_icp(reference, current);
+    const StudyKeypointIcpResult b = study_keypoint_icp(reference, current, nicp);
+    const KeypointRegistrationResult c = registration.estimate(reference, current);
+    std::printf("| %s %s | %s | %s | %.1e | %s |\n", name.c_str(), variant.c_str(),
+                error(a.converged(), a.T_reference_current, to_string(a.registration.status)).c_str(),
+                error(b.converged(), b.T_reference_current, to_string(b.registration.status)).c_str(),
+                a.registration.mse_m2, error(c.ok(), c.T_reference_current, to_string(c.status)).c_str());
     std::fflush(stdout);
   }
   return 0;
