@@ -353,6 +353,23 @@ int print_detector_table() {
   return 0;
 }
 
+// The study's phase-3 cases (section 4.3) as simulator scenarios.
+const std::vector<std::pair<std::string, std::string>>& study_cases() {
+  static const std::vector<std::pair<std::string, std::string>> cases = {
+      {"keypoints-x", "5"},  {"keypoints-x", "10"},  {"keypoints-x", "15"},  {"keypoints-x", "20"},
+      {"keypoints-rotation", "medium"}, {"keypoints-rotation", "large"}, {"keypoints-rotation", "small"},
+      {"keypoints-xy", "5"}, {"keypoints-xy", "10"}, {"keypoints-xy", "15"}, {"keypoints-xy", "20"},
+      {"keypoints-z", "11"}};
+  return cases;
+}
+
+KeypointRegistration registration_for(const std::string& spec, CorrespondenceSource source) {
+  KeypointRegistrationOptions options;
+  options.features = parse_feature_config(spec);
+  options.source = source;
+  return KeypointRegistration(options);
+}
+
 int print_tone_table() {
   if (!ir_frame().ok) {
     std::fprintf(stderr, "shared data missing: set RECAL_SHARED_DATA\n");
@@ -396,14 +413,27 @@ int print_tone_table() {
                   a.size(), cells.size() / 64.0, rep.rate(), p.correct);
     }
   }
+  // CLAHE clip 2 against 4 on the simulator's Kinect v2 IR: RANSAC inliers of descriptor matches summed over the
+  // study's twelve cases.
+  std::vector<sim::ScenarioResult> scenarios;
+  for (const auto& [name, variant] : study_cases()) scenarios.push_back(sim::make_scenario(name, variant, 1));
+  std::printf("\n| detector | inliers, clip 2 | inliers, clip 4 |\n|---|---|---|\n");
+  for (const std::string detector : {"harris", "fast", "sift", "surf", "orb", "brisk", "akaze", "kaze"}) {
+    int inliers[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      const KeypointRegistration registration =
+          registration_for(detector + (k == 0 ? ":clahe_clip=2" : ":clahe_clip=4"), CorrespondenceSource::kDescriptorMatches);
+      for (const sim::ScenarioResult& scenario : scenarios) {
+        const KeypointRegistrationResult r = registration.estimate(
+            registration.prepare(scenario.reference.frames[0].frame, scenario.reference.calibration),
+            scenario.current.frames[0].frame, scenario.current.calibration);
+        inliers[k] += r.inlier_count();
+      }
+    }
+    std::printf("| %s | %d | %d |\n", detector.c_str(), inliers[0], inliers[1]);
+    std::fflush(stdout);
+  }
   return 0;
-}
-
-KeypointRegistration registration_for(const std::string& spec, CorrespondenceSource source) {
-  KeypointRegistrationOptions options;
-  options.features = parse_feature_config(spec);
-  options.source = source;
-  return KeypointRegistration(options);
 }
 
 // Keypoint registration against ground truth on the real RGB-D data in the shared folder (colour registered to
@@ -453,11 +483,7 @@ int print_registration_table() {
   // The study's phase-3 cases in the simulator (filled bench, sensor moved): each case's error for three detectors.
   std::printf("\n| study case | truth | ORB matches | ORB flow | SURF matches | SURF flow | FAST+BRIEF matches | "
               "FAST+BRIEF flow |\n|---|---|---|---|---|---|---|---|\n");
-  const std::vector<std::pair<std::string, std::string>> cases = {
-      {"keypoints-x", "5"},  {"keypoints-x", "10"},  {"keypoints-x", "15"},  {"keypoints-x", "20"},
-      {"keypoints-rotation", "medium"}, {"keypoints-rotation", "large"}, {"keypoints-rotation", "small"},
-      {"keypoints-xy", "5"}, {"keypoints-xy", "10"}, {"keypoints-xy", "15"}, {"keypoints-xy", "20"},
-      {"keypoints-z", "11"}};
+  const std::vector<std::pair<std::string, std::string>>& cases = study_cases();
   for (const auto& [name, variant] : cases) {
     const sim::ScenarioResult scenario = sim::make_scenario(name, variant, 1);
     const Eigen::Isometry3d& T = scenario.T_reference_current;

@@ -127,13 +127,15 @@ cv::Mat equalize_if_requested(const cv::Mat& gray8, const ToneMapOptions& option
   return equalized;
 }
 
-ToneMapOptions default_tone_map(const std::string& /*detector*/) {
-  // One map serves every detector: on the real Azure Kinect IR frame, log + CLAHE with clip limit 4 gave each of them
-  // the widest coverage and the most correct matches under a small motion among the maps tried (docs/FEATURES.md,
-  // bench_features --tone-table); the detector stays a parameter so that a per-detector choice can return.
+ToneMapOptions default_tone_map(const std::string& detector) {
+  // Percentile + log + CLAHE, clip 4: on the real Azure Kinect IR frame it gave every detector the widest coverage and
+  // the most correct matches of the maps tried, and on the simulator's IR the most RANSAC inliers for every detector
+  // but ORB and SIFT. ORB takes clip 2: its pixel-wise tests on a 31 px patch suffer from the amplified noise, and it
+  // kept more inliers with 2 on the simulator (5 %) and on synthetic IR from real images (docs/FEATURES.md,
+  // bench_features --tone-table).
   ToneMapOptions options;  // percentile clipping 1 - 99.5 % without zeros and saturation, log curve
   options.clahe = true;
-  options.clahe_clip_limit = 4.0;
+  options.clahe_clip_limit = detector == "orb" ? 2.0 : 4.0;
   return options;
 }
 

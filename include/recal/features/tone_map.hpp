@@ -54,9 +54,10 @@ GrayImage tone_map(const Image<std::uint16_t>& ir, const ToneMapOptions& options
 cv::Mat equalize_if_requested(const cv::Mat& gray8, const ToneMapOptions& options);
 
 /// The tone map recal uses for `detector` (a name as in FeatureConfig::detector): percentile clipping, the log curve
-/// and CLAHE with clip limit 4, for every detector. On a real Azure Kinect IR frame (a near object 30x brighter than
-/// the room) CLAHE is what lets the absolute thresholds fire outside the brightest object, and this map gave every
-/// detector the widest coverage and the most correct matches of the maps tried (docs/FEATURES.md).
+/// and CLAHE with clip limit 4 (2 for orb). On a real Azure Kinect IR frame (a near object 30x brighter than the room)
+/// CLAHE is what lets the absolute thresholds fire outside the brightest object, and clip 4 gave every detector the
+/// widest coverage and the most correct matches of the maps tried; ORB kept more matches with clip 2 under the study's
+/// motions on simulated Kinect v2 IR and on synthetic IR from real images (docs/FEATURES.md has the measurements).
 ToneMapOptions default_tone_map(const std::string& detector);
 
 std::string to_string(ToneCurve curve);
