@@ -9,6 +9,9 @@ Command add_version_command(CLI::App& parent);
 Command add_info_command(CLI::App& parent);
 Command add_convert_command(CLI::App& parent);
 Command add_simulate_command(CLI::App& parent);
+Command add_recalibrate_command(CLI::App& parent);
+Command add_monitor_command(CLI::App& parent);
+Command add_demo_command(CLI::App& parent);
 Command add_features_command(CLI::App& parent);
 Command add_match_command(CLI::App& parent);
 
