@@ -14,5 +14,7 @@ Command add_experiment_command(CLI::App& parent);
 Command add_recalibrate_command(CLI::App& parent);
 Command add_monitor_command(CLI::App& parent);
 Command add_demo_command(CLI::App& parent);
+Command add_features_command(CLI::App& parent);
+Command add_match_command(CLI::App& parent);
 
 }  // namespace recal::cli

@@ -128,12 +128,14 @@ cv::Mat equalize_if_requested(const cv::Mat& gray8, const ToneMapOptions& option
 }
 
 ToneMapOptions default_tone_map(const std::string& detector) {
-  // Chosen on the real Azure Kinect IR frame (coverage, repeatability) and on synthetic IR from real images (correct
-  // matches under a small motion); docs/FEATURES.md has both measurements.
+  // Percentile + log + CLAHE, clip 4: on the real Azure Kinect IR frame it gave every detector the widest coverage and
+  // the most correct matches of the maps tried, and on the simulator's IR the most RANSAC inliers for every detector
+  // but ORB and SIFT. ORB takes clip 2: its pixel-wise tests on a 31 px patch suffer from the amplified noise, and it
+  // kept more inliers with 2 on the simulator (5 %) and on synthetic IR from real images (docs/FEATURES.md,
+  // bench_features --tone-table).
   ToneMapOptions options;  // percentile clipping 1 - 99.5 % without zeros and saturation, log curve
   options.clahe = true;
-  const bool corner = detector == "harris" || detector == "fast" || detector == "orb" || detector == "brisk";
-  options.clahe_clip_limit = corner ? 2.0 : 4.0;
+  options.clahe_clip_limit = detector == "orb" ? 2.0 : 4.0;
   return options;
 }
 
