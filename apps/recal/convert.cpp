@@ -19,7 +19,10 @@ int run_convert(const ConvertOptions& o) {
   ImportOptions options;
   options.format = dataset_format_from_string(o.format);
   if (o.max_frames > 0) options.max_frames = o.max_frames;
-  if (!o.intrinsics.empty()) options.intrinsics = read_intrinsics_file(o.intrinsics);
+  if (!o.intrinsics.empty()) {
+    options.intrinsics = read_intrinsics_file(o.intrinsics);
+    options.intrinsics_file = o.intrinsics;
+  }
   const ImportResult r = import_dataset(o.input, o.output, options);
   if (o.json) {
     print_json({{"input", o.input},

@@ -164,12 +164,8 @@ json factory_calibration(AVFormatContext* context, const fs::path& file, std::ve
     }
     const std::string text(reinterpret_cast<const char*>(s->codecpar->extradata),
                            static_cast<std::size_t>(std::max(0, s->codecpar->extradata_size)));
-    try {
-      notes.push_back("intrinsics from the factory calibration attached to the recording");
-      return json::parse(text);
-    } catch (const json::parse_error&) {
-      throw Error(file.string(), "the attached calibration.json is not valid JSON");
-    }
+    notes.push_back("intrinsics from the factory calibration attached to the recording");
+    return parse_json(text, file.string() + ": the attached calibration.json");
   }
   const fs::path beside = file.parent_path() / "calibration.json";
   std::error_code ec;

@@ -10,6 +10,7 @@
 #include "file_bytes.hpp"
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
+#include "recal/io/image_io.hpp"
 #include "scalar_codec.hpp"
 
 namespace recal::io_detail {
@@ -189,15 +190,27 @@ void apply_intrinsics_override(Calibration& calibration, const ImportOptions& op
   if (options.intrinsics) {
     const Intrinsics& k = *options.intrinsics;
     if (k.width != calibration.camera.width || k.height != calibration.camera.height) {
-      throw Error("--intrinsics describe a " + std::to_string(k.width) + "x" + std::to_string(k.height) +
-                      " camera but the dataset's depth images are " + std::to_string(calibration.camera.width) +
-                      "x" + std::to_string(calibration.camera.height),
-                  ErrorKind::kUsage);
+      const std::string what = "--intrinsics describe a " + std::to_string(k.width) + "x" + std::to_string(k.height) +
+                               " camera but the dataset's depth images are " +
+                               std::to_string(calibration.camera.width) + "x" +
+                               std::to_string(calibration.camera.height);
+      if (options.intrinsics_file.empty()) throw Error(what, ErrorKind::kUsage);
+      throw Error(options.intrinsics_file.string(), what, ErrorKind::kUsage);
     }
     calibration.camera = k;
     result.notes.push_back("camera model replaced by the given intrinsics");
   }
   result.camera = calibration.camera;
+}
+
+DepthImage read_next_depth(const fs::path& file, const DepthImage& first) {
+  DepthImage depth = read_png16(file, "depth");
+  if (!depth.same_size(first)) {
+    throw Error(file.string(), "depth image is " + std::to_string(depth.width) + "x" + std::to_string(depth.height) +
+                                   " but the dataset's first depth image is " + std::to_string(first.width) + "x" +
+                                   std::to_string(first.height));
+  }
+  return depth;
 }
 
 std::size_t frame_limit(std::size_t available, const ImportOptions& options) {

@@ -79,6 +79,10 @@ Intrinsics intrinsics_from_matrix(const Eigen::Matrix3d& K, int width, int heigh
 /// The common tail of every importer: options.intrinsics replaces the camera (same size required).
 void apply_intrinsics_override(Calibration& calibration, const ImportOptions& options, ImportResult& result);
 
+/// A depth image of a dataset after its first: 16-bit and of the first one's size (a recording has one camera).
+/// Errors name `file`.
+DepthImage read_next_depth(const std::filesystem::path& file, const DepthImage& first);
+
 /// Frames the options allow from `available`.
 std::size_t frame_limit(std::size_t available, const ImportOptions& options);
 

@@ -39,8 +39,10 @@ std::map<int, Eigen::Matrix4d> read_log(const fs::path& file) {
       throw Error(file.string(), "line " + std::to_string(head.line) + ": expected three frame numbers");
     }
     const double id = to_number(head.tokens[0], file, head.line);
-    if (id < 0 || id != std::floor(id)) {
-      throw Error(file.string(), "line " + std::to_string(head.line) + ": frame id must be a non-negative integer");
+    // Frame numbers are the (at most 9-digit) names of the depth files.
+    if (id < 0 || id > 999999999 || id != std::floor(id)) {
+      throw Error(file.string(), "line " + std::to_string(head.line) +
+                                     ": frame id must be an integer in [0, 999999999] (a depth file's number)");
     }
     Eigen::Matrix4d M;
     for (int r = 0; r < 4; ++r) {
@@ -172,7 +174,7 @@ ImportResult import_redwood(const fs::path& input, const fs::path& output, const
   for (std::size_t i = 0; i < n; ++i) {
     Frame frame;
     frame.index = static_cast<int>(i);
-    frame.depth = i == 0 ? first : read_png16(chosen[i].second, "depth");
+    frame.depth = i == 0 ? first : read_next_depth(chosen[i].second, first);
     if (const auto colour = colour_file(chosen[i].second)) {
       ColorImage c = read_color_image(*colour);
       if (!c.same_size(frame.depth)) {

@@ -106,7 +106,7 @@ ImportResult import_seven_scenes(const fs::path& input, const fs::path& output, 
   for (std::size_t i = 0; i < n; ++i) {
     Frame frame;
     frame.index = static_cast<int>(i);
-    frame.depth = i == 0 ? first : read_png16(frames[i].depth, "depth");
+    frame.depth = i == 0 ? first : read_next_depth(frames[i].depth, first);
     writer.write_frame(frame);
     sources.push_back(frames[i].depth.filename().string());
   }

@@ -164,7 +164,7 @@ ImportResult import_tum(const fs::path& input, const fs::path& output, const Imp
     Frame frame;
     frame.index = static_cast<int>(i);
     frame.timestamp_s = depth[i].t;
-    frame.depth = i == 0 ? first : read_png16(input / depth[i].file, "depth");
+    frame.depth = i == 0 ? first : read_next_depth(input / depth[i].file, first);
     if (const auto match = pairs.find(i); match != pairs.end()) {
       frame.color = colour_for(input / rgb[match->second].file, frame.depth);
       ++with_colour;

@@ -16,10 +16,17 @@ std::string type_name(const nlohmann::json& json) {
 
 }  // namespace
 
-nlohmann::json read_json_file(const std::filesystem::path& file) {
-  const std::string text = read_file_bytes(file);
+nlohmann::json parse_json(const std::string& text, const std::string& context) {
+  // A limit on nesting: nlohmann::json parses iteratively, but copying and printing a value recurse once per level,
+  // so a file of 100000 '[' would overflow the stack later. recal's files nest a few levels deep.
+  const auto limit_depth = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+    if (depth > kMaxJsonDepth) {
+      throw Error(context, "JSON nested more than " + std::to_string(kMaxJsonDepth) + " levels deep");
+    }
+    return true;
+  };
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(text, limit_depth);
   } catch (const nlohmann::json::parse_error& e) {
     // nlohmann reports a byte offset; a line and column are what an editor shows.
     const std::size_t byte = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
@@ -34,10 +41,17 @@ nlohmann::json read_json_file(const std::filesystem::path& file) {
     }
     const std::string where = text.empty() ? "empty file" : "line " + std::to_string(line) + ", column " +
                                                                 std::to_string(column);
-    throw Error(file.string(), "not valid JSON (" + where +
-                                   "; NaN, Infinity, comments and trailing commas are not JSON)");
+    throw Error(context, "not valid JSON (" + where + "; NaN, Infinity, comments and trailing commas are not JSON)");
+  } catch (const nlohmann::json::exception& e) {
+    // A number beyond the range of a double (1e400) is valid JSON syntax that nlohmann rejects as out_of_range.
+    const std::string what = e.what();
+    const std::size_t prefix = what.find("] ");
+    throw Error(context, "unreadable JSON value (" + (prefix == std::string::npos ? what : what.substr(prefix + 2)) +
+                             ")");
   }
 }
+
+nlohmann::json read_json_file(const std::filesystem::path& file) { return parse_json(read_file_bytes(file), file.string()); }
 
 void require_object(const nlohmann::json& json, const std::string& field, const std::string& context) {
   if (!json.is_object()) throw Error(context, field + " must be an object, got " + type_name(json));

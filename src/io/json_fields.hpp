@@ -8,7 +8,13 @@
 
 namespace recal::io_detail {
 
-/// Parses a whole JSON file; a syntax error names the file, line and column.
+/// Deepest nesting of arrays and objects the readers accept.
+constexpr int kMaxJsonDepth = 64;
+
+/// Parses JSON text; a syntax error names `context` (the file), line and column; a number out of the range of a
+/// double or nesting deeper than kMaxJsonDepth is an error too. Throws recal::Error only.
+nlohmann::json parse_json(const std::string& text, const std::string& context);
+/// parse_json of a whole file.
 nlohmann::json read_json_file(const std::filesystem::path& file);
 
 /// json[key] of an object; throws "missing field <field>" when absent. `field` is the full path for messages.

@@ -44,6 +44,7 @@ struct ImportOptions {
   std::optional<std::size_t> max_frames;  ///< import at most this many frames (the first ones)
   /// Replaces the dataset's camera model (it must have the size of the depth images), e.g. from calib_ir.yaml.
   std::optional<Intrinsics> intrinsics;
+  std::filesystem::path intrinsics_file;  ///< where `intrinsics` came from, for messages (may be empty)
 };
 
 struct ImportResult {
