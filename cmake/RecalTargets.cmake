@@ -6,11 +6,19 @@ function(recal_target_warnings target)
                                            -Wcast-align -Wnull-dereference)
 endfunction()
 
+# Sanitizers for every target of the build (RECAL_SANITIZE), and libFuzzer's coverage instrumentation of the library
+# when fuzz targets are built. Any stop on a sanitizer finding is an error (no recovery).
 function(recal_apply_sanitizers)
   if(RECAL_SANITIZE)
     string(REPLACE ";" "," _list "${RECAL_SANITIZE}")
     add_compile_options(-fsanitize=${_list} -fno-omit-frame-pointer -fno-sanitize-recover=all)
     add_link_options(-fsanitize=${_list})
+  endif()
+  if(RECAL_BUILD_FUZZERS)
+    if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+      message(FATAL_ERROR "RECAL_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+    endif()
+    add_compile_options(-fsanitize=fuzzer-no-link)
   endif()
 endfunction()
 
