@@ -31,6 +31,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
+pkg_check_modules(JPEG REQUIRED IMPORTED_TARGET libjpeg)
 
 recal_apply_sanitizers()
 

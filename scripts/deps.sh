@@ -7,7 +7,7 @@ packages=(
   cmake g++ make pkg-config git
   libeigen3-dev libnanoflann-dev libopencv-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libavformat-dev libavcodec-dev libavutil-dev
+  libavformat-dev libavcodec-dev libavutil-dev libjpeg-dev
   "$@"
 )
 

@@ -23,7 +23,9 @@ constexpr const char* kFormat = "recal-calibration/1";
 
 void warn_unknown_fields(const json& object, std::initializer_list<const char*> known, const std::string& prefix,
                          const std::string& context) {
-  for (const auto& [key, value] : object.items()) {
+  for (const auto& item : object.items()) {
+    // Not a structured binding: C++17 lambdas cannot capture those (clang rejects it).
+    const std::string& key = item.key();
     if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
       log(LogLevel::kWarning, context + ": ignoring unknown field " + prefix + key);
     }

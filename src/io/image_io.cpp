@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "file_bytes.hpp"
+#include "jpeg_decode.hpp"
 #include "recal/core/error.hpp"
 #include "recal/io/atomic_file.hpp"
 
@@ -69,6 +70,11 @@ PngHeader check_png(const std::string& bytes, const std::string& name) {
       header.bit_depth = ihdr[8];
       header.color_type = ihdr[9];
       if (header.width <= 0 || header.height <= 0) throw Error(name, "corrupt PNG (zero or negative image size)");
+      // Checked before anything is allocated: a few bytes of IHDR can claim gigabytes of pixels.
+      if (static_cast<std::int64_t>(header.width) * header.height > kMaxImagePixels) {
+        throw Error(name, "PNG of " + std::to_string(header.width) + "x" + std::to_string(header.height) +
+                              " pixels is larger than recal reads (" + std::to_string(kMaxImagePixels) + " pixels)");
+      }
       first = false;
     }
     if (type == "IDAT") seen_idat = true;
@@ -164,16 +170,17 @@ ColorImage read_color_image(const fs::path& file) {
   const std::string name = file.string();
   const std::string bytes = io_detail::read_file_bytes(file);
   if (is_jpeg(bytes)) {
-    // A JPEG ends with the EOI marker; a file cut short would make libjpeg warn on stderr and fill in grey.
+    // A JPEG ends with the EOI marker; a file cut short would make libjpeg fill in grey.
     if (bytes.size() < 4 || static_cast<unsigned char>(bytes[bytes.size() - 2]) != 0xff ||
         static_cast<unsigned char>(bytes[bytes.size() - 1]) != 0xd9) {
       throw Error(name, "truncated JPEG (no end-of-image marker)");
     }
-  } else {
-    const PngHeader header = check_png(bytes, name);
-    if (header.bit_depth != 8) {
-      throw Error(name, "expected an 8-bit colour image, got " + describe(header));
-    }
+    // libjpeg directly rather than through OpenCV, which lets libjpeg print its warnings on corrupt data.
+    return io_detail::decode_jpeg_rgb(bytes, name);
+  }
+  const PngHeader header = check_png(bytes, name);
+  if (header.bit_depth != 8) {
+    throw Error(name, "expected an 8-bit colour image, got " + describe(header));
   }
   cv::Mat mat = decode(bytes, name);
   if (mat.depth() != CV_8U) throw Error(name, "expected an 8-bit colour image");

@@ -36,6 +36,18 @@ bool has_redwood_camera_json(const fs::path& dir) {
   return false;
 }
 
+// The size an !!opencv-matrix declares, checked before OpenCV allocates rows x cols elements for it.
+void check_matrix_size(const cv::FileNode& node, const char* name, int max_elements, const std::string& context) {
+  if (!node.isMap() || !node["rows"].isInt() || !node["cols"].isInt()) {
+    throw Error(context, std::string(name) + " must be an !!opencv-matrix with integer rows and cols");
+  }
+  const int rows = static_cast<int>(node["rows"]), cols = static_cast<int>(node["cols"]);
+  if (rows < 1 || cols < 1 || rows > max_elements || cols > max_elements || rows * cols > max_elements) {
+    throw Error(context, std::string(name) + " declares a " + std::to_string(rows) + "x" + std::to_string(cols) +
+                             " matrix (at most " + std::to_string(max_elements) + " values expected)");
+  }
+}
+
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
@@ -124,6 +136,8 @@ Intrinsics read_iai_kinect2_intrinsics(const fs::path& file, std::optional<int> 
     const cv::FileNode d = storage["distortionCoefficients"];
     if (k.empty()) throw Error(context, "missing field cameraMatrix");
     if (d.empty()) throw Error(context, "missing field distortionCoefficients");
+    check_matrix_size(k, "cameraMatrix", 9, context);
+    check_matrix_size(d, "distortionCoefficients", 8, context);
     k >> K;
     d >> D;
   } catch (const cv::Exception& e) {

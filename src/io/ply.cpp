@@ -91,6 +91,11 @@ PlyHeader parse_header(std::string_view bytes, const std::string& context) {
       if (tokens.size() != 3) throw Error(context, where() + "element needs a name and a count");
       PlyElement e;
       e.name = std::string(tokens[1]);
+      if (e.name == "vertex" && std::any_of(h.elements.begin(), h.elements.end(), [](const PlyElement& other) {
+            return other.name == "vertex";
+          })) {
+        throw Error(context, where() + "a second vertex element");
+      }
       const auto r = std::from_chars(tokens[2].data(), tokens[2].data() + tokens[2].size(), e.count);
       if (r.ec != std::errc() || r.ptr != tokens[2].data() + tokens[2].size()) {
         throw Error(context, where() + "element count \"" + std::string(tokens[2]) + "\" is not a non-negative integer");

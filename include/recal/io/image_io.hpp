@@ -14,6 +14,9 @@
 
 namespace recal {
 
+/// Largest image the readers decode [pixels] (8192 x 8192); a larger header is refused before any allocation.
+constexpr std::int64_t kMaxImagePixels = std::int64_t{1} << 26;
+
 /// What a PNG's IHDR chunk says.
 struct PngHeader {
   int width = 0;
