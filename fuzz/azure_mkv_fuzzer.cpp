@@ -76,7 +76,19 @@ class Muxer {
   }
 
   void begin() {
-    if (avformat_write_header(context_, nullptr) < 0) fail("cannot write the Matroska header");
+    // k4arecord stores raw frames in VFW mode (V_MS/VFW/FOURCC, the FourCC in a BITMAPINFOHEADER). The generic
+    // muxer set-up clears a raw video stream's FourCC, so it is put back between set-up and header.
+    AVDictionary* options = nullptr;
+    av_dict_set(&options, "allow_raw_vfw", "1", 0);
+    int rc = avformat_init_output(context_, &options);
+    av_dict_free(&options);
+    if (rc < 0) fail("cannot set up the Matroska muxer");
+    for (unsigned i = 0; i < context_->nb_streams; ++i) {
+      AVCodecParameters* p = context_->streams[i]->codecpar;
+      if (p->codec_type == AVMEDIA_TYPE_VIDEO) p->codec_tag = MKTAG('b', '1', '6', 'g');
+    }
+    rc = avformat_write_header(context_, nullptr);
+    if (rc < 0) fail("cannot write the Matroska header");
   }
 
   // One raw frame, big endian, at `pts_us`.
@@ -126,6 +138,7 @@ void write_recording(const fs::path& file, int frames, bool ir, bool attach_cali
 }
 
 void write_seeds(const fs::path& dir) {
+  av_log_set_level(AV_LOG_ERROR);  // the muxer notes that raw video in VFW mode is unusual
   write_recording(dir / "depth_ir.mkv", 1, true, true, true);
   write_recording(dir / "depth_only_untagged.mkv", 1, false, true, false);
   write_recording(dir / "no_frames.mkv", 0, true, true, true);

@@ -142,6 +142,14 @@ std::vector<BadInputCase> convert_bad_inputs() {
                       },
                       "describes a 640x480 camera but the depth images are 16x12"),
 
+      convert_dataset("redwood_corrupt_jpeg_colour", write_redwood, "color/00001.jpg",
+                      [](const fs::path& d) {
+                        // Junk before the end-of-image marker: libjpeg decodes it with a warning about corrupt data.
+                        const std::string jpeg = read_file(d / "color" / "00000.jpg");
+                        write_file(d / "color" / "00001.jpg", cut(jpeg, -2) + std::string(13, '\x42') + "\xff\xd9");
+                      },
+                      "unreadable JPEG"),
+
       // Azure Kinect Matroska.
       {"mkv_garbage",
        [](const fs::path& dir) {

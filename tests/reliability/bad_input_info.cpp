@@ -54,6 +54,29 @@ std::string ply_ascii(const std::string& header_lines, const std::string& data) 
   return "ply\nformat ascii 1.0\n" + header_lines + "end_header\n" + data;
 }
 
+// CRC-32 of the PNG specification over a chunk's type and data, to forge chunks that pass the structural checks.
+std::uint32_t png_crc(const std::string& bytes) {
+  std::uint32_t crc = 0xffffffffu;
+  for (unsigned char b : bytes) {
+    crc ^= b;
+    for (int k = 0; k < 8; ++k) crc = (crc & 1u) ? 0xedb88320u ^ (crc >> 1) : crc >> 1;
+  }
+  return crc ^ 0xffffffffu;
+}
+
+void put_u32(std::string& bytes, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) bytes[at + static_cast<std::size_t>(i)] = static_cast<char>(v >> (24 - 8 * i));
+}
+
+/// A valid 16-bit PNG whose IHDR claims `width` x `height` pixels (CRC fixed up).
+std::string png_claiming(std::uint32_t width, std::uint32_t height) {
+  std::string b = png16_bytes();
+  put_u32(b, 16, width);  // IHDR data starts after the signature (8), the length (4) and the type (4)
+  put_u32(b, 20, height);
+  put_u32(b, 29, png_crc(b.substr(12, 17)));
+  return b;
+}
+
 std::string garbage(std::size_t n) {
   std::string bytes(n, '\0');
   unsigned state = 12345;
@@ -140,6 +163,13 @@ std::vector<BadInputCase> info_bad_inputs() {
                                    "1 0 0 0\n");
                 },
                 "must not be a list"),
+      info_file("ply_two_vertex_elements", "twice.ply",
+                [] {
+                  return ply_ascii("element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                                   "element vertex 1\nproperty float z\n",
+                                   "1 2 3\n4\n");
+                },
+                "a second vertex element"),
       info_file("ply_data_after_last_element", "extra.ply", [] { return ply_bytes() + "trailing"; },
                 "PLY data continues after"),
 
@@ -153,6 +183,9 @@ std::vector<BadInputCase> info_bad_inputs() {
                   return b;
                 },
                 "CRC mismatch"),
+
+      info_file("png_decompression_bomb", "huge.png", [] { return png_claiming(100000, 100000); },
+                "larger than recal reads"),
 
       // calibration.json.
       info_file("calibration_not_json", "calibration.json", [] { return std::string("camera: 512x424\n"); },
@@ -226,6 +259,9 @@ std::vector<BadInputCase> info_bad_inputs() {
       info_file("yaml_truncated", "calib_ir.yaml", [] { return cut(intrinsics_yaml(), -60); }, "calib_ir.yaml"),
       info_file("yaml_missing_camera_matrix", "calib_ir.yaml",
                 [] { return replaced(intrinsics_yaml(), "cameraMatrix", "cameraMatrx"); }, "missing field cameraMatrix"),
+      info_file("yaml_matrix_size_beyond_memory", "calib_ir.yaml",
+                [] { return replaced(intrinsics_yaml(), "rows: 3", "rows: 1000000000"); },
+                "cameraMatrix declares a 1000000000x3 matrix"),
       info_file("yaml_nan_focal_length", "calib_ir.yaml",
                 [] { return replaced(intrinsics_yaml(), "3.6689999999999998e+02", ".nan"); },
                 "camera matrix has a NaN or infinite entry"),

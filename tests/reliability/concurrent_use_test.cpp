@@ -8,6 +8,7 @@
 #include <cstring>
 #include <memory>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "geometry/synthetic_scenes.hpp"
@@ -15,6 +16,7 @@
 #include "recal/geometry/backproject.hpp"
 #include "recal/geometry/filters.hpp"
 #include "recal/geometry/normals.hpp"
+#include "recal/io/calibration_io.hpp"
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/io/recording.hpp"
 #include "recal/pipeline/calibration_store.hpp"
@@ -235,6 +237,42 @@ INSTANTIATE_TEST_SUITE_P(InnerThreads, ConcurrentUse, ::testing::Values(1, 2),
                          [](const ::testing::TestParamInfo<int>& row) {
                            return "omp" + std::to_string(row.param);
                          });
+
+// Commits from four threads of one process: the store's advisory lock (flock, held per open file description)
+// serialises threads as it does processes, so every calibration ends up current or in the history.
+TEST(ConcurrentUse, CommitsFromFourThreadsAllLand) {
+  testing::TempDir dir;
+  const CalibrationStore store(dir / "calibration.json");
+  const Calibration base = scene_calibration();
+  store.commit(base);
+  constexpr int kCommits = 5;
+  auto marked = [&](int thread, int commit) {
+    Calibration c = base;
+    c.T_world_camera.translation().x() = 100.0 * thread + commit;
+    return c;
+  };
+  std::vector<std::thread> threads;
+  std::vector<std::string> errors(kThreads);
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      try {
+        for (int c = 0; c < kCommits; ++c) store.commit(marked(t, c));
+      } catch (const std::exception& e) {
+        errors[static_cast<std::size_t>(t)] = e.what();
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (const std::string& e : errors) EXPECT_EQ(e, "");
+
+  std::multiset<double> landed = {store.load().T_world_camera.translation().x()};
+  for (const fs::path& entry : store.history()) landed.insert(read_calibration(entry).T_world_camera.translation().x());
+  std::multiset<double> committed = {base.T_world_camera.translation().x()};
+  for (int t = 0; t < kThreads; ++t) {
+    for (int c = 0; c < kCommits; ++c) committed.insert(marked(t, c).T_world_camera.translation().x());
+  }
+  EXPECT_EQ(landed, committed);
+}
 
 }  // namespace
 }  // namespace recal

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "recal/core/pose.hpp"
 #include "recal/io/calibration_io.hpp"
@@ -135,6 +136,10 @@ fs::path write_redwood(const fs::path& dir) {
     char name[32];
     std::snprintf(name, sizeof name, "%05d.png", i);
     write_png16(dir / "depth" / name, fixture_depth());
+    std::vector<unsigned char> jpeg;
+    cv::imencode(".jpg", cv::Mat(kFixtureHeight, kFixtureWidth, CV_8UC3, cv::Scalar(40, 90, 200 - 50 * i)), jpeg);
+    std::snprintf(name, sizeof name, "%05d.jpg", i);
+    write_file(dir / "color" / name, std::string(jpeg.begin(), jpeg.end()));
     log += std::to_string(i) + " " + std::to_string(i) + " " + std::to_string(i + 1) + "\n" +
            matrix_text(make_pose_rpy(0, 0.05 * i, 0, Eigen::Vector3d(0, 0, 0.1 * i)).matrix());
   }

@@ -38,7 +38,8 @@ std::string intrinsics_yaml();
 std::filesystem::path write_seven_scenes(const std::filesystem::path& dir);
 /// A TUM RGB-D sequence of two 16x12 frames (depth.txt, rgb.txt, groundtruth.txt); returns `dir`.
 std::filesystem::path write_tum(const std::filesystem::path& dir);
-/// A Redwood sequence of two 16x12 frames (depth/, trajectory.log, camera_intrinsic.json); returns `dir`.
+/// A Redwood sequence of two 16x12 frames (depth/, color/*.jpg, trajectory.log, camera_intrinsic.json); returns
+/// `dir`.
 std::filesystem::path write_redwood(const std::filesystem::path& dir);
 
 /// `text` with the first occurrence of `from` replaced by `to` (fails the test when absent).
