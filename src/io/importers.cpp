@@ -4,6 +4,7 @@
 #include <cctype>
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
+#include <stdexcept>
 
 #include "file_bytes.hpp"
 #include "import_common.hpp"
@@ -142,6 +143,9 @@ Intrinsics read_iai_kinect2_intrinsics(const fs::path& file, std::optional<int> 
     d >> D;
   } catch (const cv::Exception& e) {
     throw Error(context, "not a valid OpenCV FileStorage YAML file (" + std::string(e.err) + ")");
+  } catch (const std::length_error& e) {
+    // OpenCV's YAML parser computes a negative string length on some malformed keys and std::string refuses it.
+    throw Error(context, "not a valid OpenCV FileStorage YAML file (the parser failed: " + std::string(e.what()) + ")");
   }
   if (K.rows != 3 || K.cols != 3 || K.channels() != 1) throw Error(context, "cameraMatrix must be a 3x3 matrix");
   const std::size_t nd = D.total();
