@@ -262,6 +262,13 @@ std::vector<BadInputCase> info_bad_inputs() {
       info_file("yaml_matrix_size_beyond_memory", "calib_ir.yaml",
                 [] { return replaced(intrinsics_yaml(), "rows: 3", "rows: 1000000000"); },
                 "cameraMatrix declares a 1000000000x3 matrix"),
+      info_file("yaml_key_that_breaks_the_parser", "calib_ir.yaml",
+                [] {
+                  // Found by fuzz_intrinsics_yaml: OpenCV's parser throws std::length_error on this key.
+                  return std::string("%YAML:1.0\n---\ncameraMatrix: !!opencv-matrix\n   rows: 6\n   cols: 3\n   dt: f\n"
+                                     "   : [ 3.66899994e+02, 0., , 0., 1. ]\n");
+                },
+                "not a valid OpenCV FileStorage YAML file"),
       info_file("yaml_nan_focal_length", "calib_ir.yaml",
                 [] { return replaced(intrinsics_yaml(), "3.6689999999999998e+02", ".nan"); },
                 "camera matrix has a NaN or infinite entry"),
