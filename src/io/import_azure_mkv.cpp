@@ -98,11 +98,17 @@ class Demuxer {
     read_file_bytes(file);  // a missing or unreadable file in recal's words, before FFmpeg's
     const int rc = avformat_open_input(&context_, file.c_str(), nullptr, nullptr);
     if (rc < 0) throw Error(name_, "cannot open as a Matroska recording (" + av_error(rc) + ")");
+    // The destructor does not run for a constructor that throws: the context is closed here on those paths.
     if (std::string(context_->iformat->name).find("matroska") == std::string::npos) {
-      throw Error(name_, std::string("not a Matroska file (FFmpeg reads it as ") + context_->iformat->name + ")");
+      const std::string format = context_->iformat->name;
+      avformat_close_input(&context_);
+      throw Error(name_, "not a Matroska file (FFmpeg reads it as " + format + ")");
     }
     packet_ = av_packet_alloc();
-    if (!packet_) throw Error(name_, "out of memory", ErrorKind::kRuntime);
+    if (!packet_) {
+      avformat_close_input(&context_);
+      throw Error(name_, "out of memory", ErrorKind::kRuntime);
+    }
   }
   ~Demuxer() {
     av_packet_free(&packet_);

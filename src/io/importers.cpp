@@ -49,6 +49,26 @@ void check_matrix_size(const cv::FileNode& node, const char* name, int max_eleme
   }
 }
 
+// An iai_kinect2 file is one YAML document. OpenCV 4.6's parser loops forever on some malformed later documents
+// (a line starting with a single '-' where it expects the next "---"), so a second document is refused up front.
+void check_single_yaml_document(const std::string& text, const std::string& context) {
+  bool started = false;
+  std::size_t line_start = 0;
+  while (line_start < text.size()) {
+    std::size_t end = text.find('\n', line_start);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + line_start, end - line_start);
+    if (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0) {
+      const bool opening = line.rfind("---", 0) == 0 && !started;
+      if (!opening) throw Error(context, "holds more than one YAML document (a line starting with --- or ...)");
+      started = true;
+    } else if (!line.empty() && line[0] != '%' && line[0] != '#') {
+      started = true;  // the document began without a marker
+    }
+    line_start = end + 1;
+  }
+}
+
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
@@ -129,6 +149,7 @@ ImportResult import_dataset(const fs::path& input, const fs::path& output, const
 Intrinsics read_iai_kinect2_intrinsics(const fs::path& file, std::optional<int> width, std::optional<int> height) {
   const std::string context = file.string();
   const std::string text = read_file_bytes(file);  // names a missing file in recal's words
+  check_single_yaml_document(text, context);
   cv::Mat K, D;
   try {
     cv::FileStorage storage(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);

@@ -157,6 +157,18 @@ std::vector<BadInputCase> convert_bad_inputs() {
          return CliCall{"convert " + quoted(dir / "take.mkv") + " " + quoted(dir / "out"), (dir / "take.mkv").string(),
                         "cannot open as a Matroska recording"};
        }},
+      {"mkv_that_is_a_wav_file",
+       [](const fs::path& dir) {
+         // FFmpeg opens it, as another format (the demuxer once leaked its context on this path).
+         auto u32 = [](std::uint32_t v) { return std::string{char(v), char(v >> 8), char(v >> 16), char(v >> 24)}; };
+         auto u16 = [](std::uint16_t v) { return std::string{char(v), char(v >> 8)}; };
+         const std::string samples(800, '\0');
+         const std::string wav = "RIFF" + u32(36 + 800) + "WAVEfmt " + u32(16) + u16(1) + u16(1) + u32(8000) +
+                                 u32(16000) + u16(2) + u16(16) + "data" + u32(800) + samples;
+         write_file(dir / "take.mkv", wav);
+         return CliCall{"convert " + quoted(dir / "take.mkv") + " " + quoted(dir / "out"), (dir / "take.mkv").string(),
+                        "not a Matroska file (FFmpeg reads it as wav)"};
+       }},
       {"mkv_empty",
        [](const fs::path& dir) {
          write_file(dir / "take.mkv", "");

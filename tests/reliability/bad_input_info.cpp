@@ -269,6 +269,9 @@ std::vector<BadInputCase> info_bad_inputs() {
                                      "   : [ 3.66899994e+02, 0., , 0., 1. ]\n");
                 },
                 "not a valid OpenCV FileStorage YAML file"),
+      info_file("yaml_second_document", "calib_ir.yaml",
+                // Found by fuzz_intrinsics_yaml: OpenCV's parser loops forever on this one.
+                [] { return std::string("%YAML:1.0\n---- ao\n---- a,\n pe\n"); }, "holds more than one YAML document"),
       info_file("yaml_nan_focal_length", "calib_ir.yaml",
                 [] { return replaced(intrinsics_yaml(), "3.6689999999999998e+02", ".nan"); },
                 "camera matrix has a NaN or infinite entry"),
