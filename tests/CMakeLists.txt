@@ -14,7 +14,10 @@ recal_add_test_suite(geometry DEPS recal::geometry recal::io)
 recal_add_test_suite(registration DEPS recal::registration recal::io)
 recal_add_test_suite(io DEPS recal::io)
 recal_add_test_suite(features DEPS recal::features recal::io recal::sim)
-recal_add_test_suite(sim DEPS recal::sim recal::io recal::geometry)
+recal_add_test_suite(sim DEPS recal::sim recal::io recal::geometry opencv_core opencv_features2d)
+if(TARGET test_sim)
+  add_dependencies(test_sim recal)  # simulate_cli_test runs the CLI
+endif()
 recal_add_test_suite(pipeline DEPS recal::pipeline recal::sim recal::io)
 recal_add_test_suite(cli DEPS recal::io nlohmann_json::nlohmann_json)
 # Bad input through the CLI, concurrent use of shared objects (docs/RELIABILITY.md).

@@ -1,0 +1,84 @@
+#pragma once
+// Does a posed current frame agree with the reference? The independent check behind the verdict, the automatic
+// mode choice and the bump monitor.
+//
+// Each current point p (current camera frame) is mapped into the reference camera, p' = T_reference_current p,
+// projected into the reference image, and compared with the reference point q and normal n at that pixel:
+//   consistent   |n . (p' - q)| <= tau(z)         the same surface, within the sensor noise
+//   near miss    tau(z) < |p' - q| <= gross(z)    almost the same surface: what a wrong pose produces everywhere,
+//                                                 and a moved object or a hand on the bench produces locally
+//   unrelated    farther apart than gross(z)      a different surface: a person in front in either frame, the
+//                                                 floor seen where the bench was, parallax - not evidence either way
+// with tau(z) = noise_factor x sigma_z(z) + margin_m (sigma_z: Kinect v2 axial noise, depth_noise.hpp) and
+// gross(z) = max(gross_min_m, gross_factor x tau(z)). The agreement of a pose is consistent / (consistent + near
+// misses); a pose that is off by more than the noise turns most of the scene into near misses (or, far off, makes
+// it unrelated, which `consistent_fraction` catches). Counts are also kept per tile of the reference image, so a
+// pose must explain most of the image, not one large plane.
+//
+// Frames: current points in the current camera frame, reference cloud in the reference camera frame [m].
+// Thread-safety: pure functions.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "recal/core/intrinsics.hpp"
+#include "recal/core/point_cloud.hpp"
+
+namespace recal {
+
+struct ConsistencyOptions {
+  double noise_factor = 3.0;  ///< tau = noise_factor x sigma_z(z) + margin_m
+  double margin_m = 0.002;    ///< [m] quantisation and calibration slack
+  double gross_factor = 8.0;  ///< gross = max(gross_min_m, gross_factor x tau)
+  double gross_min_m = 0.05;  ///< [m]
+  int stride = 1;             ///< compare every stride-th current pixel in each direction (organized clouds)
+  /// Reference pixels with mask 0 are skipped (e.g. outside the workspace); nullptr: all.
+  const std::vector<std::uint8_t>* reference_mask = nullptr;
+  bool invert_mask = false;   ///< true: compare only where the mask is 0 (e.g. the room outside the workspace)
+  int tile_size_px = 64;      ///< tiles of the reference image for the per-tile agreement
+  std::size_t min_tile_points = 20;  ///< tiles with fewer judged (consistent + near miss) points are skipped
+  double tile_agreement = 0.85;      ///< a tile agrees when its agreement reaches this
+
+  double tau_m(double z_m) const;
+  double gross_m(double z_m) const;
+};
+
+enum class DepthRelation { kConsistent, kNearMiss, kUnrelated };
+
+/// How point p' (already in the reference camera frame) relates to reference point q with normal n.
+DepthRelation classify_depth(const Eigen::Vector3f& p, const Eigen::Vector3f& q, const Eigen::Vector3f& n,
+                             double fx, const ConsistencyOptions& options, double& plane_distance_m);
+
+struct ConsistencyCounts {
+  std::size_t compared = 0;    ///< current points that landed on a usable reference pixel
+  std::size_t consistent = 0;
+  std::size_t near_miss = 0;
+  std::size_t unrelated = 0;
+  std::size_t outside = 0;     ///< current points that left the reference image or hit an invalid/masked pixel
+  double sum_sq_residual_m2 = 0;  ///< over the consistent points [m^2]
+  std::size_t tiles_judged = 0;   ///< tiles with at least min_tile_points
+  std::size_t tiles_agreeing = 0; ///< of those, tiles whose agreement reached tile_agreement
+
+  /// consistent / (consistent + near_miss): the agreement of the pose. 0 when nothing was judged.
+  double agreement() const {
+    const std::size_t n = consistent + near_miss;
+    return n == 0 ? 0.0 : static_cast<double>(consistent) / static_cast<double>(n);
+  }
+  /// consistent / compared: how much of what overlaps is the same surface (occluders lower it too).
+  double consistent_fraction() const {
+    return compared == 0 ? 0.0 : static_cast<double>(consistent) / static_cast<double>(compared);
+  }
+  /// tiles_agreeing / tiles_judged. 0 with no tile judged.
+  double tile_agreement() const {
+    return tiles_judged == 0 ? 0.0 : static_cast<double>(tiles_agreeing) / static_cast<double>(tiles_judged);
+  }
+  /// RMS point-to-plane residual of the consistent points [m].
+  double consistent_rmse_m() const;
+};
+
+ConsistencyCounts compare_with_reference(const PointCloud& current, const Eigen::Isometry3d& T_reference_current,
+                                         const PointCloud& reference, const Intrinsics& reference_camera,
+                                         const ConsistencyOptions& options = {});
+
+}  // namespace recal
