@@ -16,6 +16,8 @@ option(RECAL_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(RECAL_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(RECAL_BUILD_PEERS "Build bench/peers against PCL and Open3D" OFF)
 set(RECAL_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address;undefined' or 'thread'")
+set(RECAL_TEST_COMPILE_OPTIONS "" CACHE STRING
+    "Extra compile options of the test executables only (the sanitizer build uses -O0: test code compiles 2x faster)")
 set(RECAL_SHARED_DATA_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Where tests look for the shared real datasets unless RECAL_SHARED_DATA is set")
 

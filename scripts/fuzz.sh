@@ -41,6 +41,7 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 dict_of() {
   case "$1" in
     calibration_json | ground_truth_json) echo fuzz/dicts/json.dict ;;
+    scene_json) echo fuzz/dicts/scene.dict ;;
     intrinsics_yaml) echo fuzz/dicts/yaml.dict ;;
     recording_png) echo fuzz/dicts/png.dict ;;
     azure_mkv) echo fuzz/dicts/mkv.dict ;;

@@ -22,7 +22,7 @@ recal_add_test_suite(pipeline DEPS recal::pipeline recal::sim recal::io)
 recal_add_test_suite(cli DEPS recal::io nlohmann_json::nlohmann_json)
 # Bad input through the CLI, concurrent use of shared objects (docs/RELIABILITY.md).
 recal_add_test_suite(reliability DEPS recal::io recal::geometry recal::search recal::registration recal::pipeline
-                     nlohmann_json::nlohmann_json)
+                     recal::sim nlohmann_json::nlohmann_json)
 foreach(_suite cli reliability)
   if(TARGET test_${_suite})
     add_dependencies(test_${_suite} recal)

@@ -489,7 +489,8 @@ Scene read_scene(const std::filesystem::path& file) {
   nlohmann::json json;
   try {
     json = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e400), which is valid JSON syntax.
     throw Error(file.string(), std::string("is not valid JSON: ") + e.what());
   }
   return scene_from_json(json, file.string());

@@ -36,6 +36,7 @@ inline void PrintTo(const BadInputCase& c, std::ostream* os) { *os << c.name; }
 
 std::vector<BadInputCase> info_bad_inputs();
 std::vector<BadInputCase> convert_bad_inputs();
-// register, simulate, recalibrate and monitor add theirs here as they land.
+std::vector<BadInputCase> simulate_bad_inputs();
+// register, recalibrate and monitor add theirs here as they land.
 
 }  // namespace recal::testing

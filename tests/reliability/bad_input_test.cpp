@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 std::vector<BadInputCase> all_bad_inputs() {
   std::vector<BadInputCase> all;
-  for (auto table : {info_bad_inputs, convert_bad_inputs}) {
+  for (auto table : {info_bad_inputs, convert_bad_inputs, simulate_bad_inputs}) {
     for (BadInputCase& c : table()) all.push_back(std::move(c));
   }
   return all;

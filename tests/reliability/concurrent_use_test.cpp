@@ -2,7 +2,8 @@
 // (docs/RELIABILITY.md lists the objects and their contracts). scripts/tsan.sh runs this under ThreadSanitizer.
 //
 // Shared, built once and only read by the threads: a RecordingReader, a Backprojector, a KdTree, a FeatureIndex,
-// the bunny cloud with normals, the RANSAC correspondences and a CalibrationStore. Each thread owns its outputs.
+// the bunny cloud with normals (a registration target), the RANSAC correspondences, a CalibrationStore, and a
+// ReferenceModel with its Recalibrator. Each thread owns its outputs.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -20,10 +21,14 @@
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/io/recording.hpp"
 #include "recal/pipeline/calibration_store.hpp"
+#include "recal/pipeline/recalibrator.hpp"
+#include "recal/pipeline/reference_model.hpp"
 #include "recal/registration/fpfh.hpp"
 #include "recal/registration/fpfh_matching.hpp"
 #include "recal/registration/ransac.hpp"
+#include "recal/registration/registration.hpp"
 #include "recal/search/kd_tree.hpp"
+#include "recal/sim/scenario.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -72,6 +77,7 @@ struct Shared {
   FpfhFeatures bunny_features;
   std::unique_ptr<FeatureIndex> feature_index;
   std::vector<Eigen::Vector3d> source, target;  // 60% true correspondences under a known motion
+  PointCloud moved_bunny;                        // the bunny under a small motion, normals rotated with it
   std::unique_ptr<CalibrationStore> store;
 };
 
@@ -111,6 +117,7 @@ std::unique_ptr<Shared> make_shared_inputs(const fs::path& bunny_file) {
     s->source.push_back(p);
     s->target.push_back(i % 5 < 3 ? Eigen::Vector3d(motion * p) : Eigen::Vector3d(box(rng), box(rng), box(rng)));
   }
+  s->moved_bunny = transformed(s->bunny, make_pose_rpy(0.02, -0.03, 0.05, Eigen::Vector3d(0.004, -0.003, 0.002)));
   s->store = std::make_unique<CalibrationStore>(s->dir / "cell" / "calibration.json");
   s->store->commit(calibration);
   return s;
@@ -185,6 +192,18 @@ Results run_once(const Shared& s, int num_threads) {
   for (int k = 0; k < 16; ++k) r.add("ransac pose", pose.T_target_source.matrix().data()[k]);
   for (std::uint32_t i : pose.inliers) r.add_index(i);
 
+  for (RegistrationMethod method : {RegistrationMethod::kNicp, RegistrationMethod::kGicp}) {
+    RegistrationSettings settings;
+    settings.method = method;
+    settings.max_correspondence_distance_m = 0.02;
+    settings.num_threads = num_threads;
+    const RegistrationResult registered = register_clouds(s.moved_bunny, s.bunny, settings);
+    r.add_index(static_cast<std::uint32_t>(registered.status));
+    r.add_index(static_cast<std::uint32_t>(registered.iterations));
+    for (int k = 0; k < 16; ++k) r.add("registration pose", registered.T_target_source.matrix().data()[k]);
+    for (int k = 0; k < 36; ++k) r.add("registration hessian", registered.hessian.data()[k]);
+  }
+
   const Calibration current = s.store->load();
   for (int k = 0; k < 16; ++k) r.add("stored calibration", current.T_world_camera.matrix().data()[k]);
   const PointCloud read_back = read_point_cloud(s.bunny_file);
@@ -201,6 +220,26 @@ std::string first_difference(const Results& a, const Results& b) {
   return "";
 }
 
+/// Runs `work(t)` on kThreads threads at once; returns each thread's result, or its exception's message in `errors`.
+template <typename Work>
+auto on_threads(const Work& work, std::vector<std::string>& errors) {
+  using Result = decltype(work(0));
+  std::vector<Result> results(kThreads);
+  errors.assign(kThreads, "");
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      try {
+        results[static_cast<std::size_t>(t)] = work(t);
+      } catch (const std::exception& e) {
+        errors[static_cast<std::size_t>(t)] = e.what();
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  return results;
+}
+
 class ConcurrentUse : public ::testing::TestWithParam<int> {};
 
 // Four threads at once, each running everything with `num_threads` OpenMP threads inside, against one serial run.
@@ -212,19 +251,8 @@ TEST_P(ConcurrentUse, FourThreadsOverSharedInputsMatchASerialRun) {
   ASSERT_FALSE(serial.bits.empty());
   ASSERT_TRUE(serial.indices.size() > 100);
 
-  std::vector<Results> results(kThreads);
-  std::vector<std::string> errors(kThreads);
-  std::vector<std::thread> threads;
-  for (int t = 0; t < kThreads; ++t) {
-    threads.emplace_back([&, t] {
-      try {
-        results[static_cast<std::size_t>(t)] = run_once(*shared, inner_threads);
-      } catch (const std::exception& e) {
-        errors[static_cast<std::size_t>(t)] = e.what();
-      }
-    });
-  }
-  for (std::thread& t : threads) t.join();
+  std::vector<std::string> errors;
+  const std::vector<Results> results = on_threads([&](int) { return run_once(*shared, inner_threads); }, errors);
   for (int t = 0; t < kThreads; ++t) {
     SCOPED_TRACE("thread " + std::to_string(t));
     EXPECT_EQ(errors[static_cast<std::size_t>(t)], "");
@@ -237,6 +265,36 @@ INSTANTIATE_TEST_SUITE_P(InnerThreads, ConcurrentUse, ::testing::Values(1, 2),
                          [](const ::testing::TestParamInfo<int>& row) {
                            return "omp" + std::to_string(row.param);
                          });
+
+// The main job on four threads over one shared ReferenceModel and Recalibrator: a simulated camera bump.
+TEST(ConcurrentUse, RecalibrationsOnFourThreadsMatchASerialRun) {
+  const sim::ScenarioResult scenario = sim::make_scenario("camera-bump", "x5", 7);
+  std::vector<Frame> reference_frames;
+  for (const auto& f : scenario.reference.frames) reference_frames.push_back(f.frame);
+  const ReferenceModel reference(scenario.reference.calibration, reference_frames, ReferenceOptions{});
+  const Recalibrator recalibrator(reference);
+  const Frame& current = scenario.current.frames[0].frame;
+  auto summary = [&](int) {
+    const RecalibrationResult r = recalibrator.recalibrate(current);
+    Results out;
+    out.add_index(r.accepted ? 1 : 0);
+    out.add_index(static_cast<std::uint32_t>(r.reason));
+    out.add_index(static_cast<std::uint32_t>(r.fine.iterations));
+    for (int k = 0; k < 16; ++k) out.add("new extrinsic", r.T_world_camera.matrix().data()[k]);
+    for (int k = 0; k < 36; ++k) out.add("pose covariance", r.fine.covariance.data()[k]);
+    return out;
+  };
+  const Results serial = summary(0);
+  EXPECT_EQ(serial.indices[0], 1u) << "the bump should be accepted";
+  std::vector<std::string> errors;
+  const std::vector<Results> results = on_threads(summary, errors);
+  for (int t = 0; t < kThreads; ++t) {
+    SCOPED_TRACE("thread " + std::to_string(t));
+    EXPECT_EQ(errors[static_cast<std::size_t>(t)], "");
+    EXPECT_TRUE(results[static_cast<std::size_t>(t)] == serial)
+        << first_difference(results[static_cast<std::size_t>(t)], serial);
+  }
+}
 
 // Commits from four threads of one process: the store's advisory lock (flock, held per open file description)
 // serialises threads as it does processes, so every calibration ends up current or in the history.
@@ -251,18 +309,13 @@ TEST(ConcurrentUse, CommitsFromFourThreadsAllLand) {
     c.T_world_camera.translation().x() = 100.0 * thread + commit;
     return c;
   };
-  std::vector<std::thread> threads;
-  std::vector<std::string> errors(kThreads);
-  for (int t = 0; t < kThreads; ++t) {
-    threads.emplace_back([&, t] {
-      try {
+  std::vector<std::string> errors;
+  on_threads(
+      [&](int t) {
         for (int c = 0; c < kCommits; ++c) store.commit(marked(t, c));
-      } catch (const std::exception& e) {
-        errors[static_cast<std::size_t>(t)] = e.what();
-      }
-    });
-  }
-  for (std::thread& t : threads) t.join();
+        return 0;
+      },
+      errors);
   for (const std::string& e : errors) EXPECT_EQ(e, "");
 
   std::multiset<double> landed = {store.load().T_world_camera.translation().x()};
