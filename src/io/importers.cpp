@@ -49,23 +49,48 @@ void check_matrix_size(const cv::FileNode& node, const char* name, int max_eleme
   }
 }
 
-// An iai_kinect2 file is one YAML document. OpenCV 4.6's parser loops forever on some malformed later documents
-// (a line starting with a single '-' where it expects the next "---"), so a second document is refused up front.
-void check_single_yaml_document(const std::string& text, const std::string& context) {
-  bool started = false;
-  std::size_t line_start = 0;
+// OpenCV 4.6's YAML parser hangs on some malformed files (after a top-level collection that ends early it skips
+// three bytes, taking them for "---", and loops forever on a '-' it then finds) and misreads others, so the text is
+// first held to the shape FileStorage writes, which every iai_kinect2 file has: printable ASCII; directives and
+// comments; at most one "---" before the content and "..." only at its end; every unindented content line a key.
+void check_yaml_text(const std::string& text, const std::string& context) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 || c > 0x7e) && c != '\n' && c != '\r' && c != '\t') {
+      throw Error(context, "not an OpenCV FileStorage YAML file (byte " + std::to_string(i) +
+                               " is not printable ASCII)");
+    }
+  }
+  bool content = false, ended = false;
+  std::size_t line_start = 0, line_number = 0;
   while (line_start < text.size()) {
     std::size_t end = text.find('\n', line_start);
     if (end == std::string::npos) end = text.size();
-    const std::string_view line(text.data() + line_start, end - line_start);
-    if (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0) {
-      const bool opening = line.rfind("---", 0) == 0 && !started;
-      if (!opening) throw Error(context, "holds more than one YAML document (a line starting with --- or ...)");
-      started = true;
-    } else if (!line.empty() && line[0] != '%' && line[0] != '#') {
-      started = true;  // the document began without a marker
-    }
+    std::string_view line(text.data() + line_start, end - line_start);
     line_start = end + 1;
+    ++line_number;
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
+    if (line.empty() || line[0] == '#') continue;
+    const auto fail = [&](const std::string& what) {
+      throw Error(context, "not an OpenCV FileStorage YAML file (line " + std::to_string(line_number) + ": " + what +
+                               ")");
+    };
+    if (ended) fail("text after the end of the document");
+    if (line.rfind("---", 0) == 0) {
+      if (content) fail("holds more than one YAML document");
+      if (line != "---") fail("text after ---");
+      content = true;
+    } else if (line == "...") {
+      ended = true;
+    } else if (line[0] == '%') {
+      if (content) fail("a directive inside the document");
+    } else if (line[0] == ' ' || line[0] == '\t') {
+      if (!content) fail("indented text before the first key");
+    } else if (std::isalpha(static_cast<unsigned char>(line[0])) || line[0] == '_') {
+      content = true;
+    } else {
+      fail("expected a key at the start of the line");
+    }
   }
 }
 
@@ -149,7 +174,7 @@ ImportResult import_dataset(const fs::path& input, const fs::path& output, const
 Intrinsics read_iai_kinect2_intrinsics(const fs::path& file, std::optional<int> width, std::optional<int> height) {
   const std::string context = file.string();
   const std::string text = read_file_bytes(file);  // names a missing file in recal's words
-  check_single_yaml_document(text, context);
+  check_yaml_text(text, context);
   cv::Mat K, D;
   try {
     cv::FileStorage storage(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);

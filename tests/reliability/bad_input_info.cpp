@@ -271,7 +271,15 @@ std::vector<BadInputCase> info_bad_inputs() {
                 "not a valid OpenCV FileStorage YAML file"),
       info_file("yaml_second_document", "calib_ir.yaml",
                 // Found by fuzz_intrinsics_yaml: OpenCV's parser loops forever on this one.
-                [] { return std::string("%YAML:1.0\n---- ao\n---- a,\n pe\n"); }, "holds more than one YAML document"),
+                [] { return std::string("%YAML:1.0\n---\nao: 1\n---- a,\n pe\n"); },
+                "line 4: holds more than one YAML document"),
+      info_file("yaml_junk_line_ending_the_map", "calib_ir.yaml",
+                // Found by fuzz_intrinsics_yaml: OpenCV's parser loops forever after a top-level map ends early.
+                [] { return std::string("%YAML:1.0\n---- ao\n---- a,\n pe\n"); }, "line 2: text after ---"),
+      info_file("yaml_not_ascii", "calib_ir.yaml",
+                // Found by fuzz_intrinsics_yaml (a hang too): the non-ASCII line ends the top-level map early.
+                [] { return std::string("%YAML:1.0\ncameraMatrix: !!opencv-matrix\n   rows: 6\n\xf5\xd2\xd2-\n"); },
+                "byte 51 is not printable ASCII"),
       info_file("yaml_nan_focal_length", "calib_ir.yaml",
                 [] { return replaced(intrinsics_yaml(), "3.6689999999999998e+02", ".nan"); },
                 "camera matrix has a NaN or infinite entry"),
