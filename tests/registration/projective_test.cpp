@@ -2,6 +2,8 @@
 // (with and without a pyramid schedule).
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "recal/core/error.hpp"
 #include "recal/registration/projective_associator.hpp"
 #include "recal/registration/registration.hpp"
@@ -120,10 +122,30 @@ TEST(ProjectiveRegistration, RecoversTheMotionOfAFramePair) {
   }
 }
 
+TEST(ProjectiveRegistration, TwoThreadsGiveBitwiseTheSameResult) {
+  const FramePair f = frame_pair(2, 0.001);
+  RegistrationSettings one = projective_settings(f.K, RegistrationMethod::kNicp), two = one;
+  two.num_threads = 2;
+  one.kernel = two.kernel = "cauchy";  // the weighted kernel path too
+  one.kernel_scale.adaptive = two.kernel_scale.adaptive = true;
+  const RegistrationResult a = register_clouds(f.source, f.target, one);
+  const RegistrationResult b = register_clouds(f.source, f.target, two);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(0, std::memcmp(a.T_target_source.data(), b.T_target_source.data(), sizeof(double) * 16));
+  EXPECT_EQ(0, std::memcmp(a.hessian.data(), b.hessian.data(), sizeof(double) * 36));
+}
+
 TEST(ProjectiveRegistration, APyramidScheduleConvergesToTheSamePose) {
   const FramePair f = frame_pair(1, 0.001);
   RegistrationSettings s = projective_settings(f.K, RegistrationMethod::kNicp);
-  s.schedule = {ScheduleLevel{2, 0.1, 10, {}}, ScheduleLevel{1, 0.05, 10, {}}, ScheduleLevel{0, 0.02, 10, {}}};
+  auto level = [](int pyramid, double max_distance_m) {
+    ScheduleLevel l;
+    l.pyramid_level = pyramid;
+    l.max_correspondence_distance_m = max_distance_m;
+    l.max_iterations = 10;
+    return l;
+  };
+  s.schedule = {level(2, 0.1), level(1, 0.05), level(0, 0.02)};
   s.keep_trace = true;
   const RegistrationResult r = register_clouds(f.source, f.target, s);
   EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(r.criterion);
