@@ -16,7 +16,7 @@ add_executable(recal-peers ${_peer_sources})
 target_include_directories(recal-peers SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(recal-peers PRIVATE ${PCL_DEFINITIONS}
                            RECAL_SHARED_DATA_DEFAULT="${RECAL_SHARED_DATA_DEFAULT}")
-target_link_libraries(recal-peers PRIVATE recal::core recal::io recal::geometry recal::registration
+target_link_libraries(recal-peers PRIVATE recal::core recal::io recal::geometry recal::registration recal::sim
                       ${PCL_LIBRARIES} Open3D::Open3D TBB::tbb CLI11::CLI11 OpenMP::OpenMP_CXX)
 recal_target_warnings(recal-peers)
 # PCL's templates, instantiated here, trip GCC 12's flow warnings inside Eigen (false positives in system headers).

@@ -101,10 +101,9 @@ PeerCase bunny_motion(const std::filesystem::path& shared_data) {
   return c;
 }
 
-// The camera bump of the work-cell cases: 2 cm, 1.5 cm, 1 cm and about 2.7 degrees.
+// The camera bump of the work-cell cases: 2.7 cm and 2.7 degrees.
 const WorkCellPair& work_cell() {
-  static const WorkCellPair pair = make_work_cell_pair(
-      make_pose_rpy(deg_to_rad(1.5), deg_to_rad(-1.0), deg_to_rad(2.0), Eigen::Vector3d(0.02, -0.015, 0.01)));
+  static const WorkCellPair pair = make_work_cell_pair("tx=0.02,ty=-0.015,tz=0.01,rx_deg=1.5,ry_deg=-1,rz_deg=2");
   return pair;
 }
 
@@ -113,7 +112,7 @@ PeerCase work_cell_voxelized(int voxel_cm) {
   const float voxel_m = static_cast<float>(voxel_cm) * 0.01f;
   PeerCase c;
   c.name = "workcell_" + std::to_string(voxel_cm) + "cm";
-  c.description = "synthetic Kinect v2 work-cell pair, " + std::to_string(voxel_cm) + " cm voxel grid";
+  c.description = "simulated Kinect v2 work-cell pair, " + std::to_string(voxel_cm) + " cm voxel grid";
   c.source = with_knn_normals(voxel_grid(pair.moved, voxel_m), Eigen::Vector3f::Zero());
   c.target = with_knn_normals(voxel_grid(pair.reference, voxel_m), Eigen::Vector3f::Zero());
   c.truth_T_target_source = pair.T_reference_moved;
@@ -128,7 +127,7 @@ PeerCase work_cell_full() {
   const WorkCellPair& pair = work_cell();
   PeerCase c;
   c.name = "workcell_full";
-  c.description = "synthetic Kinect v2 work-cell pair, full 512x424 frames";
+  c.description = "simulated Kinect v2 work-cell pair, full 512x424 frames";
   // Organized frames: 5 x 5 pixel-window PCA (recal's fast path for frames), skipping depth jumps over 5 cm.
   NormalOptions options;
   PointCloud source = pair.moved, target = pair.reference;

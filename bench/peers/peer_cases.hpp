@@ -6,8 +6,8 @@
 //   bun0_bun4        PCL's bunny scans bun0 -> bun4 (397 / 361 points), ground truth from PCL's tests
 //                    (../shared/data/pcl_bunny/SOURCE.md), from the identity (a 34 degree rotation away)
 //   bunny_motion     bunny.pcd (397 points) against itself moved by a known motion (15 degrees, 3 cm)
-//   workcell_<N>cm   the synthetic Kinect v2 work-cell pair (work_cell_pair.hpp), both frames voxelized at N cm
-//   workcell_full    the same pair at full resolution (~217k points per frame), also as organized frames
+//   workcell_<N>cm   the simulated Kinect v2 work-cell pair (work_cell_pair.hpp), both frames voxelized at N cm
+//   workcell_full    the same pair at full resolution (512 x 424 frames), also as organized frames
 
 #include <filesystem>
 #include <string>

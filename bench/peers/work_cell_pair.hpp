@@ -1,16 +1,14 @@
 #pragma once
-// A synthetic Kinect v2 frame pair of a work cell, for the peer comparison: the same static scene seen by a camera
-// before and after a bump. Each frame is ray-cast through Intrinsics::kinect_v2() (with its lens distortion) into
-// a 16-bit depth image (1 mm units, Gaussian noise of 0.1 % of the depth, a few dropped pixels) and backprojected
-// with recal's Backprojector, so the clouds carry the sensor's quantisation and noise, not exact surface points.
+// The Kinect v2 frame pair of the peer comparison: recal's simulator (include/recal/sim) renders its filled-bench
+// work cell before and after a camera bump, with the Kinect v2 sensor model (axial noise after Fankhauser et al.
+// 2015, mixed pixels at depth edges, invalid returns, 1 mm quantisation) through Intrinsics::kinect_v2() and its
+// lens distortion; recal's Backprojector turns each depth image into an organized 512 x 424 cloud.
 //
-// Scene (world frame, z up, bench top at z = 0): a 1.6 m x 0.8 m bench with five boxes turned about z by different
-// angles, the floor 0.9 m below and a back wall. Every pixel sees a surface, so a frame has ~217k points.
-//
-// Frames: both clouds are in their own camera frame. truth = T_reference_moved maps the moved camera's cloud
-// (registration source) into the reference camera's frame (registration target).
+// Frames: both clouds are in their own camera frame. T_reference_moved maps the bumped camera's cloud (registration
+// source) into the reference camera's frame (registration target): the simulator's ground truth.
 
 #include <Eigen/Geometry>
+#include <string>
 
 #include "recal/core/calibration.hpp"
 #include "recal/core/point_cloud.hpp"
@@ -18,14 +16,14 @@
 namespace recal::peers {
 
 struct WorkCellPair {
-  Calibration calibration;            ///< kinect_v2 intrinsics, 1 mm depth units, T_world_camera of the reference
-  PointCloud reference;               ///< organized 512 x 424, camera frame of the reference view [m]
-  PointCloud moved;                   ///< organized 512 x 424, camera frame of the bumped view [m]
+  Calibration calibration;  ///< the reference recording's: kinect_v2 intrinsics, 1 mm depth units, T_world_camera
+  PointCloud reference;     ///< organized, camera frame of the reference view [m]
+  PointCloud moved;         ///< organized, camera frame of the bumped view [m]
   Eigen::Isometry3d T_reference_moved = Eigen::Isometry3d::Identity();  ///< ground truth
 };
 
-/// The pair for a bump of `bump` (T_reference_moved: the bumped camera's pose in the reference camera's frame).
-/// Deterministic for a seed.
-WorkCellPair make_work_cell_pair(const Eigen::Isometry3d& bump, unsigned seed = 11);
+/// The simulator's camera-bump scenario with `motion` (its syntax: "tx=0.02,ty=-0.015,rz_deg=2", translation in
+/// room axes [m], rotation vector in degrees about the camera centre). Deterministic for a seed.
+WorkCellPair make_work_cell_pair(const std::string& motion, unsigned seed = 1);
 
 }  // namespace recal::peers
