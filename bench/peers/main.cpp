@@ -120,7 +120,19 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--csv", csv_path, "write every row as CSV here");
   app.add_option("--markdown", markdown_path, "write the tables as markdown here");
+  std::string report_path;
+  app.add_option("--report", report_path, "run nothing: print the tables of a CSV this program wrote (and write "
+                                          "--markdown)");
   CLI11_PARSE(app, argc, argv);
+  if (!report_path.empty()) {
+    const std::vector<ResultRow> rows = read_csv(report_path);
+    write_tables(std::cout, rows, false);
+    if (!markdown_path.empty()) {
+      std::ofstream out(markdown_path);
+      write_tables(out, rows, true);
+    }
+    return 0;
+  }
 
   // One thread everywhere: OpenMP (Open3D, and recal's num_threads = 1 anyway) and TBB (linked by Open3D).
   omp_set_num_threads(1);
