@@ -122,11 +122,12 @@ int run(int argc, char** argv) {
   app.add_option("--markdown", markdown_path, "write the tables as markdown here");
   std::string report_path;
   app.add_option("--report", report_path, "run nothing: print the tables of a CSV this program wrote (and write "
-                                          "--markdown)");
+                                          "--csv / --markdown from it)");
   CLI11_PARSE(app, argc, argv);
   if (!report_path.empty()) {
     const std::vector<ResultRow> rows = read_csv(report_path);
     write_tables(std::cout, rows, false);
+    if (!csv_path.empty()) write_csv(csv_path, rows);
     if (!markdown_path.empty()) {
       std::ofstream out(markdown_path);
       write_tables(out, rows, true);
