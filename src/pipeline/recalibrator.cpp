@@ -62,11 +62,15 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
   s.min_correspondences = 500;
   s.num_threads = options.num_threads;
   s.max_correspondence_distance_m = 0.01;
-  s.schedule = {
-      ScheduleLevel{2, 0.10, 30, std::nullopt},
-      ScheduleLevel{1, 0.03, 15, std::nullopt},
-      ScheduleLevel{0, 0.01, 8, std::nullopt},
+  // Named fields: ScheduleLevel gains members over time, and positional initialisation would shift silently.
+  auto level = [](int pyramid_level, double gate_m, int iterations) {
+    ScheduleLevel l;
+    l.pyramid_level = pyramid_level;
+    l.max_correspondence_distance_m = gate_m;
+    l.max_iterations = iterations;
+    return l;
   };
+  s.schedule = {level(2, 0.10, 30), level(1, 0.03, 15), level(0, 0.01, 8)};
   return s;
 }
 
@@ -195,10 +199,16 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
       }
       if (bench_moved) {
         result.mode = MotionMode::kBenchMoved;
-        // The whole-frame keypoints may have locked onto the static room: estimate from the bench's own.
+        // The whole-frame keypoints may have locked onto the static room: estimate from the bench's own, and
+        // keep the whole-frame estimate if the bench alone has too few.
         if (result.coarse_source == CoarseSource::kKeypoints) {
           const auto again = Clock::now();
-          coarse_from_keypoints(true);
+          const int whole_frame_inliers = result.keypoint_inliers;
+          coarse_from_keypoints(true);  // leaves `initial` as it was when it fails
+          if (result.keypoint_status != KeypointRegistrationStatus::kSuccess) {
+            result.keypoint_status = KeypointRegistrationStatus::kSuccess;
+            result.keypoint_inliers = whole_frame_inliers;
+          }
           result.timings.coarse_ms += ms_since(again);
         }
       }
