@@ -41,15 +41,21 @@ const FramePair& frame_pair() {
   return pair;
 }
 
-// One loop iteration with the given pieces, at a pose near the solution.
+// One loop iteration with the given pieces, at a pose near the solution. `swing` != identity: successive iterations
+// alternate between the pose and the pose moved by `swing`, as a run does between its last iterations (kd-tree
+// association reuses the previous search where the move allows; at one fixed pose it would reuse everything).
 void time_iterations(benchmark::State& state, const RegistrationProblem& problem, const Associator& associator,
-                     const ResidualModel& model, int threads) {
-  const Eigen::Isometry3d T = problem.to_centred(frame_pair().truth);
+                     const ResidualModel& model, int threads,
+                     const Eigen::Isometry3d& swing = Eigen::Isometry3d::Identity()) {
+  const Eigen::Isometry3d poses[2] = {problem.to_centred(frame_pair().truth),
+                                      problem.to_centred(frame_pair().truth * swing)};
   Correspondences pairs;
   LinearSystem system;
   const std::vector<double> no_weights;
   Eigen::Isometry3d next;
+  std::size_t k = 0;
   for (auto _ : state) {
+    const Eigen::Isometry3d& T = poses[k++ % 2];
     associator.associate(T, threads, pairs);
     model.linearise(problem, T, pairs, no_weights, threads, system);
     model.update(problem, T, system, pairs, no_weights, threads, next);
@@ -110,7 +116,10 @@ void BM_ProjectiveLoop(benchmark::State& state) {
 }
 BENCHMARK(BM_ProjectiveLoop)->Arg(0)->Arg(1)->ArgName("tukey")->Unit(benchmark::kMillisecond);
 
-// kd-tree association with `Model` on the pair as unorganized clouds.
+// kd-tree association with `Model` on the pair as unorganized clouds. Arguments: threads, swing [micrometres]
+// between successive iterations (with a rotation of 1.25e-5 degrees per micrometre): 5000 (5 mm, 0.06 degrees)
+// leaves nothing to reuse, every element searches the tree; 40 (0.0005 degrees) is the 2-cycle seen near the optimum
+// of point-to-plane runs, where the reuse test holds for most elements.
 template <class Model>
 void BM_KdTree(benchmark::State& state) {
   const FramePair& f = frame_pair();
@@ -118,13 +127,19 @@ void BM_KdTree(benchmark::State& state) {
   const Model model;
   const RegistrationProblem problem(source, target, model.attributes());
   const KdTreeAssociator associator(problem, {0.05, false});
-  time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
+  const double swing_m = static_cast<double>(state.range(1)) * 1e-6;
+  const Eigen::Isometry3d swing = make_pose(Eigen::Vector3d(1, -2, 1).normalized(), deg_to_rad(swing_m * 12.5),
+                                            Eigen::Vector3d(1, 1, 1).normalized() * swing_m);
+  time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)), swing);
 }
-BENCHMARK(BM_KdTree<PointToPlaneModel>)->Name("BM_KdTreePointToPlane")->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_KdTree<PointToPlaneModel>)->Name("BM_KdTreePointToPlane")->Arg(2)->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(BM_KdTree<PlaneToPlaneModel>)->Name("BM_KdTreeGicp")->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_KdTree<PlaneToPlaneModel>)->Name("BM_KdTreeGicp")->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KdTree<PointToPlaneModel>)->Name("BM_KdTreePointToPlane")->ArgNames({"threads", "swing_um"})
+    ->Args({1, 5000})->Args({1, 40})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KdTree<PointToPlaneModel>)->Name("BM_KdTreePointToPlane")->ArgNames({"threads", "swing_um"})
+    ->Args({2, 5000})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KdTree<PlaneToPlaneModel>)->Name("BM_KdTreeGicp")->ArgNames({"threads", "swing_um"})
+    ->Args({1, 5000})->Args({1, 40})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KdTree<PlaneToPlaneModel>)->Name("BM_KdTreeGicp")->ArgNames({"threads", "swing_um"})
+    ->Args({2, 5000})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Whole registrations, and the process's peak resident memory after them.
 void time_registrations(benchmark::State& state, const PointCloud& source, const PointCloud& target,

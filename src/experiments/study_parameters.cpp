@@ -22,8 +22,11 @@ RegistrationSettings study_settings(RegistrationMethod method, double squared_tr
   s.criteria.absolute_mse_m2.reset();
   s.criteria.relative_mse.reset();
   s.criteria.max_similar_iterations.reset();
+  s.criteria.cycle_iterations.reset();
   s.criteria.max_translation_from_initial_m.reset();
   s.criteria.max_rotation_from_initial_deg.reset();
+  s.ndt.divergence_extent_fraction.reset();  // PCL's NDT has no divergence guard
+  s.ndt.divergence_rotation_deg.reset();
   s.num_threads = 1;
   return s;
 }

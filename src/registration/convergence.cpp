@@ -36,6 +36,8 @@ void ConvergenceCriteria::validate() const {
   check(!max_similar_iterations || *max_similar_iterations >= 1, "max_similar_iterations must be at least 1");
   check(similar_mse_relative >= 0, "similar_mse_relative must not be negative");
   check(!relative_mse || *relative_mse >= 0, "relative_mse must not be negative");
+  check(!cycle_iterations || *cycle_iterations >= 1, "cycle_iterations must be at least 1");
+  check(cycle_max_step_m >= 0 && cycle_max_step_deg >= 0, "cycle_max_step_m and cycle_max_step_deg must not be negative");
 }
 
 ConvergenceMonitor::ConvergenceMonitor(const ConvergenceCriteria& criteria, const Eigen::Isometry3d& initial_centred)
@@ -78,8 +80,25 @@ StopCriterion ConvergenceMonitor::check(int iteration, const Eigen::Isometry3d& 
     if (best_mse_ < 0 || mse_m2 < best_mse_) best_mse_ = mse_m2;
   }
 
+  if (criteria_.cycle_iterations && (criteria_.translation_epsilon_m || criteria_.rotation_epsilon_deg)) {
+    cycle_run_ = returned_after_two(before, after) ? cycle_run_ + 1 : 0;
+    two_before_ = before;
+    if (cycle_run_ >= *criteria_.cycle_iterations) return StopCriterion::kMaxSimilarIterations;
+  }
+
   if (iteration >= criteria_.max_iterations) return StopCriterion::kMaxIterations;
   return StopCriterion::kNone;
+}
+
+bool ConvergenceMonitor::returned_after_two(const Eigen::Isometry3d& before, const Eigen::Isometry3d& after) const {
+  if (!two_before_) return false;
+  const bool back_translation = !criteria_.translation_epsilon_m ||
+                                translation_distance_m(after, *two_before_) < *criteria_.translation_epsilon_m;
+  const bool back_rotation = !criteria_.rotation_epsilon_deg || rad_to_deg(rotation_distance_rad(after, *two_before_)) <
+                                                                     *criteria_.rotation_epsilon_deg;
+  const bool narrow = translation_distance_m(after, before) <= criteria_.cycle_max_step_m &&
+                      rad_to_deg(rotation_distance_rad(after, before)) <= criteria_.cycle_max_step_deg;
+  return back_translation && back_rotation && narrow;
 }
 
 }  // namespace recal

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "recal/core/error.hpp"
@@ -47,6 +48,9 @@ void RegistrationSettings::validate() const {
   check(projective_window_radius_px >= 0, "projective_window_radius_px must not be negative");
   check(!mutual || association == AssociationKind::kKdTree, "mutual matching needs kd-tree association");
   check(plane_epsilon > 0 && plane_epsilon <= 1, "plane_epsilon must be in (0, 1]");
+  check(!ndt.divergence_extent_fraction || *ndt.divergence_extent_fraction > 0,
+        "ndt.divergence_extent_fraction must be positive");
+  check(!ndt.divergence_rotation_deg || *ndt.divergence_rotation_deg > 0, "ndt.divergence_rotation_deg must be positive");
   for (const ScheduleLevel& level : schedule) {
     check(level.pyramid_level >= 0 && level.pyramid_level <= 6, "pyramid_level must be in [0, 6]");
     check(!level.max_correspondence_distance_m || *level.max_correspondence_distance_m > 0,
@@ -193,6 +197,44 @@ LevelPieces make_level_pieces(const RegistrationSettings& settings, const Schedu
   return pieces;
 }
 
+// Diagonal of the bounding box of the usable elements [m]; a cloud with fewer than two distinct points gives the
+// smallest positive bound, so the guard still stops a run that moves at all.
+double extent_m(const RegistrationCloud& cloud) {
+  Eigen::Array3d low = Eigen::Array3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Array3d high = -low;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.usable(i)) continue;
+    const Eigen::Array3d p = cloud.point(i).array();
+    low = low.min(p);
+    high = high.max(p);
+  }
+  const double diagonal = (high - low).matrix().norm();
+  return std::isfinite(diagonal) && diagonal > 0 ? diagonal : std::numeric_limits<double>::min();
+}
+
+// NdtOptions' default divergence guard, on the level's final estimate: NDT's Newton steps can swing far from the
+// guess and come back (39 degrees after two iterations on the 397-point bunny with 5 cm cells, which then converges
+// to the truth), so a bound checked at every step, as the criteria's is, would stop runs that end right.
+void apply_ndt_divergence_bound(const RegistrationSettings& settings, const RegistrationProblem& problem,
+                                const Eigen::Isometry3d& level_initial, RegistrationResult& result) {
+  const ConvergenceCriteria& c = settings.criteria;
+  if (c.max_translation_from_initial_m || c.max_rotation_from_initial_deg) return;  // the user's bound rules
+  if (result.status == RegistrationStatus::kDiverged ||
+      result.status == RegistrationStatus::kTooFewCorrespondences) {
+    return;
+  }
+  const NdtOptions& ndt = settings.ndt;
+  // Rotation is frame-independent; the translation is that of the source centroid, as the criteria measure it.
+  const double rotated_deg = rad_to_deg(rotation_distance_rad(result.T_target_source, level_initial));
+  const Eigen::Vector3d centroid = problem.source().centre;
+  const double moved_m = (result.T_target_source * centroid - level_initial * centroid).norm();
+  if ((ndt.divergence_rotation_deg && rotated_deg > *ndt.divergence_rotation_deg) ||
+      (ndt.divergence_extent_fraction && moved_m > *ndt.divergence_extent_fraction * extent_m(problem.source()))) {
+    result.status = RegistrationStatus::kDiverged;
+    result.criterion = StopCriterion::kAbsoluteTransformation;
+  }
+}
+
 // The cloud a level works on: subsampled (pyramid), downsampled (voxel) and with normals estimated as needed.
 // Returns `input` itself when nothing had to change, else `storage`.
 // An unorganized source is used whole on pyramid levels (only the target's grid is needed).
@@ -255,6 +297,7 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
     loop.keep_trace = settings.keep_trace;
     loop.level = static_cast<int>(k);
     result = run_registration_loop(problem, pieces.view(settings.kernel_scale), T, loop);
+    if (settings.method == RegistrationMethod::kNdt) apply_ndt_divergence_bound(settings, problem, T, result);
     iterations += result.iterations;
     trace.insert(trace.end(), result.trace.begin(), result.trace.end());
     T = result.T_target_source;

@@ -101,6 +101,38 @@ class NearestCollector {
   bool found_ = false;
 };
 
+// The closest two within a bound: as NearestCollector for the closest (the same traversal keeps the same point on
+// ties), plus the runner-up's distance.
+class TwoNearestCollector {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+  explicit TwoNearestCollector(float max_distance_sq)
+      : best_(std::nextafter(max_distance_sq, std::numeric_limits<float>::infinity())), second_(best_) {}
+  std::size_t size() const { return found_ ? 1 : 0; }
+  bool full() const { return true; }
+  bool addPoint(float distance_sq, std::uint32_t index) {
+    if (distance_sq < best_) {
+      second_ = best_;
+      best_ = distance_sq;
+      index_ = index;
+      found_ = true;
+    } else if (distance_sq < second_) {
+      second_ = distance_sq;
+    }
+    return true;
+  }
+  float worstDist() const { return second_; }
+  Neighbor result() const { return {index_, best_}; }
+  float second() const { return second_; }
+
+ private:
+  float best_;
+  float second_;
+  std::uint32_t index_ = 0;
+  bool found_ = false;
+};
+
 }  // namespace
 
 struct KdTree::Impl {
@@ -156,6 +188,19 @@ bool KdTree::nearest(const Eigen::Vector3f& query, Neighbor& out, float max_dist
   if (collector.size() == 0) return false;
   out = collector.result();
   out.index = impl_->original_index[out.index];
+  return true;
+}
+
+bool KdTree::nearest_two(const Eigen::Vector3f& query, Neighbor& out, float& second_distance_sq,
+                         float max_distance_sq) const {
+  if (!impl_->index) return false;
+  if (!(max_distance_sq >= 0)) return false;
+  TwoNearestCollector collector(max_distance_sq);
+  impl_->index->findNeighbors(collector, query.data(), nanoflann::SearchParams());
+  if (collector.size() == 0) return false;
+  out = collector.result();
+  out.index = impl_->original_index[out.index];
+  second_distance_sq = std::min(collector.second(), max_distance_sq);
   return true;
 }
 

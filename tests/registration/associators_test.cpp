@@ -60,6 +60,35 @@ TEST(KdTreeAssociator, MatchesBruteForceNearestNeighbours) {
   }
 }
 
+TEST(KdTreeAssociator, ReusingTheLastSearchChangesNoPair) {
+  // A sequence of poses as a registration walks it: large steps, micrometre steps, a 2-cycle, a jump back. At every
+  // pose the associator that remembers its previous searches must return, bit for bit, what a new one returns.
+  const PointCloud source = random_cloud(3000, 3, 0.5f), target = random_cloud(3000, 4, 0.5f);
+  const RegistrationProblem problem(source, target, ProblemAttributes{});
+  std::vector<Eigen::Isometry3d> poses;
+  for (int k = 0; k < 12; ++k) {
+    const double s = k < 4 ? 1e-2 / (k + 1) : (k % 2 ? 2e-5 : 1e-6);  // then a swing between two close poses
+    poses.push_back(problem.to_centred(make_pose_rpy(0.1 + s, -s, 0.2, Eigen::Vector3d(0.02 + s, 0, 3 * s))));
+  }
+  poses.push_back(poses.front());
+  for (bool mutual : {false, true}) {
+    for (int threads : {1, 2}) {
+      const KdTreeAssociator remembering(problem, {0.05, mutual});
+      std::size_t matched = 0;
+      for (const Eigen::Isometry3d& T : poses) {
+        Correspondences reused, fresh;
+        remembering.associate(T, threads, reused);
+        const KdTreeAssociator new_one(problem, {0.05, mutual});
+        new_one.associate(T, 1, fresh);
+        ASSERT_EQ(reused.target, fresh.target);
+        ASSERT_EQ(reused.distance_sq, fresh.distance_sq);
+        matched += fresh.count_matched();
+      }
+      EXPECT_GT(matched, 1000u);
+    }
+  }
+}
+
 TEST(NdtVoxelMap, CellsHoldTheMeanAndCovarianceOfTheirPoints) {
   // 100 points in one cell (conditioned covariance), 3 in another (too few for a Gaussian).
   std::mt19937 rng(3);

@@ -118,5 +118,43 @@ TEST(BunnyRegistration, Bun0OntoBun4MatchesPclsGroundTruth) {
   }
 }
 
+TEST(BunnyRegistration, NdtThatWalksOffTheSparseBunnyReportsDiverged) {
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  const PointCloud bunny = read_point_cloud(file);
+  // 15 degrees and 3 cm from the identity start. With 3 or 8 cm cells the 397-point bunny leaves few cells with the
+  // points a Gaussian needs, and NDT's score keeps rising while the estimate turns away (38 and 56 degrees from the
+  // guess, 4-6 cm off at the origin, when nothing stops it).
+  const Eigen::Isometry3d motion =
+      make_pose(Eigen::Vector3d(1, 2, -1).normalized(), deg_to_rad(15.0), Eigen::Vector3d(0.02, -0.015, 0.015));
+  const PointCloud moved = transformed(bunny, motion.inverse());
+  for (double cell_m : {0.03, 0.08}) {
+    RegistrationSettings s = bunny_settings(RegistrationMethod::kNdt);
+    s.ndt.resolution_m = cell_m;
+    s.ndt.min_points_per_voxel = 6;
+    s.criteria.max_iterations = 30;
+    const RegistrationResult guarded = register_clouds(moved, bunny, s);
+    EXPECT_EQ(guarded.status, RegistrationStatus::kDiverged) << cell_m;
+    EXPECT_EQ(guarded.criterion, StopCriterion::kAbsoluteTransformation) << cell_m;
+    EXPECT_FALSE(guarded.ok()) << cell_m;
+    // Without the default bound the same run ends with a status that claims success (or degeneracy) far off.
+    s.ndt.divergence_rotation_deg.reset();
+    s.ndt.divergence_extent_fraction.reset();
+    const RegistrationResult unguarded = register_clouds(moved, bunny, s);
+    EXPECT_NE(unguarded.status, RegistrationStatus::kDiverged) << cell_m;
+    EXPECT_GT(rad_to_deg(rotation_distance_rad(unguarded.T_target_source, motion)), 30.0) << cell_m;
+  }
+  // The bound is a default: with 5 cm cells (cells hold enough points) the same start converges to the truth, and a
+  // bound the criteria set replaces it.
+  RegistrationSettings s = bunny_settings(RegistrationMethod::kNdt);
+  s.ndt.min_points_per_voxel = 6;
+  s.criteria.max_iterations = 30;
+  const RegistrationResult good = register_clouds(moved, bunny, s);
+
+  EXPECT_EQ(good.status, RegistrationStatus::kConverged);
+  EXPECT_LT(translation_distance_m(good.T_target_source, motion), 3e-3);
+  s.criteria.max_rotation_from_initial_deg = 5.0;
+  EXPECT_EQ(register_clouds(moved, bunny, s).status, RegistrationStatus::kDiverged);
+}
+
 }  // namespace
 }  // namespace recal

@@ -85,12 +85,51 @@ TEST(Convergence, MaxSimilarIterationsCatchesOscillation) {
   EXPECT_EQ(m.check(5, shifted(0.4), shifted(0.5), mse[4]), StopCriterion::kMaxSimilarIterations);
 }
 
+TEST(Convergence, ANarrowTwoCycleEndsAsConvergedOscillation) {
+  // The pairs alternate between two sets near the optimum: the estimate swings between two poses 40 micrometres and
+  // 0.0005 degrees apart, every update above the relative transformation epsilons (1e-5 m, 1e-3 deg by default).
+  const ConvergenceCriteria defaults;
+  ConvergenceMonitor m(defaults, Eigen::Isometry3d::Identity());
+  const Eigen::Isometry3d a = shifted(0.01, 0.0);
+  const Eigen::Isometry3d b = shifted(0.01004, 0.0005);
+  EXPECT_EQ(m.check(1, Eigen::Isometry3d::Identity(), a, 1.0), StopCriterion::kNone);
+  EXPECT_EQ(m.check(2, a, b, 0.5), StopCriterion::kNone);
+  EXPECT_EQ(m.check(3, b, a, 0.5), StopCriterion::kNone);  // back where it was two iterations before: once
+  EXPECT_EQ(m.check(4, a, b, 0.5), StopCriterion::kMaxSimilarIterations);  // twice in a row
+  // A drift that keeps going in one direction never returns and is not a cycle.
+  ConvergenceMonitor drift(defaults, Eigen::Isometry3d::Identity());
+  for (int k = 1; k <= 10; ++k) {
+    EXPECT_EQ(drift.check(k, shifted(4e-5 * (k - 1)), shifted(4e-5 * k), 0.5), StopCriterion::kNone) << k;
+  }
+}
+
+TEST(Convergence, AWideSwingOrSwitchedOffCycleTestRunsOn) {
+  ConvergenceCriteria c;
+  c.max_iterations = 8;
+  ConvergenceMonitor wide(c, Eigen::Isometry3d::Identity());  // 2 cm apart: no optimum, the swing is the error
+  ConvergenceCriteria off = c;
+  off.cycle_iterations.reset();
+  ConvergenceMonitor switched_off(off, Eigen::Isometry3d::Identity());
+  ConvergenceCriteria no_epsilons = only_max_iterations(8);  // the fixed-budget setting: every test off
+  ConvergenceMonitor fixed_budget(no_epsilons, Eigen::Isometry3d::Identity());
+  const Eigen::Isometry3d a = shifted(0.01), b = shifted(0.03), c1 = shifted(0.01), c2 = shifted(0.01004, 0.0005);
+  for (int k = 1; k <= 8; ++k) {
+    const StopCriterion expected = k == 8 ? StopCriterion::kMaxIterations : StopCriterion::kNone;
+    EXPECT_EQ(wide.check(k, k % 2 ? a : b, k % 2 ? b : a, 0.5), expected) << k;
+    EXPECT_EQ(switched_off.check(k, k % 2 ? c1 : c2, k % 2 ? c2 : c1, 0.5), expected) << k;
+    EXPECT_EQ(fixed_budget.check(k, k % 2 ? c1 : c2, k % 2 ? c2 : c1, 0.5), expected) << k;
+  }
+}
+
 TEST(Convergence, RejectsSettingsThatCannotWork) {
   ConvergenceCriteria c;
   c.max_iterations = 0;
   EXPECT_THROW(c.validate(), Error);
   c = ConvergenceCriteria{};
   c.max_translation_from_initial_m = -1;
+  EXPECT_THROW(c.validate(), Error);
+  c = ConvergenceCriteria{};
+  c.cycle_iterations = 0;
   EXPECT_THROW(c.validate(), Error);
 }
 
@@ -187,6 +226,25 @@ TEST(RegistrationLoop, OscillationStopsWithTheSimilarIterationsCriterion) {
   EXPECT_EQ(unbounded.criterion, StopCriterion::kMaxIterations);
   EXPECT_EQ(unbounded.status, RegistrationStatus::kMaxIterations);
   EXPECT_EQ(unbounded.iterations, 20);
+}
+
+TEST(RegistrationLoop, ANarrowTwoCycleStopsAsConvergedWithTheDefaultCriteria) {
+  const PointToPlaneModel attributes_of;
+  const RegistrationProblem problem(work_cell().source, work_cell().target, attributes_of.attributes());
+  const KdTreeAssociator associator(problem, {0.2, false});
+  const Eigen::Isometry3d a = problem.to_centred(work_cell().truth);
+  const Eigen::Isometry3d b = problem.to_centred(work_cell().truth * shifted(4e-5, 5e-4));
+  const SwingingModel model(a, b);
+  RegistrationPieces pieces;
+  pieces.associator = &associator;
+  pieces.model = &model;
+  LoopSettings settings;  // default criteria: no similar-iterations count, relative epsilons 1e-5 m / 1e-3 deg
+  settings.criteria.max_iterations = 30;
+  const RegistrationResult r = run_registration_loop(problem, pieces, problem.from_centred(a), settings);
+  EXPECT_EQ(r.status, RegistrationStatus::kConverged);
+  EXPECT_EQ(r.criterion, StopCriterion::kMaxSimilarIterations);
+  EXPECT_EQ(r.iterations, 3);  // a -> b -> a -> b: back where it was two iterations before, twice in a row
+  EXPECT_LT(translation_distance_m(r.T_target_source, work_cell().truth), 1e-4);
 }
 
 TEST(RegistrationLoop, RefusesMissingPieces) {

@@ -90,6 +90,30 @@ TEST(KdTree, NearestWithinBoundMatchesBruteForce) {
   EXPECT_FALSE(one.nearest({0, 0, 0}, n, std::nextafter(0.25f, 0.0f)));
 }
 
+TEST(KdTree, NearestTwoFindsTheNearestAndTheRunnerUpsDistance) {
+  const auto points = random_points(3000, 16);
+  const KdTree tree(points);
+  for (const float bound : {0.05f, 0.2f}) {
+    const float bound_sq = bound * bound;
+    for (const auto& q : random_points(300, 17)) {
+      const std::vector<Neighbor> expected = brute_force_knn(points, q, 2);
+      Neighbor n, single;
+      float second_sq = -1;
+      const bool found = tree.nearest_two(q, n, second_sq, bound_sq);
+      ASSERT_EQ(found, tree.nearest(q, single, bound_sq));
+      if (!found) {
+        EXPECT_EQ(second_sq, -1.0f);  // untouched
+        continue;
+      }
+      EXPECT_EQ(n.index, single.index);  // the same point nearest() returns
+      EXPECT_EQ(n.distance_sq, single.distance_sq);
+      EXPECT_EQ(n.index, expected[0].index);
+      // The runner-up's distance, or the bound when it lies beyond.
+      EXPECT_FLOAT_EQ(second_sq, std::min(expected[1].distance_sq, bound_sq));
+    }
+  }
+}
+
 TEST(KdTree, NearestHonoursMaxDistance) {
   const auto points = random_points(1000, 3);
   const KdTree tree(points);

@@ -48,6 +48,16 @@ struct ConvergenceCriteria {
   /// more than similar_mse_relative (relative). Catches an estimate oscillating around a minimum.
   std::optional<int> max_similar_iterations;
   double similar_mse_relative = 1e-3;
+  /// Two-cycle, the other face of an oscillation (reported as kMaxSimilarIterations, status converged): near the
+  /// optimum nearest-neighbour pairs can alternate between two sets, so the estimate alternates between two poses
+  /// and every update has the same, non-vanishing size; the relative transformation test then never holds. This
+  /// criterion holds once, cycle_iterations times in a row, the estimate came back to within the relative
+  /// transformation epsilons (translation_epsilon_m, rotation_epsilon_deg) of where it was two iterations before
+  /// while the two poses it alternates between are at most cycle_max_step_m and cycle_max_step_deg apart (a wide
+  /// swing is no optimum). Off when unset or when both relative epsilons are unset.
+  std::optional<int> cycle_iterations = 2;
+  double cycle_max_step_m = 1e-3;
+  double cycle_max_step_deg = 0.1;
   /// Relative MSE: converged once |MSE_k - MSE_k-1| <= this x MSE_k-1.
   std::optional<double> relative_mse;
 
@@ -65,11 +75,16 @@ class ConvergenceMonitor {
   StopCriterion check(int iteration, const Eigen::Isometry3d& before, const Eigen::Isometry3d& after, double mse_m2);
 
  private:
+  // True when the estimate returned close to where it was two iterations before, with a narrow swing.
+  bool returned_after_two(const Eigen::Isometry3d& before, const Eigen::Isometry3d& after) const;
+
   ConvergenceCriteria criteria_;
   Eigen::Isometry3d initial_;
   double previous_mse_ = -1;
   double best_mse_ = -1;
   int similar_run_ = 0;
+  std::optional<Eigen::Isometry3d> two_before_;  // the estimate before `before`, once there was one
+  int cycle_run_ = 0;
 };
 
 }  // namespace recal

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "recal/registration/associator.hpp"
@@ -35,6 +36,15 @@ struct NdtOptions {
   /// its own cell only. Points near a cell border then see the surface on the other side, which widens the basin of
   /// convergence much as Magnusson's overlapping grids do (2009, sec. 6.3.2), at 27 lookups per point.
   bool search_neighbours = true;
+  /// Default divergence guard (register_clouds): when the convergence criteria set no bound of their own
+  /// (max_translation_from_initial_m and max_rotation_from_initial_deg both unset), a level stops as `diverged` once
+  /// its estimate rotated more than divergence_rotation_deg away from the level's initial guess or moved the source
+  /// centroid farther from it than divergence_extent_fraction x the source's extent (the diagonal of its bounding
+  /// box). NDT has no correspondence gate: on sparse clouds, whose cells hold few points, the score can keep rising
+  /// while the estimate turns away from the surface (the 397-point bunny, 15 degrees from the truth, ends 38-56
+  /// degrees from its guess with 3 and 8 cm cells), and such a pose is no refinement of the guess. Unset: no bound.
+  std::optional<double> divergence_rotation_deg = 30.0;
+  std::optional<double> divergence_extent_fraction = 0.5;
 };
 
 /// The d1, d2 constants above for an outlier ratio and a resolution (d3 does not affect the optimum).

@@ -41,6 +41,11 @@ class KdTree {
   /// The closest point, or false when the tree is empty or none lies within sqrt(max_distance_sq).
   bool nearest(const Eigen::Vector3f& query, Neighbor& out,
                float max_distance_sq = std::numeric_limits<float>::infinity()) const;
+  /// The closest point within sqrt(max_distance_sq), as nearest() finds it, and in `second_distance_sq` the squared
+  /// distance of the second closest point (max_distance_sq when no other lies within the bound): every other point
+  /// is at least that far from `query`. False (and `second_distance_sq` untouched) when none lies within the bound.
+  bool nearest_two(const Eigen::Vector3f& query, Neighbor& out, float& second_distance_sq,
+                   float max_distance_sq = std::numeric_limits<float>::infinity()) const;
   /// Up to k nearest points, closest first, written to `out` (resized). Returns the count.
   std::size_t knn(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbor>& out) const;
   /// All points within `radius` [m], closest first when `sorted`. Returns the count.
