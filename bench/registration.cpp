@@ -76,12 +76,19 @@ void BM_ProjectivePointToPlane(benchmark::State& state) {
   const RegistrationProblem problem(f.source, f.target, attributes);
   ProjectiveAssociationOptions options;
   options.intrinsics = f.K;
+  if (state.range(1) != 0) {
+    // The Kinect v2's Brown-Conrady coefficients on the same frames: the cost of projecting through distortion
+    // (the pairs shift a little, the work is that of a real Kinect v2 frame pair).
+    options.intrinsics.distortion = Intrinsics::kinect_v2().distortion;
+  }
   options.max_distance_m = 0.05;
   const ProjectiveAssociator associator(problem, options);
   time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
 }
-BENCHMARK(BM_ProjectivePointToPlane)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ProjectivePointToPlane)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ProjectivePointToPlane)->ArgNames({"threads", "distorted"})->Args({1, 0})->Args({1, 1})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ProjectivePointToPlane)->ArgNames({"threads", "distorted"})->Args({2, 0})->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The whole loop (10 iterations and the final evaluation) on the projective pair, plain and with an adaptive Tukey
 // kernel (residual sizes, scale, weights and the weighted kernel added to each iteration); counters per iteration.

@@ -80,6 +80,7 @@ void ProjectiveAssociator::associate(const Eigen::Isometry3d& T_centred, int num
     in.k1 = static_cast<float>(d.k1), in.k2 = static_cast<float>(d.k2), in.k3 = static_cast<float>(d.k3);
     in.k4 = static_cast<float>(d.k4), in.k5 = static_cast<float>(d.k5), in.k6 = static_cast<float>(d.k6);
     in.p1 = static_cast<float>(d.p1), in.p2 = static_cast<float>(d.p2);
+    in.rational = d.k4 != 0 || d.k5 != 0 || d.k6 != 0;
     in.width = width, in.height = height;
     in.max_distance_sq = max_sq;
     detail::for_each_block(source.size(), num_threads, [&](std::size_t begin, std::size_t end) {
