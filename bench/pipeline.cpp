@@ -46,7 +46,9 @@ void recalibrate(benchmark::State& state, const char* name, const char* variant,
     benchmark::DoNotOptimize(r.T_reference_current);
   }
   state.counters["accepted"] = r.accepted;
+  state.counters["prepare_ms"] = r.timings.prepare_ms;
   state.counters["coarse_ms"] = r.timings.coarse_ms;
+  state.counters["mode_ms"] = r.timings.mode_ms;
   state.counters["fine_ms"] = r.timings.fine_ms;
   state.counters["verdict_ms"] = r.timings.verdict_ms;
   state.counters["iterations"] = r.fine.iterations;

@@ -129,6 +129,11 @@ KeypointFrame KeypointRegistration::prepare(const Frame& frame, const Calibratio
   return prepare_with(frame, calibration, nullptr);
 }
 
+KeypointFrame KeypointRegistration::prepare(const Frame& frame, const Calibration& calibration,
+                                            const KeypointFrame& same_camera) const {
+  return prepare_with(frame, calibration, same_camera.lifter);
+}
+
 KeypointFrame KeypointRegistration::prepare_with(const Frame& frame, const Calibration& calibration,
                                                  const std::shared_ptr<const KeypointLifter>& lifter_hint) const {
   check_sizes(frame, calibration);

@@ -26,13 +26,20 @@ class SamePixelAssociator final : public Associator {
     const RegistrationCloud& source = problem_.source();
     const RegistrationCloud& target = problem_.target();
     out.resize(source.size());
+    // Single precision on the centred coordinates (metres from the centroids: micrometre resolution), so that the
+    // loop streams through the coordinate arrays.
+    const Eigen::Matrix3f R = T_centred.linear().cast<float>();
+    const Eigen::Vector3f t = T_centred.translation().cast<float>();
     for (std::size_t e = 0; e < source.size(); ++e) {
       // Both clouds were built from the same sample list and the target keeps every sample, so the sample index
       // of a source element is its target element.
-      const std::uint32_t t = source.source_index[e];
-      const Eigen::Vector3d d = T_centred * source.point(e) - target.point(t);
-      const float d2 = static_cast<float>(d.squaredNorm());
-      out.target[e] = d2 <= max_distance_sq_ ? t : kNoMatch;
+      const std::uint32_t j = source.source_index[e];
+      const float sx = source.x[e], sy = source.y[e], sz = source.z[e];
+      const float dx = R(0, 0) * sx + R(0, 1) * sy + R(0, 2) * sz + t.x() - target.x[j];
+      const float dy = R(1, 0) * sx + R(1, 1) * sy + R(1, 2) * sz + t.y() - target.y[j];
+      const float dz = R(2, 0) * sx + R(2, 1) * sy + R(2, 2) * sz + t.z() - target.z[j];
+      const float d2 = dx * dx + dy * dy + dz * dz;
+      out.target[e] = d2 <= max_distance_sq_ ? j : kNoMatch;
       out.distance_sq[e] = d2;
     }
   }
@@ -86,6 +93,7 @@ BumpMonitor::BumpMonitor(const ReferenceModel& reference, MonitorOptions options
   }
   target_.width = target_.points.size();
   target_.height = 1;
+  loop_target_ = RegistrationProblem::make_target(target_, PointToPlaneModel().attributes());
   previous_depth_m_.assign(pixels_.size(), std::numeric_limits<float>::quiet_NaN());
 }
 
@@ -168,7 +176,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
     // The motion that explains the differences: a few Gauss-Newton steps of the registration loop with same-pixel
     // pairs; the Tukey scale is a few sensor sigmas, so occluders have no weight at all.
     const PointToPlaneModel model;
-    const RegistrationProblem problem(source, target_, model.attributes());
+    const RegistrationProblem problem(source, loop_target_, model.attributes());
     const double noise = std::sqrt(2.0) * calibration.depth_noise.sigma_m(reference_.median_depth_m());
     const SamePixelAssociator associator(problem, 0.05);
     const TukeyKernel kernel;

@@ -64,16 +64,25 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
   const double final_gate = std::max(0.01, 4 * noise_m);
   s.max_correspondence_distance_m = final_gate;
   // Named fields: ScheduleLevel gains members over time, and positional initialisation would shift silently.
-  auto level = [](int pyramid_level, double gate_m, int iterations) {
+  auto level = [](int target_level, int source_level, double gate_m, int iterations) {
     ScheduleLevel l;
-    l.pyramid_level = pyramid_level;
+    l.pyramid_level = target_level;
+    l.source_pyramid_level = source_level;
     l.max_correspondence_distance_m = gate_m;
     l.max_iterations = iterations;
     return l;
   };
-  s.schedule = {level(2, std::max(0.10, 4 * final_gate), 30), level(1, std::max(0.03, 2 * final_gate), 15),
-                level(0, final_gate, 10)};
+  // The source thinned more than the target: each level fits a sparser set of current points to the finer
+  // reference surface (a quarter of the pixels at the last level is still ~13k points, whose noise averages to
+  // hundredths of a millimetre), at a quarter to a sixteenth of the cost.
+  s.schedule = {level(2, 3, std::max(0.10, 4 * final_gate), 30), level(1, 2, std::max(0.03, 2 * final_gate), 15),
+                level(0, 1, final_gate, 10)};
   return s;
+}
+
+// The noise of a depth difference between the two frames at the reference's median depth [m].
+double expected_noise_m(const ReferenceModel& reference) {
+  return std::sqrt(2.0) * reference.calibration().depth_noise.sigma_m(reference.median_depth_m());
 }
 
 }  // namespace
@@ -121,8 +130,17 @@ std::string to_string(RejectReason reason) {
 }
 
 Recalibrator::Recalibrator(const ReferenceModel& reference, RecalibrationOptions options)
-    : reference_(reference), options_(std::move(options)) {
+    : reference_(reference),
+      options_(std::move(options)),
+      fine_(fine_settings(options_, reference.calibration().camera, expected_noise_m(reference))),
+      whole_target_(reference.cloud(), fine_) {
   options_.consistency.noise = reference.calibration().depth_noise;
+  if (reference.has_workspace()) {
+    workspace_target_.emplace(reference.workspace_cloud(), fine_);
+  } else if (options_.mode == MotionMode::kBenchMoved) {
+    throw Error("bench-moved mode needs the workspace box of the calibration (workspace_world in calibration.json)",
+                ErrorKind::kUsage);
+  }
 }
 
 RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
@@ -155,9 +173,21 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   stage = Clock::now();
   Eigen::Isometry3d initial = Eigen::Isometry3d::Identity();
   result.coarse_source = CoarseSource::kIdentity;
+  // With descriptor matches the current frame's keypoints are found once, whichever reference set they meet.
+  const KeypointRegistration& keypoint_registration = reference_.keypoint_registration();
+  std::optional<KeypointFrame> current_keypoints;
   auto coarse_from_keypoints = [&](bool workspace_only) {
-    const KeypointRegistrationResult keypoints = reference_.keypoint_registration().estimate(
-        workspace_only ? reference_.workspace_keypoints() : reference_.keypoints(), current, calibration);
+    const KeypointFrame& reference_keypoints =
+        workspace_only ? reference_.workspace_keypoints() : reference_.keypoints();
+    KeypointRegistrationResult keypoints;
+    if (keypoint_registration.options().source == CorrespondenceSource::kDescriptorMatches) {
+      if (!current_keypoints) {
+        current_keypoints = keypoint_registration.prepare(current, calibration, reference_.keypoints());
+      }
+      keypoints = keypoint_registration.estimate(reference_keypoints, *current_keypoints);
+    } else {
+      keypoints = keypoint_registration.estimate(reference_keypoints, current, calibration);
+    }
     result.keypoint_status = keypoints.status;
     result.keypoint_inliers = keypoints.inlier_count();
     if (keypoints.ok()) {
@@ -219,14 +249,13 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
     }
   }
   const bool bench = result.mode == MotionMode::kBenchMoved;
-  const PointCloud& target = bench ? reference_.workspace_cloud() : reference_.cloud();
   result.T_reference_current_coarse = initial;
   result.timings.mode_ms = ms_since(stage);
 
   // Fine.
   stage = Clock::now();
-  result.expected_noise_m = std::sqrt(2.0) * calibration.depth_noise.sigma_m(reference_.median_depth_m());
-  result.fine = register_clouds(cloud, target, fine_settings(options_, camera, result.expected_noise_m), initial);
+  result.expected_noise_m = expected_noise_m(reference_);
+  result.fine = register_clouds(cloud, bench ? *workspace_target_ : whole_target_, fine_, initial);
   result.T_reference_current = result.fine.T_target_source;
   result.T_world_camera = calibration.T_world_camera * result.T_reference_current;
   result.translation_change_m = result.T_reference_current.translation().norm();

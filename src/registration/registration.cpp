@@ -49,6 +49,8 @@ void RegistrationSettings::validate() const {
   check(plane_epsilon > 0 && plane_epsilon <= 1, "plane_epsilon must be in (0, 1]");
   for (const ScheduleLevel& level : schedule) {
     check(level.pyramid_level >= 0 && level.pyramid_level <= 6, "pyramid_level must be in [0, 6]");
+    check(!level.source_pyramid_level || (*level.source_pyramid_level >= 0 && *level.source_pyramid_level <= 6),
+          "source_pyramid_level must be in [0, 6]");
     check(!level.max_correspondence_distance_m || *level.max_correspondence_distance_m > 0,
           "a level's max_correspondence_distance_m must be positive");
     check(!level.max_iterations || *level.max_iterations >= 1, "a level's max_iterations must be at least 1");
@@ -126,14 +128,14 @@ std::unique_ptr<ResidualModel> make_point_model(RegistrationMethod method) {
   return nullptr;
 }
 
-ProblemAttributes attributes_for(const RegistrationSettings& settings, const PointCloud& target) {
+ProblemAttributes attributes_for(const RegistrationSettings& settings, bool target_has_normals) {
   ProblemAttributes a;
   if (settings.method != RegistrationMethod::kNdt) a = make_point_model(settings.method)->attributes();
   a.plane_epsilon = settings.plane_epsilon;
   a.target_grid = settings.association == AssociationKind::kProjective && settings.method != RegistrationMethod::kNdt;
   // Target normals also serve the degeneracy report (point-to-plane information: point-to-point ICP's own H
   // constrains every translation by construction).
-  if ((target.has_normals() || settings.estimate_missing_normals) && settings.method != RegistrationMethod::kNdt) {
+  if ((target_has_normals || settings.estimate_missing_normals) && settings.method != RegistrationMethod::kNdt) {
     a.target.normals = true;
   }
   if (settings.rejection.max_normal_angle_deg) {
@@ -199,11 +201,12 @@ LevelPieces make_level_pieces(const RegistrationSettings& settings, const Schedu
 const PointCloud& level_cloud(const PointCloud& input, bool is_target, const ScheduleLevel& level,
                               const RegistrationSettings& settings, const CloudAttributes& needs, PointCloud& storage) {
   const PointCloud* cloud = &input;
-  if (level.pyramid_level > 0 && (input.organized() || is_target)) {
+  const int pyramid = is_target ? level.pyramid_level : level.source_pyramid_level.value_or(level.pyramid_level);
+  if (pyramid > 0 && (input.organized() || is_target)) {
     if (!input.organized()) {
       throw Error("registration settings: pyramid levels need an organized target", ErrorKind::kUsage);
     }
-    storage = subsample_grid(input, 1 << level.pyramid_level);
+    storage = subsample_grid(input, 1 << pyramid);
     cloud = &storage;
   }
   if (level.voxel_m > 0) {
@@ -221,15 +224,75 @@ const PointCloud& level_cloud(const PointCloud& input, bool is_target, const Sch
   return *cloud;
 }
 
+
+std::vector<ScheduleLevel> levels_of(const RegistrationSettings& settings) {
+  return settings.schedule.empty() ? std::vector<ScheduleLevel>{ScheduleLevel{}} : settings.schedule;
+}
+
+bool same_attributes(const ProblemAttributes& a, const ProblemAttributes& b) {
+  return a.source.normals == b.source.normals && a.source.covariances == b.source.covariances &&
+         a.target.normals == b.target.normals && a.target.covariances == b.target.covariances &&
+         a.target_grid == b.target_grid && a.plane_epsilon == b.plane_epsilon;
+}
+
 }  // namespace
+
+PreparedTarget::PreparedTarget(const PointCloud& target, const RegistrationSettings& settings)
+    : method_(settings.method),
+      association_(settings.association),
+      target_normals_(target.has_normals()),
+      attributes_(attributes_for(settings, target_normals_)) {
+  settings.validate();
+  const ProblemAttributes& attributes = attributes_;
+  for (const ScheduleLevel& level : levels_of(settings)) {
+    const std::pair<int, double> key(level.pyramid_level, level.voxel_m);
+    // Levels that see the target alike share its cloud.
+    std::size_t same = 0;
+    while (same < level_keys_.size() && level_keys_[same] != key) ++same;
+    level_keys_.push_back(key);
+    if (same < levels_.size()) {
+      levels_.push_back(levels_[same]);
+      continue;
+    }
+    PointCloud storage;
+    const PointCloud& level_target = level_cloud(target, true, level, settings, attributes.target, storage);
+    levels_.push_back(RegistrationProblem::make_target(level_target, attributes));
+  }
+}
+
+bool PreparedTarget::fits(const RegistrationSettings& settings) const {
+  if (settings.method != method_ || settings.association != association_ ||
+      !same_attributes(attributes_for(settings, target_normals_), attributes_)) {
+    return false;
+  }
+  const std::vector<ScheduleLevel> levels = levels_of(settings);
+  if (levels.size() != level_keys_.size()) return false;
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    if (level_keys_[k] != std::make_pair(levels[k].pyramid_level, levels[k].voxel_m)) return false;
+  }
+  return true;
+}
 
 RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
                                    const RegistrationSettings& settings,
                                    const Eigen::Isometry3d& initial_T_target_source) {
-  settings.validate();
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<ScheduleLevel> levels =
-      settings.schedule.empty() ? std::vector<ScheduleLevel>{ScheduleLevel{}} : settings.schedule;
+  RegistrationResult result =
+      register_clouds(source, PreparedTarget(target, settings), settings, initial_T_target_source);
+  result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+RegistrationResult register_clouds(const PointCloud& source, const PreparedTarget& target,
+                                   const RegistrationSettings& settings,
+                                   const Eigen::Isometry3d& initial_T_target_source) {
+  settings.validate();
+  if (!target.fits(settings)) {
+    throw Error("registration: the prepared target was made for another method, association or schedule",
+                ErrorKind::kUsage);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<ScheduleLevel> levels = levels_of(settings);
 
   RegistrationResult result;
   Eigen::Isometry3d T = initial_T_target_source;
@@ -237,13 +300,12 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
   std::vector<IterationRecord> trace;
   for (std::size_t k = 0; k < levels.size(); ++k) {
     const ScheduleLevel& level = levels[k];
-    const ProblemAttributes attributes = attributes_for(settings, target);
+    const ProblemAttributes attributes = attributes_for(settings, target.target_has_normals());
     std::optional<Intrinsics> intrinsics = settings.target_intrinsics;
     if (level.pyramid_level > 0 && intrinsics) intrinsics = subsample_intrinsics(*intrinsics, 1 << level.pyramid_level);
-    PointCloud source_storage, target_storage;
+    PointCloud source_storage;
     const PointCloud& level_source = level_cloud(source, false, level, settings, attributes.source, source_storage);
-    const PointCloud& level_target = level_cloud(target, true, level, settings, attributes.target, target_storage);
-    const RegistrationProblem problem(level_source, level_target, attributes);
+    const RegistrationProblem problem(level_source, target.level(k), attributes);
     const LevelPieces pieces = make_level_pieces(settings, level, problem, intrinsics);
 
     LoopSettings loop;

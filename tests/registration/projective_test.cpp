@@ -157,6 +157,52 @@ TEST(ProjectiveRegistration, APyramidScheduleConvergesToTheSamePose) {
   EXPECT_EQ(static_cast<int>(r.trace.size()), r.iterations);
 }
 
+// Thinning only the source keeps every level's target at full resolution: fewer points, the same surface.
+TEST(ProjectiveRegistration, ASourceOnlyPyramidUsesFewerPointsAndConverges) {
+  const FramePair f = frame_pair(1, 0.001);
+  RegistrationSettings s = projective_settings(f.K, RegistrationMethod::kNicp);
+  ScheduleLevel thin;
+  thin.source_pyramid_level = 2;
+  s.schedule = {thin};
+  const RegistrationResult r = register_clouds(f.source, f.target, s);
+  EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(r.criterion);
+  EXPECT_LT(translation_distance_m(r.T_target_source, f.truth), 1e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, f.truth)), 0.05);
+  const RegistrationResult full =
+      register_clouds(f.source, f.target, projective_settings(f.K, RegistrationMethod::kNicp));
+  EXPECT_LT(r.num_correspondences, full.num_correspondences / 10);  // a sixteenth of the pixels, give or take
+  EXPECT_GT(r.num_correspondences, full.num_correspondences / 25);
+}
+
+// A target prepared once gives bit for bit the results of registering against the cloud itself, whatever the
+// gates and iterations of each call; other methods or schedules are refused.
+TEST(PreparedTarget, GivesTheSameResultsAndRefusesOtherSchedules) {
+  const FramePair f = frame_pair(2, 0.001);
+  RegistrationSettings s = projective_settings(f.K, RegistrationMethod::kNicp);
+  ScheduleLevel coarse, fine;
+  coarse.pyramid_level = 1;
+  coarse.max_correspondence_distance_m = 0.1;
+  fine.source_pyramid_level = 1;
+  s.schedule = {coarse, fine};
+  const PreparedTarget prepared(f.target, s);
+  for (double gate : {0.1, 0.03}) {
+    RegistrationSettings call = s;
+    call.max_correspondence_distance_m = gate;
+    call.criteria.max_iterations = 12;
+    const RegistrationResult direct = register_clouds(f.source, f.target, call);
+    const RegistrationResult reused = register_clouds(f.source, prepared, call);
+    EXPECT_EQ(direct.iterations, reused.iterations);
+    EXPECT_EQ(0, std::memcmp(direct.T_target_source.data(), reused.T_target_source.data(), sizeof(double) * 16));
+  }
+  RegistrationSettings other_schedule = s;
+  other_schedule.schedule[1].pyramid_level = 1;
+  EXPECT_FALSE(prepared.fits(other_schedule));
+  EXPECT_THROW(register_clouds(f.source, prepared, other_schedule), Error);
+  RegistrationSettings other_method = s;
+  other_method.method = RegistrationMethod::kGicp;
+  EXPECT_FALSE(prepared.fits(other_method));
+}
+
 TEST(ProjectiveRegistration, SubsampledIntrinsicsProjectOntoTheSubsampledGrid) {
   const Intrinsics K = pinhole_camera(1);
   const Intrinsics K4 = subsample_intrinsics(K, 4);

@@ -151,6 +151,9 @@ class KeypointRegistration {
   /// Keypoints, descriptors and 3D points of one frame. Throws recal::Error (kBadInput) when the frame lacks the
   /// chosen image or its sizes disagree with the calibration.
   KeypointFrame prepare(const Frame& frame, const Calibration& calibration) const;
+  /// The same for a frame of the camera `same_camera` was prepared for: reuses its lifter (ray table) when the
+  /// calibrations' camera and depth model agree, so that a current frame costs detection and lifting only.
+  KeypointFrame prepare(const Frame& frame, const Calibration& calibration, const KeypointFrame& same_camera) const;
 
   /// T_reference_current from a prepared reference and a current frame.
   KeypointRegistrationResult estimate(const KeypointFrame& reference, const Frame& current,

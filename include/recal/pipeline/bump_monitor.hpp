@@ -20,16 +20,18 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "recal/core/frame.hpp"
 #include "recal/pipeline/depth_consistency.hpp"
 #include "recal/pipeline/reference_model.hpp"
+#include "recal/registration/registration_cloud.hpp"
 
 namespace recal {
 
 struct MonitorOptions {
-  int stride = 4;                   ///< sample every stride-th pixel in each direction
+  int stride = 6;                   ///< sample every stride-th pixel in each direction
   double min_translation_m = 0.001; ///< motions below both floors count as static [m]
   double min_rotation_deg = 0.05;   ///< [deg]
   double significance = 6.0;        ///< z-score of the motion estimate needed to call it real
@@ -87,6 +89,7 @@ class BumpMonitor {
   MonitorOptions options_;
   std::vector<std::uint32_t> pixels_;  ///< sampled pixel indices
   PointCloud target_;                  ///< the reference at the samples, with normals (unorganized)
+  std::shared_ptr<const RegistrationCloud> loop_target_;  ///< target_ laid out for the motion fit, once
   std::vector<float> previous_depth_m_;  ///< last frame's depth at the samples (NaN: none), for quietness
   int moved_run_ = 0;
   int quiet_run_ = 0;

@@ -114,7 +114,8 @@ struct RecalibrationResult {
 
 class Recalibrator {
  public:
-  /// Keeps a reference to `reference`, which must outlive the recalibrator.
+  /// Keeps a reference to `reference`, which must outlive the recalibrator, and makes its clouds ready for the
+  /// dense stage once (a few milliseconds), so that recalibrate() does not.
   Recalibrator(const ReferenceModel& reference, RecalibrationOptions options = {});
 
   /// Throws recal::Error when the frame's size differs from the reference calibration.
@@ -125,6 +126,9 @@ class Recalibrator {
  private:
   const ReferenceModel& reference_;
   RecalibrationOptions options_;
+  RegistrationSettings fine_;                      ///< the dense stage's settings for this sensor
+  PreparedTarget whole_target_;                    ///< the reference cloud, for a camera that moved
+  std::optional<PreparedTarget> workspace_target_; ///< the workspace alone, for a bench that moved
 };
 
 }  // namespace recal

@@ -16,6 +16,7 @@
 // num_threads (bitwise).
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,6 +26,7 @@
 #include "recal/geometry/normals.hpp"
 #include "recal/registration/convergence.hpp"
 #include "recal/registration/ndt.hpp"
+#include "recal/registration/registration_problem.hpp"
 #include "recal/registration/registration_result.hpp"
 #include "recal/registration/robust_kernel.hpp"
 
@@ -66,6 +68,11 @@ struct ScheduleLevel {
   /// > 0: voxel-grid both clouds at this edge [m] first (geometry/filters.hpp; the result is unorganized, so not
   /// with projective association).
   double voxel_m = 0;
+
+  /// Unset: pyramid_level. A source level above the target's subsamples only the source (every
+  /// 2^source_pyramid_level-th pixel): projective association still looks each point up in the finer target image,
+  /// so fewer points cost proportionally less time without coarsening the surface they are fitted to.
+  std::optional<int> source_pyramid_level;
 
   /// In field order, so ScheduleLevel{pyramid, gate, iterations} reads as before voxel levels existed.
   ScheduleLevel(int pyramid = 0, std::optional<double> gate_m = std::nullopt,
@@ -116,6 +123,38 @@ struct RegistrationSettings {
 /// (a method's normals or covariances missing, projective association without an organized target or intrinsics,
 /// invalid settings); every outcome decided by the data is the result's status.
 RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
+                                   const RegistrationSettings& settings,
+                                   const Eigen::Isometry3d& initial_T_target_source = Eigen::Isometry3d::Identity());
+
+/// A target made ready once for many registrations with settings of one method, association and schedule (only
+/// the schedule's pyramid_level and voxel_m matter; gates, iterations, kernels and criteria may differ per call):
+/// the level clouds in the loop's layout, with normals estimated where the method needs them. A reference frame
+/// that current frames are registered against again and again pays for this once.
+/// Thread-safety: immutable after construction; any number of concurrent register_clouds may share it.
+class PreparedTarget {
+ public:
+  /// Throws recal::Error as register_clouds does for the same target and settings.
+  PreparedTarget(const PointCloud& target, const RegistrationSettings& settings);
+
+  /// Whether registrations with `settings` can use this target; register_clouds throws recal::Error (kUsage)
+  /// otherwise.
+  bool fits(const RegistrationSettings& settings) const;
+  /// The cloud of schedule level k in the loop's layout.
+  const std::shared_ptr<const RegistrationCloud>& level(std::size_t k) const { return levels_.at(k); }
+  /// Whether the cloud it was prepared from had normals (it decides which attributes a method reads).
+  bool target_has_normals() const { return target_normals_; }
+
+ private:
+  RegistrationMethod method_;
+  AssociationKind association_;
+  bool target_normals_ = false;
+  ProblemAttributes attributes_;
+  std::vector<std::pair<int, double>> level_keys_;  ///< pyramid_level, voxel_m per schedule level
+  std::vector<std::shared_ptr<const RegistrationCloud>> levels_;
+};
+
+/// register_clouds against a prepared target (the same results as with the cloud it was prepared from).
+RegistrationResult register_clouds(const PointCloud& source, const PreparedTarget& target,
                                    const RegistrationSettings& settings,
                                    const Eigen::Isometry3d& initial_T_target_source = Eigen::Isometry3d::Identity());
 

@@ -9,6 +9,7 @@
 // Thread-safety: immutable after construction.
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <string>
 
 #include "recal/core/pose.hpp"
@@ -30,9 +31,16 @@ class RegistrationProblem {
   /// missing or a cloud is inconsistent; an empty cloud is accepted (the loop then reports too few
   /// correspondences).
   RegistrationProblem(const PointCloud& source, const PointCloud& target, const ProblemAttributes& attributes);
+  /// The same with a target made ready before by make_target() with the same attributes: a reference registered
+  /// against many times is laid out once, not per registration.
+  RegistrationProblem(const PointCloud& source, std::shared_ptr<const RegistrationCloud> target,
+                      const ProblemAttributes& attributes);
+  /// `target` in the layout a problem with `attributes` reads it in, centred on its mean.
+  static std::shared_ptr<const RegistrationCloud> make_target(const PointCloud& target,
+                                                              const ProblemAttributes& attributes);
 
   const RegistrationCloud& source() const { return source_; }
-  const RegistrationCloud& target() const { return target_; }
+  const RegistrationCloud& target() const { return *target_; }
 
   /// RMS distance of the source points from their centroid [m] (at least 1 mm): the length that makes rotation
   /// and translation comparable (rotation [rad] x length = displacement [m]).
@@ -47,7 +55,7 @@ class RegistrationProblem {
 
  private:
   RegistrationCloud source_;
-  RegistrationCloud target_;
+  std::shared_ptr<const RegistrationCloud> target_;
   double length_scale_m_ = 1.0;
 };
 
