@@ -36,7 +36,7 @@ MethodOutcome run_method(const MethodSpec& spec, const PointCloud& source, const
 }
 
 double nearest_neighbour_mse_m2(const PointCloud& source, const PointCloud& target,
-                                const Eigen::Isometry3d& T_target_source) {
+                                const Eigen::Isometry3d& T_target_source, double max_distance_m) {
   const KdTree tree(target);
   if (tree.empty()) throw Error("nearest_neighbour_mse_m2: the target has no valid point", ErrorKind::kUsage);
   double sum = 0;
@@ -47,7 +47,9 @@ double nearest_neighbour_mse_m2(const PointCloud& source, const PointCloud& targ
     const Eigen::Vector3d p = T_target_source * source.points[i].cast<double>();
     if (!p.allFinite() || !tree.nearest(p.cast<float>(), nearest)) continue;
     // The distance again in double: float would floor an exact alignment far from the origin at ~1e-13 m^2.
-    sum += (target.points[nearest.index].cast<double>() - p).squaredNorm();
+    const double d2 = (target.points[nearest.index].cast<double>() - p).squaredNorm();
+    if (d2 > max_distance_m * max_distance_m) continue;
+    sum += d2;
     ++n;
   }
   return n ? sum / static_cast<double>(n) : 0.0;

@@ -56,6 +56,17 @@ double median(std::vector<double> values) {
   return 0.5 * (lower + upper);
 }
 
+double percentile(std::vector<double> values, double p) {
+  values.erase(std::remove_if(values.begin(), values.end(), [](double v) { return std::isnan(v); }), values.end());
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const double position = std::clamp(p, 0.0, 100.0) / 100.0 * static_cast<double>(values.size() - 1);
+  const std::size_t below = static_cast<std::size_t>(std::floor(position));
+  const std::size_t above = std::min(below + 1, values.size() - 1);
+  const double f = position - static_cast<double>(below);
+  return values[below] + f * (values[above] - values[below]);
+}
+
 std::pair<int, int> longest_correct_run(const std::vector<bool>& correct) {
   std::pair<int, int> best{-1, -1};
   int start = -1;

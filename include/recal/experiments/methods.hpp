@@ -9,6 +9,7 @@
 // Thread-safety: pure functions of their arguments.
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,9 +57,11 @@ MethodOutcome run_method(const MethodSpec& spec, const PointCloud& source, const
 
 /// The study's eq. (32) with nearest neighbours: mean over the valid source points of the squared distance from
 /// T_target_source x p to the closest target point [m^2] (0 for an empty source; throws recal::Error (kUsage) for
-/// an empty target).
+/// an empty target). With a finite `max_distance_m`, only the source points whose nearest target point lies within
+/// it count (the study's phases 2 and 3, which rejected pairs farther than 0.5 m).
 double nearest_neighbour_mse_m2(const PointCloud& source, const PointCloud& target,
-                                const Eigen::Isometry3d& T_target_source);
+                                const Eigen::Isometry3d& T_target_source,
+                                double max_distance_m = std::numeric_limits<double>::infinity());
 
 /// An estimate against the true T_target_source.
 struct PoseError {

@@ -20,6 +20,8 @@ std::string scientific_text(double v, int digits = 2);
 
 /// Median of the values (NaN for none); the values are copied.
 double median(std::vector<double> values);
+/// The p-th percentile (p in [0, 100]) of the non-NaN values, linear between order statistics (NaN for none).
+double percentile(std::vector<double> values, double p);
 
 /// The longest run of consecutive true values: [first, last] indices (the first such run on ties), or {-1, -1}.
 std::pair<int, int> longest_correct_run(const std::vector<bool>& correct);
