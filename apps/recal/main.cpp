@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
       add_recalibrate_command(app),
       add_monitor_command(app),
       add_demo_command(app),
+      add_features_command(app),
+      add_match_command(app),
   };
 
   try {

@@ -73,6 +73,7 @@ ImportResult import_seven_scenes(const fs::path& input, const fs::path& output, 
   const DepthImage first = read_png16(frames[0].depth, "depth");
 
   Calibration calibration;
+  calibration.depth_noise = DepthNoiseModel::structured_light();  // a Kinect v1 / PrimeSense class sensor
   std::error_code ec;
   fs::path intrinsics = folder / "camera-intrinsics.txt";
   if (!fs::exists(intrinsics, ec)) intrinsics = folder.parent_path() / "camera-intrinsics.txt";
@@ -106,7 +107,7 @@ ImportResult import_seven_scenes(const fs::path& input, const fs::path& output, 
   for (std::size_t i = 0; i < n; ++i) {
     Frame frame;
     frame.index = static_cast<int>(i);
-    frame.depth = i == 0 ? first : read_png16(frames[i].depth, "depth");
+    frame.depth = i == 0 ? first : read_next_depth(frames[i].depth, first);
     writer.write_frame(frame);
     sources.push_back(frames[i].depth.filename().string());
   }

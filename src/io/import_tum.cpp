@@ -25,6 +25,7 @@ constexpr double kMaxGroundTruthGap_s = 0.1;
 // kinect_params.txt says the same.
 Calibration tum_default_calibration(int width, int height, ImportResult& result) {
   Calibration c;
+  c.depth_noise = DepthNoiseModel::structured_light();  // a Kinect v1 / PrimeSense class sensor
   c.camera = pinhole(width, height, 525.0, 319.5, 239.5);
   c.depth_scale_m = kTumDepthScale;
   c.invalid_depth_values = {0};
@@ -164,7 +165,7 @@ ImportResult import_tum(const fs::path& input, const fs::path& output, const Imp
     Frame frame;
     frame.index = static_cast<int>(i);
     frame.timestamp_s = depth[i].t;
-    frame.depth = i == 0 ? first : read_png16(input / depth[i].file, "depth");
+    frame.depth = i == 0 ? first : read_next_depth(input / depth[i].file, first);
     if (const auto match = pairs.find(i); match != pairs.end()) {
       frame.color = colour_for(input / rgb[match->second].file, frame.depth);
       ++with_colour;
@@ -211,6 +212,7 @@ ImportResult import_tum_pair(const fs::path& input, const fs::path& output, cons
     frames.push_back(std::move(frame));
   }
   Calibration calibration;
+  calibration.depth_noise = DepthNoiseModel::structured_light();  // a Kinect v1 / PrimeSense class sensor
   std::error_code ec;
   fs::path params = input / "kinect_params.txt";
   if (!fs::exists(params, ec)) params = input.parent_path() / "kinect_params.txt";

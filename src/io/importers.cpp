@@ -4,6 +4,7 @@
 #include <cctype>
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
+#include <stdexcept>
 
 #include "file_bytes.hpp"
 #include "import_common.hpp"
@@ -34,6 +35,63 @@ bool has_redwood_camera_json(const fs::path& dir) {
     if (name.rfind("camera", 0) == 0 && entry.path().extension() == ".json") return true;
   }
   return false;
+}
+
+// The size an !!opencv-matrix declares, checked before OpenCV allocates rows x cols elements for it.
+void check_matrix_size(const cv::FileNode& node, const char* name, int max_elements, const std::string& context) {
+  if (!node.isMap() || !node["rows"].isInt() || !node["cols"].isInt()) {
+    throw Error(context, std::string(name) + " must be an !!opencv-matrix with integer rows and cols");
+  }
+  const int rows = static_cast<int>(node["rows"]), cols = static_cast<int>(node["cols"]);
+  if (rows < 1 || cols < 1 || rows > max_elements || cols > max_elements || rows * cols > max_elements) {
+    throw Error(context, std::string(name) + " declares a " + std::to_string(rows) + "x" + std::to_string(cols) +
+                             " matrix (at most " + std::to_string(max_elements) + " values expected)");
+  }
+}
+
+// OpenCV 4.6's YAML parser hangs on some malformed files (after a top-level collection that ends early it skips
+// three bytes, taking them for "---", and loops forever on a '-' it then finds) and misreads others, so the text is
+// first held to the shape FileStorage writes, which every iai_kinect2 file has: printable ASCII; directives and
+// comments; at most one "---" before the content and "..." only at its end; every unindented content line a key.
+void check_yaml_text(const std::string& text, const std::string& context) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 || c > 0x7e) && c != '\n' && c != '\r' && c != '\t') {
+      throw Error(context, "not an OpenCV FileStorage YAML file (byte " + std::to_string(i) +
+                               " is not printable ASCII)");
+    }
+  }
+  bool content = false, ended = false;
+  std::size_t line_start = 0, line_number = 0;
+  while (line_start < text.size()) {
+    std::size_t end = text.find('\n', line_start);
+    if (end == std::string::npos) end = text.size();
+    std::string_view line(text.data() + line_start, end - line_start);
+    line_start = end + 1;
+    ++line_number;
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
+    if (line.empty() || line[0] == '#') continue;
+    const auto fail = [&](const std::string& what) {
+      throw Error(context, "not an OpenCV FileStorage YAML file (line " + std::to_string(line_number) + ": " + what +
+                               ")");
+    };
+    if (ended) fail("text after the end of the document");
+    if (line.rfind("---", 0) == 0) {
+      if (content) fail("holds more than one YAML document");
+      if (line != "---") fail("text after ---");
+      content = true;
+    } else if (line == "...") {
+      ended = true;
+    } else if (line[0] == '%') {
+      if (content) fail("a directive inside the document");
+    } else if (line[0] == ' ' || line[0] == '\t') {
+      if (!content) fail("indented text before the first key");
+    } else if (std::isalpha(static_cast<unsigned char>(line[0])) || line[0] == '_') {
+      content = true;
+    } else {
+      fail("expected a key at the start of the line");
+    }
+  }
 }
 
 std::string lower(std::string s) {
@@ -116,6 +174,7 @@ ImportResult import_dataset(const fs::path& input, const fs::path& output, const
 Intrinsics read_iai_kinect2_intrinsics(const fs::path& file, std::optional<int> width, std::optional<int> height) {
   const std::string context = file.string();
   const std::string text = read_file_bytes(file);  // names a missing file in recal's words
+  check_yaml_text(text, context);
   cv::Mat K, D;
   try {
     cv::FileStorage storage(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
@@ -124,10 +183,15 @@ Intrinsics read_iai_kinect2_intrinsics(const fs::path& file, std::optional<int> 
     const cv::FileNode d = storage["distortionCoefficients"];
     if (k.empty()) throw Error(context, "missing field cameraMatrix");
     if (d.empty()) throw Error(context, "missing field distortionCoefficients");
+    check_matrix_size(k, "cameraMatrix", 9, context);
+    check_matrix_size(d, "distortionCoefficients", 8, context);
     k >> K;
     d >> D;
   } catch (const cv::Exception& e) {
     throw Error(context, "not a valid OpenCV FileStorage YAML file (" + std::string(e.err) + ")");
+  } catch (const std::length_error& e) {
+    // OpenCV's YAML parser computes a negative string length on some malformed keys and std::string refuses it.
+    throw Error(context, "not a valid OpenCV FileStorage YAML file (the parser failed: " + std::string(e.what()) + ")");
   }
   if (K.rows != 3 || K.cols != 3 || K.channels() != 1) throw Error(context, "cameraMatrix must be a 3x3 matrix");
   const std::size_t nd = D.total();

@@ -88,8 +88,12 @@ struct KeypointFrame {
   std::vector<Eigen::Vector3d> points;  ///< camera frame [m]
   int detected = 0;                     ///< keypoints before lifting
   LiftedKeypoints lift_report;          ///< per detected keypoint: lifted or why not
+  std::vector<cv::KeyPoint> unlifted;   ///< the detected keypoints that could not be lifted
   FeatureTimings timings;
   double lift_ms = 0;
+  /// The lifter of this calibration (its ray table costs milliseconds to build): estimate() reuses it for current
+  /// frames whose calibration has the same camera and depth model.
+  std::shared_ptr<const KeypointLifter> lifter;
 };
 
 enum class KeypointRegistrationStatus {
@@ -151,13 +155,20 @@ class KeypointRegistration {
   /// T_reference_current from a prepared reference and a current frame.
   KeypointRegistrationResult estimate(const KeypointFrame& reference, const Frame& current,
                                       const Calibration& current_calibration) const;
-  /// Same with a current frame prepared already (descriptor matching only; flow tracking needs the Frame).
+  /// Same with a current frame prepared already: descriptor matching only (throws recal::Error, kUsage, when the
+  /// options ask for flow tracks, which need the current Frame).
   KeypointRegistrationResult estimate(const KeypointFrame& reference, const KeypointFrame& current) const;
 
   const KeypointRegistrationOptions& options() const { return options_; }
 
  private:
   cv::Mat image_of(const Frame& frame, const Calibration& calibration, double& tone_map_ms) const;
+  /// `lifter_hint`: used when it was built for an equivalent calibration, else a new one is built.
+  KeypointFrame prepare_with(const Frame& frame, const Calibration& calibration,
+                             const std::shared_ptr<const KeypointLifter>& lifter_hint) const;
+  std::shared_ptr<const KeypointLifter> lifter_for(const Calibration& calibration,
+                                                   const std::shared_ptr<const KeypointLifter>& hint) const;
+  KeypointRegistrationResult match_prepared(const KeypointFrame& reference, const KeypointFrame& current) const;
   KeypointRegistrationResult solve(const KeypointFrame& reference, std::vector<KeypointCorrespondence> pairs,
                                    int current_keypoints, KeypointRegistrationTimings timings) const;
 
