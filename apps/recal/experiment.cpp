@@ -22,6 +22,7 @@ struct ExperimentCliOptions {
   std::string name;
   std::string out;
   std::string data;
+  std::string reference;
   bool quick = false;
   int threads = 1;
   std::uint64_t seed = 1;
@@ -104,6 +105,7 @@ int run_experiment_command(const ExperimentCliOptions& o) {
     experiments::ExperimentOptions options;
     options.out_dir = o.out;
     options.data_dir = o.data.empty() ? default_data_dir() : fs::path(o.data);
+    options.reference = o.reference;
     options.quick = o.quick;
     options.num_threads = o.threads;
     options.seed = o.seed;
@@ -130,6 +132,9 @@ Command add_experiment_command(CLI::App& parent) {
   command.app->add_option("--out", options->out, "Output directory (NAME/ is created in it)")->required();
   command.app->add_option("--data", options->data,
                           "Shared datasets directory (default: $RECAL_SHARED_DATA, else ../shared/data)");
+  command.app->add_option("--reference", options->reference,
+                          "select-detector: the work cell's reference recording (default: the simulated filled "
+                          "bench)");
   command.app->add_flag("--quick", options->quick, "Reduced grid (seconds instead of minutes), for tests");
   command.app->add_option("--threads", options->threads, "Cases run concurrently (each registration on one thread)")
       ->check(CLI::Range(1, 256));

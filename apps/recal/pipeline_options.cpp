@@ -75,6 +75,7 @@ PreparedReference prepare_reference(const PipelineOptions& o) {
   options.prepare_keypoints = !o.no_keypoints && o.init.empty();
   const std::string detector = !o.detector.empty() ? o.detector : used.keypoint_detector.value_or("");
   if (!detector.empty()) options.keypoints.features = parse_feature_config(detector);
+  options.detector_from_calibration = o.detector.empty();
   const auto start = std::chrono::steady_clock::now();
   prepared.model = load_reference_model(*prepared.recording, calibration, options, o.reference_frames);
   prepared.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

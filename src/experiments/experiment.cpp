@@ -4,7 +4,11 @@
 
 #include "recal/core/error.hpp"
 #include "recal/experiments/bunny_sweep.hpp"
+#include "recal/experiments/keypoints.hpp"
 #include "recal/experiments/real_data.hpp"
+#include "recal/experiments/select_detector.hpp"
+#include "recal/experiments/suite.hpp"
+#include "recal/experiments/workcell.hpp"
 
 namespace recal::experiments {
 
@@ -14,8 +18,24 @@ const std::vector<ExperimentDefinition>& experiment_list() {
        "the study's Table 2 (figures 35-41): ICP, NICP, GICP, NDT and global+fine on the bunny moved 0-4 m and "
        "0-90 deg; MSE and true pose error",
        &run_bunny_sweep},
+      {"workcell",
+       "the study's Tables 3-6: the simulated empty table pushed by hand, full / no people / no floor / table only; "
+       "ICP, GICP, NICP, NDT and recal's pipeline: MSE, true error, time",
+       &run_workcell},
+      {"keypoints",
+       "the study's Tables 7-10: the simulated filled bench, sensor moved; every detector with the study's keypoint "
+       "ICP and recal's matches + RANSAC: MSE, true error, time, keypoints; keypoint vs dense time",
+       &run_keypoints},
+      {"suite",
+       "500 seeded simulated scenarios (bumps, bench shifts, people, noise, large motions) through the "
+       "Recalibrator: success, accepted-and-wrong, rejections by reason, error and time percentiles",
+       &run_suite},
       {"real", "real scans with ground truth (bunny bun0 -> bun4): pose error of every method and of global+fine",
        &run_real},
+      {"select-detector",
+       "rank the keypoint detectors on perturbations of a cell's reference (--reference DIR, else the simulated "
+       "filled bench) and write the winner into calibration.json",
+       &run_select_detector},
   };
   return list;
 }

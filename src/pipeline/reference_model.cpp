@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "recal/core/error.hpp"
+#include "recal/features/feature_config.hpp"
 
 namespace recal {
 
@@ -110,7 +111,13 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
   }
 
   if (options.prepare_keypoints && first.ir.has_value() + first.color.has_value() > 0) {
-    keypoint_registration_ = std::make_shared<const KeypointRegistration>(options.keypoints);
+    KeypointRegistrationOptions keypoint_options = options.keypoints;
+    if (options.detector_from_calibration && calibration_.keypoint_detector) {
+      const int threads = keypoint_options.features.num_threads;
+      keypoint_options.features = parse_feature_config(*calibration_.keypoint_detector);
+      keypoint_options.features.num_threads = threads;
+    }
+    keypoint_registration_ = std::make_shared<const KeypointRegistration>(keypoint_options);
     Frame keypoint_frame = first;
     keypoint_frame.depth = depth_;
     keypoints_ = std::make_shared<const KeypointFrame>(keypoint_registration_->prepare(keypoint_frame, calibration_));

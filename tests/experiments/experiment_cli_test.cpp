@@ -9,6 +9,7 @@
 #include "recal/core/error.hpp"
 #include "recal/experiments/csv.hpp"
 #include "recal/experiments/experiment.hpp"
+#include "experiments/output_checks.hpp"
 #include "support/test_data.hpp"
 
 namespace recal::experiments {
@@ -18,26 +19,9 @@ namespace fs = std::filesystem;
 
 const std::set<std::string> kMethods = {"icp", "nicp", "gicp", "ndt", "global+fine"};
 
-// Every numeric field of these columns parses and is finite.
-void expect_finite_columns(const CsvTable& table, const std::vector<std::string>& columns) {
-  for (const std::string& name : columns) {
-    const std::size_t c = table.column(name);
-    for (const auto& row : table.rows) {
-      std::size_t used = 0;
-      const double v = std::stod(row[c], &used);
-      ASSERT_EQ(used, row[c].size()) << name << " = '" << row[c] << "'";
-      ASSERT_TRUE(std::isfinite(v)) << name << " = " << row[c];
-    }
-  }
-}
+using testing_checks::expect_finite_columns;
 
-void expect_png(const fs::path& file, int width) {
-  ASSERT_TRUE(fs::is_regular_file(file)) << file;
-  const cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
-  ASSERT_FALSE(img.empty()) << file << " is not a readable PNG";
-  EXPECT_EQ(img.cols, width) << file;
-  EXPECT_GT(img.rows, 500) << file;
-}
+void expect_png(const fs::path& file, int width) { testing_checks::expect_png(file, width, 500); }
 
 std::vector<fs::path> listed_files(const std::string& out) {
   std::vector<fs::path> files;
@@ -191,7 +175,7 @@ TEST(ExperimentCli, UnknownNameListsTheExperiments) {
   EXPECT_NE(r.err.find("bunny-sweep"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("real"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "nonsense"));
-  EXPECT_THROW(run_experiment("nonsense", ExperimentOptions{dir.path(), {}, true, 1, 1, {}}), Error);
+  EXPECT_THROW(run_experiment("nonsense", ExperimentOptions{dir.path(), {}, true, 1, 1, {}, {}}), Error);
 }
 
 TEST(ExperimentCli, HelpListsTheExperimentsAndOptions) {

@@ -37,6 +37,8 @@ struct ExperimentOptions {
   int num_threads = 1;             ///< cases run concurrently; each registration runs on one thread
   std::uint64_t seed = 1;          ///< every random choice (RANSAC, noise) derives from it
   ProgressCallback progress;       ///< may be empty
+  /// select-detector: the work cell's reference recording; empty: the simulator's filled bench.
+  std::filesystem::path reference;
 };
 
 struct ExperimentOutput {

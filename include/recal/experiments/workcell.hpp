@@ -10,15 +10,16 @@
 // across, 4 deg; people at the bench in both frames; the cuts applied to the depth images).
 //
 // Per case: ICP, GICP and NICP with the study's phase-2 parameters (study_workcell_settings: 0.5 m gate, stop on
-// 1e-7 m^2, 0.1 deg or 100 iterations) on the full-resolution clouds, reporting the study's MSE (eq. (32) over the
+// 1e-7 m^2, 0.1 deg or 100 iterations), and NDT (not in the study; 40/20/10 cm cells), on the clouds, reporting the study's MSE (eq. (32) over the
 // source points with a target point within the 0.5 m gate), the true error of the camera pose it implies (the
 // registration in the world frame turned into T_reference_current) and the registration's time. Then recal's
 // Recalibrator on the same frames (mode auto, keypoints, one thread), which on the full cloud is the study's
 // question without the hand cutting. A fifth case, not in the study, pushes the filled bench the same way.
 //
 // Outputs (in <out>/workcell/): workcell.csv (one row per case and method), workcell.png (MSE, errors and time
-// per case), summary.md with the study's numbers beside recal's. `quick` keeps every 4th pixel in each direction
-// for the dense methods and runs the full, no-floor and filled-bench cases.
+// per case), summary.md with the study's numbers beside recal's. The dense methods see every 2nd pixel in each
+// direction (a quarter of the study's points, so that the run takes minutes); `quick` keeps every 8th pixel and runs
+// the full, no-floor and filled-bench cases.
 
 #include <filesystem>
 #include <string>
@@ -43,7 +44,7 @@ struct WorkcellCase {
 /// filled bench.
 std::vector<WorkcellCase> workcell_cases(bool quick);
 
-/// ICP, GICP and NICP with the study's phase-2 parameters, in the study's table order.
+/// ICP, GICP and NICP with the study's phase-2 parameters, in the study's table order, then NDT.
 std::vector<MethodSpec> workcell_methods();
 
 /// Within 1 cm and 1 deg of the true camera pose (the study judged "a few millimetres" by eye).

@@ -21,6 +21,9 @@ namespace recal {
 
 struct ReferenceOptions {
   KeypointRegistrationOptions keypoints;  ///< detector, matching and RANSAC of the coarse stage
+  /// When the calibration names a keypoint_detector (chosen by `recal experiment select-detector`), it replaces
+  /// keypoints.features (keeping its num_threads); false: keypoints.features as given.
+  bool detector_from_calibration = true;
   bool prepare_keypoints = true;          ///< false: coarse stage from keypoints unavailable (guess/identity only)
   NormalOptions normals;                  ///< organized-window normals of the reference cloud
   /// Pixels whose world point lies within this distance outside workspace_world still count as workspace [m]: the
