@@ -91,10 +91,12 @@ Frame reproject_frame(const Frame& frame, const Calibration& calibration, const 
   return out;
 }
 
-std::vector<DetectorScore> rank_detectors(std::vector<DetectorScore> scores) {
+std::vector<DetectorScore> rank_detectors(std::vector<DetectorScore> scores, double time_budget_ms) {
   auto key = [](double v) { return std::isnan(v) ? std::numeric_limits<double>::infinity() : v; };
   std::stable_sort(scores.begin(), scores.end(), [&](const DetectorScore& a, const DetectorScore& b) {
     if (a.successes != b.successes) return a.successes > b.successes;
+    const bool a_affordable = a.median_time_ms <= time_budget_ms, b_affordable = b.median_time_ms <= time_budget_ms;
+    if (a_affordable != b_affordable) return a_affordable;
     if (key(a.median_translation_error_m) != key(b.median_translation_error_m)) {
       return key(a.median_translation_error_m) < key(b.median_translation_error_m);
     }
@@ -182,7 +184,8 @@ std::string markdown(const Cell& cell, const std::vector<DetectorScore>& ranking
                                      std::string("the reference frame reprojected into the moved camera")) +
         "), each registered onto the reference with KeypointRegistration (matches + RANSAC) per detector. Success: "
         "within " + mm_text(kSuccessTranslationM, 0) + " mm and " + fixed_text(kSuccessRotationDeg, 0) +
-        " deg of the truth. Seed " + std::to_string(options.seed) + (options.quick ? ", quick" : "") + ".\n\n";
+        " deg of the truth. Ranking: successes, then a median time within " + fixed_text(kDetectorTimeBudgetMs, 0) +
+        " ms (one thread), then the median translation error, then the time. Seed " + std::to_string(options.seed) + (options.quick ? ", quick" : "") + ".\n\n";
   std::vector<std::vector<std::string>> rows;
   for (std::size_t i = 0; i < ranking.size(); ++i) {
     const DetectorScore& s = ranking[i];

@@ -52,6 +52,7 @@ std::vector<SuiteScenario> suite_scenarios(std::uint64_t seed, bool quick) {
     s.spec.people_reference = u_people >= 0.7;
     const double noise[] = {1.0, 1.5, 2.0, 3.0};
     s.spec.noise_scale_current = noise[random.below(4)];
+    s.noise_in_calibration = s.spec.noise_scale_current > 1 && random.uniform() < 0.5;
     s.spec.description = s.kind + " on " + s.scene;
     out.push_back(s);
   }
@@ -85,7 +86,13 @@ SuiteRow run_one(const SuiteScenario& s) {
   row.simulate_ms = wall_ms_since(start);
   row.truth = scenario.T_reference_current;
   start = std::chrono::steady_clock::now();
-  const ReferenceModel model(scenario.reference.calibration, frames_of(scenario.reference), ReferenceOptions{});
+  Calibration calibration = scenario.reference.calibration;
+  if (s.noise_in_calibration) {
+    DepthNoiseModel& n = calibration.depth_noise;
+    const double k = s.spec.noise_scale_current;
+    n = DepthNoiseModel{k * n.a_mm, k * n.b_mm_per_m, k * n.c_mm_per_m2};
+  }
+  const ReferenceModel model(calibration, frames_of(scenario.reference), ReferenceOptions{});
   row.reference_ms = wall_ms_since(start);
   const Recalibrator recalibrator(model, RecalibrationOptions{});
   const double cpu_start = thread_cpu_ms();
@@ -196,7 +203,9 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows, const ExperimentOp
   md += std::to_string(rows.size()) + " scenarios (seed " + std::to_string(options.seed) +
         (options.quick ? ", quick" : "") + "), each: simulate the reference and the current recording (one frame " +
         "each), build the reference model, recalibrate the current frame (Recalibrator defaults: auto mode, IR "
-        "keypoints, NICP, one thread). Success: accepted and within " + mm_text(kSuiteMaxTranslationErrorM, 0) +
+        "keypoints, NICP, one thread). Noise xK: the current recording's depth noise K times the simulated Kinect "
+        "v2's; \"in the calibration\": the calibration's depth_noise model scaled by K too, \"calibration x1\": "
+        "left at the default. Success: accepted and within " + mm_text(kSuiteMaxTranslationErrorM, 0) +
         " mm and " + fixed_text(kSuiteMaxRotationErrorDeg, 2) + " deg of the truth. " + std::to_string(options.num_threads) +
         " scenario(s) at a time; the whole run took " + fixed_text(wall_s, 0) + " s wall.\n\n";
 
@@ -207,7 +216,10 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows, const ExperimentOp
     by_kind["scene " + row.scenario.scene].push_back(&row);
     by_kind[std::string(row.scenario.spec.people_current ? "people in current" : "no people in current")]
         .push_back(&row);
-    by_kind["noise x" + fixed_text(row.scenario.spec.noise_scale_current, 1)].push_back(&row);
+    const double noise = row.scenario.spec.noise_scale_current;
+    by_kind["noise x" + fixed_text(noise, 1) +
+            (noise == 1 ? "" : row.scenario.noise_in_calibration ? ", in the calibration" : ", calibration x1")]
+        .push_back(&row);
   }
   std::vector<std::vector<std::string>> table;
   std::vector<std::string> order = {"all", "camera-bump", "bench-shift", "large"};
@@ -316,7 +328,7 @@ ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesyst
   output.cases = rows.size();
   CsvTable csv;
   csv.header = {"index", "kind", "scene", "scene_seed", "spec_seed", "people_reference", "people_current",
-                "noise_scale", "tx_m", "ty_m", "tz_m", "rx_deg", "ry_deg", "rz_deg", "true_translation_m",
+                "noise_scale", "noise_in_calibration", "tx_m", "ty_m", "tz_m", "rx_deg", "ry_deg", "rz_deg", "true_translation_m",
                 "true_rotation_deg", "accepted", "reason", "mode", "coarse_source", "keypoint_inliers",
                 "translation_error_m", "rotation_error_deg", "success", "accepted_wrong", "prepare_ms", "mode_ms",
                 "coarse_ms", "fine_ms", "verdict_ms", "total_ms", "total_cpu_ms", "simulate_ms", "reference_ms",
@@ -327,7 +339,8 @@ ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesyst
     csv.add_row({std::to_string(row.scenario.index), row.scenario.kind, row.scenario.scene,
                  std::to_string(row.scenario.scene_seed), std::to_string(row.scenario.spec.seed),
                  row.scenario.spec.people_reference ? "1" : "0", row.scenario.spec.people_current ? "1" : "0",
-                 csv_number(row.scenario.spec.noise_scale_current), csv_number(m.translation_m.x()),
+                 csv_number(row.scenario.spec.noise_scale_current), row.scenario.noise_in_calibration ? "1" : "0",
+                 csv_number(m.translation_m.x()),
                  csv_number(m.translation_m.y()), csv_number(m.translation_m.z()),
                  csv_number(rad_to_deg(m.rotation_rad.x())), csv_number(rad_to_deg(m.rotation_rad.y())),
                  csv_number(rad_to_deg(m.rotation_rad.z())), csv_number(row.truth.translation().norm()),

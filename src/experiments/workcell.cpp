@@ -202,8 +202,10 @@ std::string workcell_markdown(const std::vector<CaseResult>& results, const Expe
   md += "The empty table (and, not in the study, the filled bench) pushed by hand (8 cm along, 4 cm across, 4 deg); "
         "the current frame (source) registered onto the reference frame (target) in the world frame of the "
         "calibration, from the identity, with the study's phase-2 parameters (0.5 m gate; stop on 1e-7 m^2, "
-        "0.1 deg or 100 iterations). Dense clouds keep every " +
-        std::to_string(step) + ". pixel in each direction. MSE: the study's eq. (32) over the source points with a "
+        "0.1 deg or 100 iterations). Dense clouds: " +
+        (step == 1 ? std::string("every valid pixel, as in the study")
+                   : "every " + std::to_string(step) + ". pixel in each direction") +
+        ". MSE: the study's eq. (32) over the source points with a "
         "target point within 0.5 m. Error: the camera pose the registration implies (T_reference_current) against "
         "the simulator's truth. Time: CPU time of the one thread that ran it. `recal`: the automatic pipeline "
         "(Recalibrator, auto mode, IR keypoints, one thread) on the same frames, no hand cutting; its time is the "
@@ -239,7 +241,7 @@ std::string workcell_markdown(const std::vector<CaseResult>& results, const Expe
 ExperimentOutput run_workcell(const ExperimentOptions& options, const std::filesystem::path& directory) {
   const std::vector<WorkcellCase> cases = workcell_cases(options.quick);
   const std::vector<MethodSpec> methods = workcell_methods();
-  const int step = options.quick ? 8 : 2;
+  const int step = options.quick ? 8 : 1;
   ProgressTracker progress(options.progress, "workcell", cases.size());
   progress.start_stage("ICP, GICP, NICP, NDT and recal per case");
   std::vector<CaseResult> results(cases.size());

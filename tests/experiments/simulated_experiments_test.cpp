@@ -178,16 +178,18 @@ TEST(SelectDetector, ReprojectionWithoutMotionGivesTheFrameBack) {
 }
 
 TEST(SelectDetector, RankingPrefersSuccessThenAccuracyThenTime) {
-  std::vector<DetectorScore> s(4);
-  s[0] = {"slow", 5, 5, 0.001, 0.1, 50, 100};
+  std::vector<DetectorScore> s(5);
+  s[0] = {"slow", 5, 5, 0.001, 0.1, 20, 100};
   s[1] = {"fast", 5, 5, 0.001, 0.1, 5, 100};
   s[2] = {"few", 5, 3, 0.0001, 0.1, 1, 100};
-  s[3] = {"precise", 5, 5, 0.0005, 0.1, 80, 100};
-  const std::vector<DetectorScore> r = rank_detectors(s);
+  s[3] = {"precise", 5, 5, 0.0005, 0.1, 24, 100};
+  s[4] = {"too-slow", 5, 5, 0.0001, 0.1, 200, 100};
+  const std::vector<DetectorScore> r = rank_detectors(s, 25.0);
   EXPECT_EQ(r[0].detector, "precise");
   EXPECT_EQ(r[1].detector, "fast");
   EXPECT_EQ(r[2].detector, "slow");
-  EXPECT_EQ(r[3].detector, "few");
+  EXPECT_EQ(r[3].detector, "too-slow");  // over the time budget: after every affordable one with as many successes
+  EXPECT_EQ(r[4].detector, "few");
 }
 
 TEST(SelectDetector, QuickRunStoresTheChoiceInTheCalibration) {

@@ -10,8 +10,9 @@
 //     forward-projected with a depth buffer, IR carried along, one-pixel cracks filled, axial noise from the
 //     calibration's depth_noise model added), which sees only what the reference saw (no disocclusion content).
 // For every detector of detector_names(): KeypointRegistration (descriptor matches + RANSAC) of each perturbed frame
-// against the reference; success = a pose within 1 cm and 1 deg of the truth. Ranking: most successes, then the
-// smaller median translation error, then the shorter median time.
+// against the reference; success = a pose within 1 cm and 1 deg of the truth. Ranking: most successes, then within
+// the coarse stage's time budget (kDetectorTimeBudgetMs: a detector far slower buys accuracy the dense stage
+// gives anyway), then the smaller median translation error, then the shorter median time.
 //
 // Outputs (in <out>/select-detector/): select_detector.csv (one row per perturbation and detector),
 // select_detector_ranking.csv, select_detector.png (error per perturbation, one series per detector),
@@ -48,8 +49,14 @@ struct DetectorScore {
   double median_inliers = 0;
 };
 
-/// Sorted best first: more successes, then smaller median translation error (NaN last), then less time.
-std::vector<DetectorScore> rank_detectors(std::vector<DetectorScore> scores);
+/// Median time of one keypoint estimate [ms, one thread] within which a detector counts as affordable for the
+/// coarse stage of a recalibration.
+inline constexpr double kDetectorTimeBudgetMs = 25.0;
+
+/// Sorted best first: more successes, then median time within `time_budget_ms`, then smaller median translation
+/// error (NaN last), then less time.
+std::vector<DetectorScore> rank_detectors(std::vector<DetectorScore> scores,
+                                          double time_budget_ms = kDetectorTimeBudgetMs);
 
 /// The experiment (see the file comment); registered as "select-detector".
 ExperimentOutput run_select_detector(const ExperimentOptions& options, const std::filesystem::path& directory);

@@ -9,7 +9,9 @@
 //   large        20 %: the camera moved by 20-50 cm and 10-45 deg, the range recal claims at its edge
 // each on the filled bench (canonical layout or a seeded jitter of it), the cluttered bench or the empty table,
 // with people at the bench in neither, the current or both recordings, and the current recording's depth noise
-// scaled by 1, 1.5, 2 or 3.
+// scaled by 1, 1.5, 2 or 3; for half of the noisier scenarios the calibration states the scaled noise model (its
+// depth_noise coefficients times the scale: a user who measured the sensor), for the other half it keeps the
+// default model (a sensor noisier than its calibration says).
 //
 // Judgement: success = accepted and within 5 mm and 0.25 deg of the true T_reference_current. Accepted and
 // outside that is "accepted and wrong", the failure a user cannot see: every such case is listed in the summary
@@ -38,6 +40,7 @@ struct SuiteScenario {
   std::string scene;              ///< built-in cell
   std::uint64_t scene_seed = 0;   ///< layout jitter (0: canonical)
   sim::ScenarioSpec spec;         ///< what run_scenario renders (its seed drives noise and people)
+  bool noise_in_calibration = false;  ///< the calibration's depth_noise is scaled by spec.noise_scale_current
 };
 
 /// The suite's scenarios for `seed`: 500 (quick: 10).

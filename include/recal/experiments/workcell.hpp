@@ -17,9 +17,8 @@
 // question without the hand cutting. A fifth case, not in the study, pushes the filled bench the same way.
 //
 // Outputs (in <out>/workcell/): workcell.csv (one row per case and method), workcell.png (MSE, errors and time
-// per case), summary.md with the study's numbers beside recal's. The dense methods see every 2nd pixel in each
-// direction (a quarter of the study's points, so that the run takes minutes); `quick` keeps every 8th pixel and runs
-// the full, no-floor and filled-bench cases.
+// per case), summary.md with the study's numbers beside recal's. The dense methods see every valid pixel, as in the
+// study; `quick` keeps every 8th pixel in each direction and runs the full, no-floor and filled-bench cases.
 
 #include <filesystem>
 #include <string>
