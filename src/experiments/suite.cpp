@@ -146,7 +146,7 @@ plot::Figure error_figure(const std::vector<SuiteRow>& rows) {
     st.line = sr.line = plot::LineStyle::kNone;
     st.marker_every = sr.marker_every = 1;
     for (const SuiteRow& row : rows) {
-      const int cls = row.success() ? 0 : row.accepted_wrong() ? 1 : row.result.accepted ? 1 : 2;
+      const int cls = row.success() ? 0 : row.result.accepted ? 1 : 2;
       if (cls != k) continue;
       st.x.push_back(row.truth.translation().norm());
       st.y.push_back(row.translation_error_m);

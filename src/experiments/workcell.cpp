@@ -1,5 +1,6 @@
 #include "recal/experiments/workcell.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -147,7 +148,7 @@ CaseResult run_case(const WorkcellCase& c, const std::vector<MethodSpec>& method
 
 plot::Figure workcell_figure(const std::vector<CaseResult>& results, const CorrectnessThresholds& ok) {
   plot::Figure figure;
-  figure.title = "Work cell (study 4.2): x = case (1 full, 2 no people, 3 no floor, 4 table only, 5 filled bench)";
+  figure.title = "Work cell (study 4.2): the bench pushed by hand";
   figure.panel_height_px = 300;
   plot::Panel mse, translation, rotation, time;
   mse.title = "Study's MSE (eq. 32, pairs within 0.5 m)";
@@ -164,20 +165,27 @@ plot::Figure workcell_figure(const std::vector<CaseResult>& results, const Corre
   time.title = "Time (CPU of one thread)";
   time.y_label = "[ms]";
   for (plot::Panel* p : {&mse, &translation, &rotation, &time}) {
-    p->x_label = "case";
+    p->x_label = results.size() == 5 ? "case: 1 full, 2 no people, 3 no floor, 4 table only, 5 filled bench" : "case";
     p->y_scale = plot::Scale::kLog10;
     p->x_min = 0.5;
     p->x_max = static_cast<double>(results.size()) + 0.5;
   }
-  const std::size_t methods = results.empty() ? 0 : results.front().rows.size();
-  for (std::size_t m = 0; m < methods; ++m) {
+  figure.panels = {mse, translation, rotation, time};
+  if (results.empty()) return figure;
+  const std::size_t methods = results.front().rows.size();
+  // recal's rows split by verdict (a rejected result is where the pipeline stopped, not a pose it reports); the
+  // last series index is recal rejected.
+  for (std::size_t series = 0; series <= methods; ++series) {
+    const std::size_t m = std::min(series, methods - 1);
+    const bool rejected_series = series == methods;
     plot::Series s;
-    s.label = results.front().rows[m].method;
+    s.label = results.front().rows[m].method + (m + 1 == methods ? (rejected_series ? ", rejected" : ", accepted") : "");
     s.line = plot::LineStyle::kNone;
     s.marker_every = 1;
     plot::Series st = s, sr = s, sc = s;
     for (std::size_t i = 0; i < results.size(); ++i) {
       const WorkcellRow& row = results[i].rows[m];
+      if (m + 1 == methods && (row.verdict.rfind("rejected", 0) == 0) != rejected_series) continue;
       const double x = static_cast<double>(i + 1);
       s.x.push_back(x);
       s.y.push_back(row.mse_m2);
@@ -188,12 +196,11 @@ plot::Figure workcell_figure(const std::vector<CaseResult>& results, const Corre
       sc.x.push_back(x);
       sc.y.push_back(row.cpu_ms);
     }
-    mse.series.push_back(s);
-    translation.series.push_back(st);
-    rotation.series.push_back(sr);
-    time.series.push_back(sc);
+    figure.panels[0].series.push_back(s);
+    figure.panels[1].series.push_back(st);
+    figure.panels[2].series.push_back(sr);
+    figure.panels[3].series.push_back(sc);
   }
-  figure.panels = {mse, translation, rotation, time};
   return figure;
 }
 
