@@ -59,21 +59,11 @@ struct KeypointRow {
   int matched = 0, inliers = 0;  // recal only
 };
 
-struct DenseRow {
-  std::string status;
-  int iterations = 0;
-  double mse_m2 = 0;
-  PoseError error;
-  bool correct = false;
-  double cpu_ms = 0;
-  std::size_t points = 0;
-};
-
 struct CaseResult {
   KeypointCase c;
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
   std::vector<KeypointRow> rows;  // detector-major, kMethods order
-  DenseRow dense;
+  WorldRegistration dense;
 };
 
 PointCloud cloud_of(const std::vector<Eigen::Vector3d>& points) {
@@ -145,19 +135,10 @@ CaseResult run_case(const KeypointCase& c, const std::vector<std::string>& detec
   // phase-2 setting on a scene the keypoints see as well).
   const PointCloud target = study_world_cloud(reference_frame, reference_calibration, false, dense_step);
   const PointCloud source = study_world_cloud(current_frame, current_calibration, false, dense_step);
-  MethodSpec icp{"dense-icp", study_keypoint_settings(RegistrationMethod::kIcp), std::nullopt};
-  const double start = thread_cpu_ms();
-  const MethodOutcome outcome = run_method(icp, source, target, Eigen::Isometry3d::Identity());
-  result.dense.cpu_ms = thread_cpu_ms() - start;
-  result.dense.status = to_string(outcome.status);
-  result.dense.iterations = outcome.iterations;
-  result.dense.mse_m2 = nearest_neighbour_mse_m2(source, target, outcome.T_target_source, 0.5);
-  // The registration in the world frame of the stale calibration, as the camera's motion.
-  const Eigen::Isometry3d& T_world_camera = current_calibration.T_world_camera;
-  result.dense.error = pose_error(expressed_in(T_world_camera.inverse(), outcome.T_target_source),
-                                  scenario.T_reference_current);
-  result.dense.correct = is_correct(result.dense.error, ok);
-  result.dense.points = source.size();
+  // In the world frame of the stale calibration, judged as the camera's motion.
+  const MethodSpec icp{"dense-icp", study_keypoint_settings(RegistrationMethod::kIcp), std::nullopt};
+  result.dense = register_in_world(icp, source, target, current_calibration.T_world_camera,
+                                   scenario.T_reference_current, ok);
   return result;
 }
 
@@ -349,7 +330,7 @@ std::string keypoints_markdown(const std::vector<CaseResult>& results, const std
   md += markdown_table(
       {"", "study", "recal (this run)"},
       {{"dense ICP from the identity", "2236 ms (clean table)",
-        fixed_text(median(dense), 0) + " ms median (" + std::to_string(results.front().dense.points) +
+        fixed_text(median(dense), 0) + " ms median (" + std::to_string(results.front().dense.source_points) +
             " points, every " + std::to_string(dense_step) + ". pixel; correct " + std::to_string(dense_correct) +
             "/" + std::to_string(results.size()) + ")"},
        {"keypoint ICP (SURF)", "21.25 ms mean", study_surf.empty() ? "-" : fixed_text(median(study_surf), 2) + " ms median"},
@@ -400,7 +381,7 @@ ExperimentOutput run_keypoints(const ExperimentOptions& options, const std::file
     dense.add_row({r.c.scenario, r.c.variant, r.dense.status, std::to_string(r.dense.iterations),
                    csv_number(r.dense.mse_m2), csv_number(r.dense.error.translation_m),
                    csv_number(r.dense.error.rotation_deg), r.dense.correct ? "1" : "0", csv_number(r.dense.cpu_ms),
-                   std::to_string(r.dense.points)});
+                   std::to_string(r.dense.source_points)});
     ++output.cases;
   }
   const std::vector<std::pair<std::string, const CsvTable*>> tables = {{"keypoints.csv", &csv},

@@ -41,6 +41,28 @@ Eigen::Isometry3d expressed_in(const Eigen::Isometry3d& T_w_b, const Eigen::Isom
   return T_w_b * T * T_w_b.inverse();
 }
 
+WorldRegistration register_in_world(const MethodSpec& method, const PointCloud& source, const PointCloud& target,
+                                    const Eigen::Isometry3d& T_world_camera,
+                                    const Eigen::Isometry3d& true_T_reference_current,
+                                    const CorrectnessThresholds& thresholds) {
+  WorldRegistration r;
+  const double cpu_start = thread_cpu_ms();
+  const MethodOutcome outcome = run_method(method, source, target, Eigen::Isometry3d::Identity());
+  r.cpu_ms = thread_cpu_ms() - cpu_start;
+  r.wall_ms = outcome.time_ms;
+  r.status = to_string(outcome.status);
+  r.iterations = outcome.iterations;
+  r.mse_m2 = nearest_neighbour_mse_m2(source, target, outcome.T_target_source, 0.5);
+  r.error = pose_error(expressed_in(T_world_camera.inverse(), outcome.T_target_source), true_T_reference_current);
+  r.error.max_displacement_m =
+      pose_error(outcome.T_target_source, expressed_in(T_world_camera, true_T_reference_current), &source)
+          .max_displacement_m;
+  r.correct = is_correct(r.error, thresholds);
+  r.source_points = source.size();
+  r.target_points = target.size();
+  return r;
+}
+
 std::string mm_text(double metres, int digits) { return fixed_text(1e3 * metres, digits); }
 
 }  // namespace recal::experiments

@@ -9,6 +9,7 @@
 #include "recal/core/calibration.hpp"
 #include "recal/core/frame.hpp"
 #include "recal/core/point_cloud.hpp"
+#include "recal/experiments/methods.hpp"
 #include "recal/sim/scenario.hpp"
 
 namespace recal::experiments {
@@ -30,7 +31,26 @@ PointCloud study_world_cloud(const Frame& frame, const Calibration& calibration,
 /// T_w_b * T * T_w_b^-1.
 Eigen::Isometry3d expressed_in(const Eigen::Isometry3d& T_w_b, const Eigen::Isometry3d& T);
 
-/// "ok" / "wrong" / "rejected" style labels and common number formats for the summaries.
+/// A dense registration of two clouds in the world frame of one calibration, judged as the camera motion it implies.
+struct WorldRegistration {
+  std::string status;  ///< the registration's status
+  int iterations = 0;
+  double mse_m2 = 0;   ///< the study's eq. (32) over source points with a target point within 0.5 m [m^2]
+  PoseError error;     ///< T_reference_current implied, against the truth; max displacement over the source cloud
+  bool correct = false;
+  double cpu_ms = 0;   ///< CPU time of the calling thread
+  double wall_ms = 0;
+  std::size_t source_points = 0, target_points = 0;
+};
+
+/// Runs `method` from the identity on world-frame clouds (current = source, reference = target, both mapped with
+/// T_world_camera) and judges the motion T_world_camera^-1 T T_world_camera against the true T_reference_current.
+WorldRegistration register_in_world(const MethodSpec& method, const PointCloud& source, const PointCloud& target,
+                                    const Eigen::Isometry3d& T_world_camera,
+                                    const Eigen::Isometry3d& true_T_reference_current,
+                                    const CorrectnessThresholds& thresholds);
+
+/// Metres as millimetres with `digits` decimals ("-" for NaN).
 std::string mm_text(double metres, int digits = 2);
 
 }  // namespace recal::experiments

@@ -58,16 +58,8 @@ namespace {
 
 constexpr const char* kRecal = "recal";
 
-struct WorkcellRow {
+struct WorkcellRow : WorldRegistration {
   std::string method;
-  std::string status;
-  int iterations = 0;
-  double mse_m2 = 0;
-  PoseError error;
-  bool correct = false;
-  double cpu_ms = 0;
-  double wall_ms = 0;
-  std::size_t source_points = 0, target_points = 0;
   std::string verdict = "-";  // recal only: accepted / rejected: reason
 };
 
@@ -104,22 +96,10 @@ CaseResult run_case(const WorkcellCase& c, const std::vector<MethodSpec>& method
   const PointCloud target = study_world_cloud(reference_frame, calibration, true, step);
   const PointCloud source = study_world_cloud(current_frame, scenario.current.calibration, true, step);
   for (const MethodSpec& method : methods) {
-    const double cpu_start = thread_cpu_ms();
-    const MethodOutcome outcome = run_method(method, source, target, Eigen::Isometry3d::Identity());
     WorkcellRow row;
-    row.cpu_ms = thread_cpu_ms() - cpu_start;
-    row.wall_ms = outcome.time_ms;
+    static_cast<WorldRegistration&>(row) =
+        register_in_world(method, source, target, T_world_camera, scenario.T_reference_current, ok);
     row.method = method.name;
-    row.status = to_string(outcome.status);
-    row.iterations = outcome.iterations;
-    row.mse_m2 = nearest_neighbour_mse_m2(source, target, outcome.T_target_source, 0.5);
-    // The camera pose the registration implies, against the truth (both T_reference_current, camera frame).
-    const Eigen::Isometry3d T_reference_current = expressed_in(T_world_camera.inverse(), outcome.T_target_source);
-    row.error = pose_error(T_reference_current, scenario.T_reference_current);
-    row.error.max_displacement_m = pose_error(outcome.T_target_source, truth_world, &source).max_displacement_m;
-    row.correct = is_correct(row.error, ok);
-    row.source_points = source.size();
-    row.target_points = target.size();
     result.rows.push_back(row);
   }
   // recal's pipeline on the same frames, as a user runs it: reference model once, then one recalibration.
