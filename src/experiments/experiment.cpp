@@ -4,6 +4,7 @@
 
 #include "recal/core/error.hpp"
 #include "recal/experiments/bunny_sweep.hpp"
+#include "recal/experiments/monitor_soak.hpp"
 #include "recal/experiments/real_data.hpp"
 
 namespace recal::experiments {
@@ -16,6 +17,10 @@ const std::vector<ExperimentDefinition>& experiment_list() {
        &run_bunny_sweep},
       {"real", "real scans with ground truth (bunny bun0 -> bun4): pose error of every method and of global+fine",
        &run_real},
+      {"monitor",
+       "the bump monitor on simulated streams: false alarms over 10,000 frames with people moving, 2 mm / 0.1 deg "
+       "bumps confirmed within 3 frames, time per frame",
+       &run_monitor_soak},
   };
   return list;
 }

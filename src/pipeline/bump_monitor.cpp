@@ -74,15 +74,20 @@ std::string to_string(MonitorState state) {
 BumpMonitor::BumpMonitor(const ReferenceModel& reference, MonitorOptions options)
     : reference_(reference), options_(options) {
   options_.consistency.noise = reference.calibration().depth_noise;
-  if (options_.stride < 1 || options_.confirm_frames < 1 || options_.quiet_frames < 1) {
-    throw Error("monitor: stride, confirm_frames and quiet_frames must be at least 1", ErrorKind::kUsage);
+  if (options_.stride < 1 || options_.confirm_frames < 1 || options_.quiet_frames < 1 || options_.tiles < 1 ||
+      options_.tiles > 64) {
+    throw Error("monitor: stride, confirm_frames and quiet_frames must be at least 1, tiles in [1, 64]",
+                ErrorKind::kUsage);
   }
   const PointCloud& cloud = reference.cloud();
   const std::size_t stride = static_cast<std::size_t>(options_.stride);
   for (std::size_t v = stride / 2; v < cloud.height; v += stride) {
     for (std::size_t u = stride / 2; u < cloud.width; u += stride) {
       const std::size_t i = v * cloud.width + u;
-      if (cloud.valid[i] && cloud.normals[i].allFinite()) pixels_.push_back(static_cast<std::uint32_t>(i));
+      if (!cloud.valid[i] || !cloud.normals[i].allFinite()) continue;
+      pixels_.push_back(static_cast<std::uint32_t>(i));
+      const std::size_t tiles = static_cast<std::size_t>(options_.tiles);
+      tile_of_.push_back(static_cast<std::uint16_t>((v * tiles / cloud.height) * tiles + u * tiles / cloud.width));
     }
   }
   target_.points.reserve(pixels_.size());
@@ -90,6 +95,9 @@ BumpMonitor::BumpMonitor(const ReferenceModel& reference, MonitorOptions options
   for (std::uint32_t i : pixels_) {
     target_.points.push_back(cloud.points[i]);
     target_.normals.push_back(cloud.normals[i]);
+  }
+  if (cloud.has_intensities()) {
+    for (std::uint32_t i : pixels_) reference_log_ir_.push_back(std::log1p(std::max(0.0f, cloud.intensities[i])));
   }
   target_.width = target_.points.size();
   target_.height = 1;
@@ -102,6 +110,41 @@ void BumpMonitor::reset() {
   quiet_run_ = 0;
   confirmed_ = false;
   std::fill(previous_depth_m_.begin(), previous_depth_m_.end(), std::numeric_limits<float>::quiet_NaN());
+}
+
+bool BumpMonitor::texture_changed(const Frame& frame, std::size_t tile_count, MonitorObservation& observation) const {
+  if (reference_log_ir_.empty() || !frame.ir || frame.ir->pixels.size() != frame.depth.pixels.size()) return false;
+  // Per tile: sums for the normalised cross-correlation of reference and current log IR over the samples that
+  // have a return in both.
+  struct Sums {
+    double n = 0, a = 0, b = 0, aa = 0, bb = 0, ab = 0;
+  };
+  std::vector<Sums> tiles(tile_count);
+  for (std::size_t k = 0; k < pixels_.size(); ++k) {
+    const std::uint16_t raw = frame.ir->pixels[pixels_[k]];
+    if (raw == 0) continue;
+    const double a = reference_log_ir_[k], b = std::log1p(static_cast<double>(raw));
+    Sums& t = tiles[tile_of_[k]];
+    t.n += 1;
+    t.a += a;
+    t.b += b;
+    t.aa += a * a;
+    t.bb += b * b;
+    t.ab += a * b;
+  }
+  for (const Sums& t : tiles) {
+    if (t.n < 10) continue;
+    const double va = t.aa / t.n - (t.a / t.n) * (t.a / t.n);
+    const double vb = t.bb / t.n - (t.b / t.n) * (t.b / t.n);
+    if (!(va > options_.min_ir_contrast * options_.min_ir_contrast)) continue;
+    ++observation.textured_tiles;
+    const double covariance = t.ab / t.n - (t.a / t.n) * (t.b / t.n);
+    const double correlation = vb > 0 ? covariance / std::sqrt(va * vb) : 0.0;
+    observation.changed_texture_tiles += correlation < options_.min_ir_correlation;
+  }
+  return observation.textured_tiles >= 8 &&
+         static_cast<double>(observation.changed_texture_tiles) >
+             options_.max_changed_texture_fraction * static_cast<double>(observation.textured_tiles);
 }
 
 MonitorObservation BumpMonitor::observe(const Frame& frame) {
@@ -122,6 +165,8 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
   PointCloud source;
   source.points.resize(pixels_.size());
   std::size_t quiet_compared = 0, quiet_agreeing = 0, far_behind = 0;
+  const std::size_t tile_count = static_cast<std::size_t>(options_.tiles * options_.tiles);
+  std::vector<std::uint32_t> tile_visible(tile_count, 0), tile_disagreeing(tile_count, 0);
   ConsistencyCounts& counts = observation.counts;
   const ConsistencyOptions& c = options_.consistency;  // with the calibration's noise model
   for (std::size_t k = 0; k < pixels_.size(); ++k) {
@@ -138,15 +183,27 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
     const Eigen::Vector3f& q = target_.points[k];
     double r = 0;
     ++counts.compared;
+    const std::uint16_t tile = tile_of_[k];
     switch (classify_depth(p, q, target_.normals[k], calibration.camera.fx, c, r)) {
       case DepthRelation::kConsistent:
         ++counts.consistent;
         counts.sum_sq_residual_m2 += r * r;
+        ++tile_visible[tile];
         break;
-      case DepthRelation::kNearMiss: ++counts.near_miss; break;
+      case DepthRelation::kNearMiss:
+        ++counts.near_miss;
+        ++tile_visible[tile];
+        ++tile_disagreeing[tile];
+        break;
       case DepthRelation::kUnrelated:
         ++counts.unrelated;
-        far_behind += z > q.z();  // people are only ever in front; the scene itself behind means it moved
+        // People are only ever in front; the scene behind the reference means it moved (or uncovered what a
+        // person hid in the reference).
+        if (z > q.z()) {
+          ++far_behind;
+          ++tile_visible[tile];
+          ++tile_disagreeing[tile];
+        }
         break;
     }
     const double tau = c.tau_m(q.z());
@@ -171,8 +228,18 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
                                                options_.min_visible_fraction * static_cast<double>(pixels_.size());
 
   if (!occluded) {
-    const double disagreeing =
-        static_cast<double>(counts.near_miss + far_behind) / static_cast<double>(visible);
+    const bool texture_moved = texture_changed(frame, tile_count, observation);
+    std::size_t judged_tiles = 0, disagreeing_tiles = 0;
+    for (std::size_t t = 0; t < tile_count; ++t) {
+      if (tile_visible[t] < 10) continue;  // too little of the tile visible to judge it
+      ++judged_tiles;
+      disagreeing_tiles += tile_disagreeing[t] > options_.tile_disagreement * tile_visible[t];
+    }
+    observation.judged_tiles = judged_tiles;
+    observation.disagreeing_tiles = disagreeing_tiles;
+    const bool disagreement_everywhere =
+        static_cast<double>(disagreeing_tiles) >
+        options_.max_disagreeing_tile_fraction * static_cast<double>(std::max<std::size_t>(judged_tiles, 1));
     // The motion that explains the differences: a few Gauss-Newton steps of the registration loop with same-pixel
     // pairs; the Tukey scale is a few sensor sigmas, so occluders have no weight at all.
     const PointToPlaneModel model;
@@ -201,7 +268,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
         observation.translation_m > options_.min_translation_m && z_translation > options_.significance;
     const bool significant_rotation =
         observation.rotation_deg > options_.min_rotation_deg && z_rotation > options_.significance;
-    observation.moved = disagreeing > options_.max_disagreeing_fraction || significant_translation ||
+    observation.moved = disagreement_everywhere || texture_moved || significant_translation ||
                         significant_rotation;
   }
 

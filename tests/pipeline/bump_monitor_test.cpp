@@ -67,6 +67,24 @@ TEST(BumpMonitor, TheReferenceItselfIsStatic) {
   }
 }
 
+// A camera sliding 5 cm along the floor, bench top and wall leaves their depth almost as it was (and is too far for
+// the linear estimate); the IR texture moves with it. The same texture under half the IR gain has not moved.
+TEST(BumpMonitor, ASlideAlongThePlanesIsSeenInTheIrTexture) {
+  const Stream slide = make_stream("camera-bump", "tx=0.05", 1, 4);
+  BumpMonitor slide_monitor(*slide.reference);
+  const MonitorObservation moved = slide_monitor.observe(slide.scenario.current.frames[0].frame);
+  EXPECT_TRUE(moved.moved) << moved.changed_texture_tiles << " of " << moved.textured_tiles << " textured tiles";
+  EXPECT_GT(moved.changed_texture_tiles, moved.textured_tiles / 2);
+
+  const Stream gain = make_stream("ir-gain", "0.5", 2, 4);
+  BumpMonitor gain_monitor(*gain.reference);
+  for (const auto& f : gain.scenario.current.frames) {
+    const MonitorObservation o = gain_monitor.observe(f.frame);
+    EXPECT_FALSE(o.moved) << o.changed_texture_tiles << " of " << o.textured_tiles << " textured tiles";
+    EXPECT_LT(o.changed_texture_tiles, o.textured_tiles / 4);
+  }
+}
+
 TEST(BumpMonitor, AnAllInvalidFrameIsOccludedNotMoved) {
   const Stream s = make_stream("static", "", 1, 2);
   BumpMonitor monitor(*s.reference);

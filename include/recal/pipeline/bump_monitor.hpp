@@ -10,9 +10,10 @@
 //      (point-to-plane, each sample paired with its own pixel, Tukey kernel with the sensor's noise scale), so a
 //      person covering part of the view pulls nothing, and reads the motion's uncertainty from the loop's covariance.
 // A frame is `moved` when the motion is both above the floor (min_translation_m / min_rotation_deg) and
-// significant (z-score above `significance`), or when so much of the visible scene disagrees (near misses and far
-// behind) that the motion is too large for the linear estimate. A move is confirmed after `confirm_frames` moved frames in a row;
-// after that, the scene is `settled` once `quiet_frames` consecutive frames agree with each other, and that frame
+// significant (z-score above `significance`), or when the motion is too large for the linear estimate and shows
+// instead as disagreement spread over the image: most image tiles disagree in depth (near misses, far behind), or,
+// with IR, most textured tiles no longer correlate with the reference's texture (a slide along the floor and bench
+// top, whose depth stays as it was). A move is confirmed after `confirm_frames` moved frames in a row; after that, the scene is `settled` once `quiet_frames` consecutive frames agree with each other, and that frame
 // is the one to recalibrate on.
 //
 // Frames: the motion is T_reference_current (current camera -> reference camera) [m, deg].
@@ -35,9 +36,22 @@ struct MonitorOptions {
   double min_translation_m = 0.001; ///< motions below both floors count as static [m]
   double min_rotation_deg = 0.05;   ///< [deg]
   double significance = 6.0;        ///< z-score of the motion estimate needed to call it real
-  /// Fraction of the visible samples (consistent, near misses, far behind) that disagree beyond which the frame
-  /// counts as moved even if the linear estimate cannot say by how much.
-  double max_disagreeing_fraction = 0.15;
+  /// A motion too large for the linear estimate still shows as disagreement everywhere: the frame counts as moved
+  /// when more than this fraction of the image tiles (tiles x tiles) disagree, a tile disagreeing when most of its
+  /// visible samples are near misses or lie behind the reference. Counted per tile, not per sample, because a person
+  /// who stood in the reference and walked away uncovers one region, however large, not the whole image.
+  double max_disagreeing_tile_fraction = 0.5;
+  double tile_disagreement = 0.5;  ///< fraction of a tile's visible samples that makes it a disagreeing tile
+  int tiles = 8;
+  /// A camera sliding along the scene's dominant planes (floor, bench top, wall) leaves their depth as it was; the
+  /// IR texture moves with it. With IR in both frames, a tile whose reference texture has at least
+  /// `min_ir_contrast` (standard deviation of log IR) and whose IR correlates with the reference's below
+  /// `min_ir_correlation` has changed; the frame counts as moved when more than max_changed_texture_fraction of the
+  /// textured tiles changed (people change the tiles they cover, a slide all of them). Gain changes do not count:
+  /// the correlation is normalised.
+  double min_ir_contrast = 0.1;
+  double min_ir_correlation = 0.8;
+  double max_changed_texture_fraction = 0.5;
   /// Fraction of samples that must be visible (valid in both, not hidden by something in front) for a decision;
   /// fewer: `occluded`, which is never a move.
   double min_visible_fraction = 0.2;
@@ -68,6 +82,10 @@ struct MonitorObservation {
   double z_score = 0;                ///< size of the motion in standard deviations of its estimate
   std::size_t samples = 0;           ///< reference samples
   ConsistencyCounts counts;          ///< at the identity pose
+  std::size_t judged_tiles = 0;      ///< image tiles with enough visible samples to judge
+  std::size_t disagreeing_tiles = 0; ///< of those, the tiles whose samples mostly disagree with the reference
+  std::size_t textured_tiles = 0;    ///< tiles with IR texture in the reference (0 without IR)
+  std::size_t changed_texture_tiles = 0;  ///< of those, the tiles whose IR no longer correlates
   double time_ms = 0;
 };
 
@@ -88,6 +106,11 @@ class BumpMonitor {
   const ReferenceModel& reference_;
   MonitorOptions options_;
   std::vector<std::uint32_t> pixels_;  ///< sampled pixel indices
+  std::vector<std::uint16_t> tile_of_; ///< per sample: its image tile (row-major, options_.tiles per side)
+  /// Whether the IR texture moved (see MonitorOptions::min_ir_contrast); fills the observation's tile counts.
+  bool texture_changed(const Frame& frame, std::size_t tile_count, MonitorObservation& observation) const;
+
+  std::vector<float> reference_log_ir_; ///< per sample: log(1 + IR) of the reference; empty without IR
   PointCloud target_;                  ///< the reference at the samples, with normals (unorganized)
   std::shared_ptr<const RegistrationCloud> loop_target_;  ///< target_ laid out for the motion fit, once
   std::vector<float> previous_depth_m_;  ///< last frame's depth at the samples (NaN: none), for quietness
