@@ -83,6 +83,36 @@ TEST(Recalibrator, FrameOfAnotherSizeIsBadInput) {
   EXPECT_THROW(Recalibrator(*s.reference).recalibrate(small), Error);
 }
 
+// Without keypoints or a guess, a motion found from the identity beyond 2 cm / 2 deg is not trusted, however well it
+// agrees: a neighbouring minimum would agree as well.
+TEST(Recalibrator, ALargeMotionFromTheIdentityAloneIsCoarseFailed) {
+  const auto s = make_pipeline_scenario("camera-bump", "tx=0.03,rz_deg=1", 6);
+  RecalibrationOptions no_keypoints;
+  no_keypoints.use_keypoints = false;
+  const RecalibrationResult r = Recalibrator(*s.reference, no_keypoints).recalibrate(s.current());
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason, RejectReason::kCoarseFailed) << r.explanation;
+  EXPECT_EQ(r.coarse_source, CoarseSource::kIdentity);
+  EXPECT_TRUE(r.fine.ok()) << "the dense stage itself converged; the verdict is what refuses it";
+}
+
+TEST(Recalibrator, BenchMovedModeNeedsAWorkspace) {
+  const auto s = make_pipeline_scenario("static", "", 1);
+  Calibration no_workspace = s.reference->calibration();
+  no_workspace.workspace_world.reset();
+  ReferenceOptions options;
+  options.prepare_keypoints = false;
+  const ReferenceModel reference(no_workspace, std::vector<Frame>{s.current()}, options);
+  RecalibrationOptions bench;
+  bench.mode = MotionMode::kBenchMoved;
+  try {
+    const Recalibrator recalibrator(reference, bench);
+    FAIL() << "bench-moved mode without a workspace was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("workspace"), std::string::npos) << e.what();
+  }
+}
+
 // A user's guess replaces the keypoints; gravity alone recovers a pure tilt well enough for the dense stage.
 TEST(Recalibrator, InitialGuessAndGravity) {
   const auto s = make_pipeline_scenario("camera-bump", "tx=0.01,rx_deg=3", 5);
