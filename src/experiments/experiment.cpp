@@ -5,6 +5,7 @@
 #include "recal/core/error.hpp"
 #include "recal/experiments/bunny_sweep.hpp"
 #include "recal/experiments/keypoints.hpp"
+#include "recal/experiments/monitor_soak.hpp"
 #include "recal/experiments/real_data.hpp"
 #include "recal/experiments/select_detector.hpp"
 #include "recal/experiments/suite.hpp"
@@ -36,6 +37,10 @@ const std::vector<ExperimentDefinition>& experiment_list() {
        "rank the keypoint detectors on perturbations of a cell's reference (--reference DIR, else the simulated "
        "filled bench) and write the winner into calibration.json",
        &run_select_detector},
+      {"monitor",
+       "the bump monitor on simulated streams: false alarms over 10,000 frames with people moving, 2 mm / 0.1 deg "
+       "bumps confirmed within 3 frames, time per frame",
+       &run_monitor_soak},
   };
   return list;
 }
