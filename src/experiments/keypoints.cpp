@@ -333,7 +333,8 @@ std::string keypoints_markdown(const std::vector<CaseResult>& results, const std
         fixed_text(median(dense), 0) + " ms median (" + std::to_string(results.front().dense.source_points) +
             " points, every " + std::to_string(dense_step) + ". pixel; correct " + std::to_string(dense_correct) +
             "/" + std::to_string(results.size()) + ")"},
-       {"keypoint ICP (SURF)", "21.25 ms mean", study_surf.empty() ? "-" : fixed_text(median(study_surf), 2) + " ms median"},
+       {"keypoint ICP (SURF)", "21.25 ms mean",
+        study_surf.empty() ? "-" : fixed_text(median(study_surf), 2) + " ms median"},
        {"recal matches + RANSAC (all detectors)", "-", fixed_text(median(recal_all), 2) + " ms median"}});
   md += "\n![errors](keypoints_error.png)\n\n![time](keypoints_time.png)\n";
   return md;

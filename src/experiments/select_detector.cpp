@@ -185,7 +185,8 @@ std::string markdown(const Cell& cell, const std::vector<DetectorScore>& ranking
         "), each registered onto the reference with KeypointRegistration (matches + RANSAC) per detector. Success: "
         "within " + mm_text(kSuccessTranslationM, 0) + " mm and " + fixed_text(kSuccessRotationDeg, 0) +
         " deg of the truth. Ranking: successes, then a median time within " + fixed_text(kDetectorTimeBudgetMs, 0) +
-        " ms (one thread), then the median translation error, then the time. Seed " + std::to_string(options.seed) + (options.quick ? ", quick" : "") + ".\n\n";
+        " ms (one thread), then the median translation error, then the time. Seed " + std::to_string(options.seed) +
+        (options.quick ? ", quick" : "") + ".\n\n";
   std::vector<std::vector<std::string>> rows;
   for (std::size_t i = 0; i < ranking.size(); ++i) {
     const DetectorScore& s = ranking[i];

@@ -206,7 +206,8 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows, const ExperimentOp
         "keypoints, NICP, one thread). Noise xK: the current recording's depth noise K times the simulated Kinect "
         "v2's; \"in the calibration\": the calibration's depth_noise model scaled by K too, \"calibration x1\": "
         "left at the default. Success: accepted and within " + mm_text(kSuiteMaxTranslationErrorM, 0) +
-        " mm and " + fixed_text(kSuiteMaxRotationErrorDeg, 2) + " deg of the truth. " + std::to_string(options.num_threads) +
+        " mm and " + fixed_text(kSuiteMaxRotationErrorDeg, 2) + " deg of the truth. " +
+        std::to_string(options.num_threads) +
         " scenario(s) at a time; the whole run took " + fixed_text(wall_s, 0) + " s wall.\n\n";
 
   std::map<std::string, std::vector<const SuiteRow*>> by_kind;
@@ -252,7 +253,8 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows, const ExperimentOp
     if (!row.accepted_wrong()) continue;
     ++wrong_count;
     table.push_back({std::to_string(row.scenario.index), std::to_string(row.scenario.spec.seed),
-                     row.scenario.scene + (row.scenario.scene_seed ? " (layout " + std::to_string(row.scenario.scene_seed) + ")" : ""),
+                     row.scenario.scene +
+                         (row.scenario.scene_seed ? " (layout " + std::to_string(row.scenario.scene_seed) + ")" : ""),
                      motion_text(row.scenario), mm_text(row.translation_error_m, 2),
                      fixed_text(row.rotation_error_deg, 3), to_string(row.result.mode),
                      to_string(row.result.coarse_source), row.result.explanation});
@@ -328,7 +330,8 @@ ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesyst
   output.cases = rows.size();
   CsvTable csv;
   csv.header = {"index", "kind", "scene", "scene_seed", "spec_seed", "people_reference", "people_current",
-                "noise_scale", "noise_in_calibration", "tx_m", "ty_m", "tz_m", "rx_deg", "ry_deg", "rz_deg", "true_translation_m",
+                "noise_scale", "noise_in_calibration", "tx_m", "ty_m", "tz_m", "rx_deg", "ry_deg", "rz_deg",
+                "true_translation_m",
                 "true_rotation_deg", "accepted", "reason", "mode", "coarse_source", "keypoint_inliers",
                 "translation_error_m", "rotation_error_deg", "success", "accepted_wrong", "prepare_ms", "mode_ms",
                 "coarse_ms", "fine_ms", "verdict_ms", "total_ms", "total_cpu_ms", "simulate_ms", "reference_ms",

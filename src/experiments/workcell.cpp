@@ -159,13 +159,14 @@ plot::Figure workcell_figure(const std::vector<CaseResult>& results, const Corre
     const std::size_t m = std::min(series, methods - 1);
     const bool rejected_series = series == methods;
     plot::Series s;
-    s.label = results.front().rows[m].method + (m + 1 == methods ? (rejected_series ? ", rejected" : ", accepted") : "");
+    const bool is_recal = m + 1 == methods;
+    s.label = results.front().rows[m].method + (is_recal ? (rejected_series ? ", rejected" : ", accepted") : "");
     s.line = plot::LineStyle::kNone;
     s.marker_every = 1;
     plot::Series st = s, sr = s, sc = s;
     for (std::size_t i = 0; i < results.size(); ++i) {
       const WorkcellRow& row = results[i].rows[m];
-      if (m + 1 == methods && (row.verdict.rfind("rejected", 0) == 0) != rejected_series) continue;
+      if (is_recal && (row.verdict.rfind("rejected", 0) == 0) != rejected_series) continue;
       const double x = static_cast<double>(i + 1);
       s.x.push_back(x);
       s.y.push_back(row.mse_m2);

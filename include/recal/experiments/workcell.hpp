@@ -10,8 +10,8 @@
 // across, 4 deg; people at the bench in both frames; the cuts applied to the depth images).
 //
 // Per case: ICP, GICP and NICP with the study's phase-2 parameters (study_workcell_settings: 0.5 m gate, stop on
-// 1e-7 m^2, 0.1 deg or 100 iterations), and NDT (not in the study; 40/20/10 cm cells), on the clouds, reporting the study's MSE (eq. (32) over the
-// source points with a target point within the 0.5 m gate), the true error of the camera pose it implies (the
+// 1e-7 m^2, 0.1 deg or 100 iterations), and NDT (not in the study; 40/20/10 cm cells), on the clouds, reporting
+// the study's MSE (eq. (32) over the source points with a target point within the 0.5 m gate), the true error of the camera pose it implies (the
 // registration in the world frame turned into T_reference_current) and the registration's time. Then recal's
 // Recalibrator on the same frames (mode auto, keypoints, one thread), which on the full cloud is the study's
 // question without the hand cutting. A fifth case, not in the study, pushes the filled bench the same way.
