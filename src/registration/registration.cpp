@@ -356,6 +356,7 @@ RegistrationResult register_clouds(const PointCloud& source, const PreparedTarge
     loop.min_correspondences = settings.min_correspondences;
     loop.degeneracy_threshold = settings.degeneracy_threshold;
     loop.num_threads = settings.num_threads;
+    loop.min_points_per_thread = settings.min_points_per_thread;
     loop.keep_trace = settings.keep_trace;
     loop.level = static_cast<int>(k);
     result = run_registration_loop(problem, pieces.view(settings.kernel_scale), T, loop);

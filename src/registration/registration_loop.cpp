@@ -128,7 +128,10 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
                                          const LoopSettings& settings) {
   validate(pieces, settings);
   const auto start = std::chrono::steady_clock::now();
-  const int threads = settings.num_threads;
+  // A small problem runs on fewer threads (see min_points_per_thread); results do not depend on the count.
+  const std::size_t per_thread = std::max<std::size_t>(1, settings.min_points_per_thread);
+  const int threads = static_cast<int>(std::clamp<std::size_t>(problem.source().size() / per_thread, 1,
+                                                               static_cast<std::size_t>(settings.num_threads)));
   RegistrationResult result;
   result.num_source_points = problem.source().size();
 

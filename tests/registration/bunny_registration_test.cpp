@@ -81,6 +81,7 @@ TEST(BunnyRegistration, OneAndTwoThreadsAgreeBitwise) {
     RegistrationSettings one = bunny_settings(method), two = one;
     one.normals.num_threads = 1;
     two.num_threads = two.normals.num_threads = 2;
+    two.min_points_per_thread = 1;  // two threads on the 397-point bunny too
     const RegistrationResult a = register_clouds(moved, bunny, one);
     const RegistrationResult b = register_clouds(moved, bunny, two);
     EXPECT_EQ(a.iterations, b.iterations) << to_string(method);

@@ -126,6 +126,7 @@ TEST(ProjectiveRegistration, TwoThreadsGiveBitwiseTheSameResult) {
   const FramePair f = frame_pair(2, 0.001);
   RegistrationSettings one = projective_settings(f.K, RegistrationMethod::kNicp), two = one;
   two.num_threads = 2;
+  one.min_points_per_thread = two.min_points_per_thread = 1;  // two threads even on small levels
   one.kernel = two.kernel = "cauchy";  // the weighted kernel path too
   one.kernel_scale.adaptive = two.kernel_scale.adaptive = true;
   const RegistrationResult a = register_clouds(f.source, f.target, one);

@@ -102,6 +102,7 @@ TEST_P(MethodTest, ConvergesFromPerturbedStarts) {
 TEST_P(MethodTest, TwoThreadsGiveBitwiseTheSameResult) {
   RegistrationSettings one = settings_for(GetParam()), two = one;
   two.num_threads = 2;
+  two.min_points_per_thread = 1;  // two threads however small the cloud
   const RegistrationResult a = register_clouds(*source_, *target_, one);
   const RegistrationResult b = register_clouds(*source_, *target_, two);
   EXPECT_EQ(a.iterations, b.iterations);

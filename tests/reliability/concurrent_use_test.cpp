@@ -197,6 +197,7 @@ Results run_once(const Shared& s, int num_threads) {
     settings.method = method;
     settings.max_correspondence_distance_m = 0.02;
     settings.num_threads = num_threads;
+    settings.min_points_per_thread = 1;  // the bunny on as many threads as asked
     const RegistrationResult registered = register_clouds(s.moved_bunny, s.bunny, settings);
     r.add_index(static_cast<std::uint32_t>(registered.status));
     r.add_index(static_cast<std::uint32_t>(registered.iterations));

@@ -113,6 +113,7 @@ struct RegistrationSettings {
   std::size_t min_correspondences = 10;
   double degeneracy_threshold = 1e-2;   ///< relative eigenvalue below which a direction counts as unconstrained
   int num_threads = 1;
+  std::size_t min_points_per_thread = 20000;  ///< see LoopSettings
   bool keep_trace = false;
 
   /// Throws recal::Error (kUsage) for inconsistent settings.

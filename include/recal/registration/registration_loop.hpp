@@ -39,6 +39,9 @@ struct LoopSettings {
   std::size_t min_correspondences = 10;  ///< fewer pairs after rejection stop the run (at least 6)
   double degeneracy_threshold = 1e-2;    ///< see degeneracy.hpp
   int num_threads = 1;
+  /// Each thread gets at least this many source points, else fewer threads run: a parallel region costs
+  /// microseconds to open and far more when other work keeps the cores busy. Results do not depend on it.
+  std::size_t min_points_per_thread = 20000;
   bool keep_trace = false;
   int level = 0;                          ///< written into trace records
 };
