@@ -5,7 +5,6 @@
 
 #include "recal/core/error.hpp"
 #include "recal/features/cv_view.hpp"
-#include "recal/features/depth_noise.hpp"
 #include "recal/features/feature_extractor.hpp"
 #include "recal/registration/umeyama.hpp"
 #include "stopwatch.hpp"
@@ -13,10 +12,10 @@
 namespace recal {
 namespace {
 
-// Standard deviation [m] of one lifted keypoint at depth z: axial depth noise and the lateral error of the keypoint
-// position seen through the focal length.
-double point_sigma_m(double z, double focal_px, double keypoint_sigma_px) {
-  const double axial = kinect_axial_sigma_m(z);
+// Standard deviation [m] of one lifted keypoint at depth z: the sensor's axial depth noise (the calibration's
+// model) and the lateral error of the keypoint position seen through the focal length.
+double point_sigma_m(const DepthNoiseModel& noise, double z, double focal_px, double keypoint_sigma_px) {
+  const double axial = noise.sigma_m(z);
   const double lateral = z * keypoint_sigma_px / focal_px;
   return std::sqrt(axial * axial + lateral * lateral);
 }
@@ -277,7 +276,8 @@ KeypointRegistrationResult KeypointRegistration::solve(const KeypointFrame& refe
     depths.push_back(c.p_reference.z());
   }
   const double focal = 0.5 * (reference.calibration.camera.fx + reference.calibration.camera.fy);
-  const double sigma = point_sigma_m(median(depths), focal, options_.keypoint_sigma_px);
+  const DepthNoiseModel& noise = reference.calibration.depth_noise;
+  const double sigma = point_sigma_m(noise, median(depths), focal, options_.keypoint_sigma_px);
   RansacOptions ransac = options_.ransac;
   ransac.inlier_threshold_m = options_.noise_scale * std::sqrt(2.0) * sigma;
   ransac.min_inliers = needed;
@@ -297,8 +297,8 @@ KeypointRegistrationResult KeypointRegistration::solve(const KeypointFrame& refe
   for (int round = 0; round < options_.refinement_rounds; ++round) {
     std::vector<std::uint32_t> next;
     for (std::size_t i = 0; i < source.size(); ++i) {
-      const double s_ref = point_sigma_m(target[i].z(), focal, options_.keypoint_sigma_px);
-      const double s_cur = point_sigma_m(source[i].z(), focal, options_.keypoint_sigma_px);
+      const double s_ref = point_sigma_m(noise, target[i].z(), focal, options_.keypoint_sigma_px);
+      const double s_cur = point_sigma_m(noise, source[i].z(), focal, options_.keypoint_sigma_px);
       const double limit = options_.noise_scale * std::sqrt(s_ref * s_ref + s_cur * s_cur);
       if ((T * source[i] - target[i]).norm() <= limit) next.push_back(static_cast<std::uint32_t>(i));
     }

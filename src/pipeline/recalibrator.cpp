@@ -73,7 +73,7 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
     return l;
   };
   // The source thinned more than the target: each level fits a sparser set of current points to the finer
-  // reference surface (a quarter of the pixels at the last level is still ~13k points, whose noise averages to
+  // reference surface (a quarter of the pixels at the last level is still ~50k points, whose noise averages to
   // hundredths of a millimetre), at a quarter to a sixteenth of the cost.
   s.schedule = {level(2, 3, std::max(0.10, 4 * final_gate), 30), level(1, 2, std::max(0.03, 2 * final_gate), 15),
                 level(0, 1, final_gate, 10)};

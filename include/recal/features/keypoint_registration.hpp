@@ -9,8 +9,8 @@
 //                     model, -> least squares on the inliers with per-correspondence thresholds.
 //
 // Inlier threshold: for a correspondence at depth z the expected distance between its two lifted points has
-// standard deviation sqrt(2) sigma(z), sigma(z)^2 = sigma_z(z)^2 + (z sigma_px / f)^2 with sigma_z the Kinect v2
-// axial model (depth_noise.hpp) and sigma_px the keypoint localisation error (lateral, through the focal length f).
+// standard deviation sqrt(2) sigma(z), sigma(z)^2 = sigma_z(z)^2 + (z sigma_px / f)^2 with sigma_z the axial noise
+// model of the reference's calibration (core/depth_noise.hpp) and sigma_px the keypoint localisation error (lateral, through the focal length f).
 // RANSAC uses noise_scale x sqrt(2) sigma at the median depth of the correspondences; the final least squares keeps
 // a correspondence when its residual is below noise_scale x sqrt(sigma(z_ref)^2 + sigma(z_cur)^2).
 //
