@@ -94,7 +94,9 @@ Command add_match_command(CLI::App& parent) {
       out["status"] = to_string(result.status);
       out["detector"] = options.features.spec();
       out["source"] = to_string(options.source);
+      out["reference"] = args->reference;
       out["reference_frame"] = reference_frame;
+      out["current"] = args->current;
       out["current_frame"] = current_frame;
       out["reference_keypoints"] = result.reference_keypoints;
       out["current_keypoints"] = result.current_keypoints;

@@ -70,6 +70,12 @@ PreparedReference prepare_reference(const PipelineOptions& o) {
   std::optional<Calibration> calibration;
   if (!o.calibration.empty()) calibration = read_calibration(o.calibration);
   const Calibration& used = calibration ? *calibration : prepared.recording->calibration();
+  if (o.mode == "bench-moved" && !used.workspace_world) {
+    // Checked here, before the reference is built, so that the message names the file to fix.
+    const std::string file =
+        calibration ? o.calibration : (prepared.recording->directory() / "calibration.json").string();
+    throw Error(file, "--mode bench-moved needs the workspace box of the bench (workspace_world)");
+  }
   ReferenceOptions options;
   options.num_threads = o.threads;
   options.prepare_keypoints = !o.no_keypoints && o.init.empty();

@@ -63,10 +63,13 @@ LoadedCloud load(const std::string& path, int frame) {
     const int index = frame >= 0 ? frame : recording.frame_indices().front();
     loaded.cloud = Backprojector(recording.calibration()).backproject(recording.read_frame(index));
     loaded.camera = recording.calibration().camera;
+    // Nothing to register is bad input, not a registration that failed.
+    if (loaded.cloud.count_valid() == 0) throw Error(path, "frame " + std::to_string(index) + " has no valid depth");
     return loaded;
   }
   if (frame >= 0) throw Error(path, "a frame index was given but this is not a recording directory", ErrorKind::kUsage);
   loaded.cloud = read_point_cloud(path);
+  if (loaded.cloud.count_valid() == 0) throw Error(path, "the cloud has no valid points");
   return loaded;
 }
 

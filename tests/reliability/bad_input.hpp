@@ -6,6 +6,8 @@
 // on: the exit code (2 bad input, 1 a valid input whose result is rejected or a write that failed), no signal,
 // nothing on stdout, exactly one "[recal] " line on stderr naming the file and the problem, and no file created,
 // changed or left behind anywhere in the directory (no partial output, no staging folder, inputs untouched).
+// A rejected result (result_on_stdout) is printed as the command's result instead: exit 1, stdout names the file
+// and the problem, stderr stays empty, nothing is written.
 //
 // A new subcommand adds its table: a function returning std::vector<BadInputCase> declared below, defined in
 // bad_input_<command>.cpp, and one line in all_bad_inputs() (bad_input_test.cpp).
@@ -23,6 +25,9 @@ struct CliCall {
   std::string file;       ///< the message must contain this (usually the full path of the bad file)
   std::string problem;    ///< and this
   int exit_code = 2;
+  /// A valid input whose result is rejected (exit 1): the command prints its result (--json) on stdout, which must
+  /// name `file` and state `problem`, and nothing on stderr.
+  bool result_on_stdout = false;
 };
 
 struct BadInputCase {
@@ -37,6 +42,10 @@ inline void PrintTo(const BadInputCase& c, std::ostream* os) { *os << c.name; }
 std::vector<BadInputCase> info_bad_inputs();
 std::vector<BadInputCase> convert_bad_inputs();
 std::vector<BadInputCase> simulate_bad_inputs();
-// register, recalibrate and monitor add theirs here as they land.
+std::vector<BadInputCase> register_bad_inputs();
+std::vector<BadInputCase> recalibrate_bad_inputs();
+std::vector<BadInputCase> monitor_bad_inputs();
+std::vector<BadInputCase> features_bad_inputs();
+std::vector<BadInputCase> match_bad_inputs();
 
 }  // namespace recal::testing

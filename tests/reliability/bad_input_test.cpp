@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 
 std::vector<BadInputCase> all_bad_inputs() {
   std::vector<BadInputCase> all;
-  for (auto table : {info_bad_inputs, convert_bad_inputs, simulate_bad_inputs}) {
+  for (auto table : {info_bad_inputs, convert_bad_inputs, simulate_bad_inputs, register_bad_inputs,
+                     recalibrate_bad_inputs, monitor_bad_inputs, features_bad_inputs, match_bad_inputs}) {
     for (BadInputCase& c : table()) all.push_back(std::move(c));
   }
   return all;
@@ -54,6 +55,14 @@ TEST_P(BadInput, OneClearLineNoSignalNoOutputLeftBehind) {
   SCOPED_TRACE("recal " + call.arguments);
   EXPECT_FALSE(r.signaled) << r.err;
   EXPECT_EQ(r.exit_code, call.exit_code) << r.err;
+  if (call.result_on_stdout) {
+    EXPECT_EQ(r.err, "");
+    EXPECT_NE(r.out.find(call.file), std::string::npos) << "result does not name " << call.file << ": " << r.out;
+    EXPECT_NE(r.out.find(call.problem), std::string::npos)
+        << "result does not say \"" << call.problem << "\": " << r.out;
+    EXPECT_EQ(difference(before, snapshot(dir.path())), "");
+    return;
+  }
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(r.err.rfind("[recal] ", 0), 0u) << r.err;

@@ -11,6 +11,8 @@
 #include "recal/io/image_io.hpp"
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/io/recording.hpp"
+#include "recal/sim/scenario.hpp"
+#include "recal/sim/scenario_writer.hpp"
 #include "support/test_data.hpp"
 
 namespace recal::testing {
@@ -69,6 +71,12 @@ fs::path write_fixture_recording(const fs::path& dir) {
     truth.frames.push_back({i, fixture_calibration().T_world_camera, std::nullopt, std::nullopt});
   }
   writer.write_ground_truth(truth);
+  return dir;
+}
+
+fs::path write_simulated_scenario(const fs::path& dir) {
+  static const sim::ScenarioResult scenario = sim::make_scenario("static");
+  sim::write_scenario(scenario, dir);
   return dir;
 }
 

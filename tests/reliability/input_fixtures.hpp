@@ -31,6 +31,10 @@ std::string png16_bytes();
 /// A recording of two frames (depth and IR) with ground truth; returns `dir`.
 std::filesystem::path write_fixture_recording(const std::filesystem::path& dir);
 
+/// The simulator's "static" scenario (the filled bench at 512x424, nothing moved) as `dir`/reference and
+/// `dir`/current; rendered once per process. Returns `dir`.
+std::filesystem::path write_simulated_scenario(const std::filesystem::path& dir);
+
 /// calib_ir.yaml of an iai_kinect2 calibration (OpenCV FileStorage YAML).
 std::string intrinsics_yaml();
 
