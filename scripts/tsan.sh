@@ -31,7 +31,10 @@ data=$(./scripts/find-shared-data.sh)
 [[ -n "$data" ]] && export RECAL_SHARED_DATA="$data"
 export OMP_TOOL_LIBRARIES="$archer"
 export ARCHER_OPTIONS=${ARCHER_OPTIONS:-verbose=0}
-export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:exitcode=86}
+# ignore_noninstrumented_modules: libomp's own locks and GDAL's (under OpenCV's PNG encoder) are not instrumented;
+# TSan would report their internal mutexes (a mutex initialised by a libomp worker and locked by the caller, GDAL's
+# lock order) as races in recal's threads.
+export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:exitcode=86:ignore_noninstrumented_modules=1}
 status=0
 run() {
   local suite=$1

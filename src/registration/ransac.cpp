@@ -115,7 +115,10 @@ double log10_poisson_tail(double lambda, double m) {
   if (m <= lambda) return 0;  // the tail is then above ~0.4: call it certain, which only makes the check stricter
   double log_sum = -std::numeric_limits<double>::infinity();
   for (double x = m; x < m + 1000; x += 1) {
-    const double log_term = -lambda + x * std::log(lambda) - std::lgamma(x + 1);
+    // lgamma_r, not std::lgamma: glibc's lgamma writes the sign to the global signgam, a data race when several
+    // threads run RANSAC at once (found by ThreadSanitizer).
+    int sign = 0;
+    const double log_term = -lambda + x * std::log(lambda) - ::lgamma_r(x + 1, &sign);
     const double hi = std::max(log_sum, log_term), lo = std::min(log_sum, log_term);
     log_sum = hi + std::log1p(std::exp(lo - hi));
     if (log_term < log_sum - 40) break;  // below 1e-17 of the sum
