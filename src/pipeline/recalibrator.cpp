@@ -60,6 +60,11 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
   s.criteria.translation_epsilon_m = 5e-5;
   s.criteria.rotation_epsilon_deg = 2e-3;
   s.min_correspondences = 500;
+  // A direction counts as unconstrained below 3 % of the best-constrained one (the engine's default is 1 %): noisy
+  // normals of a bare plane seen from 0.6 m lend its three free directions 2 % each, enough to pass 1 % and accept
+  // a slide along the table as "no motion"; work cells with objects measure 4 % and more (bench mode, workspace
+  // only) and 5-14 % (whole frame).
+  s.degeneracy_threshold = 0.03;
   s.num_threads = options.num_threads;
   const double final_gate = std::max(0.01, 4 * noise_m);
   s.max_correspondence_distance_m = final_gate;

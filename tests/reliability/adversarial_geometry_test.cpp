@@ -137,19 +137,18 @@ TEST(AdversarialGeometry, OnlyTheFloorIsRejectedAsDegenerate) {
 
 // The empty table top alone, the camera slid 1 cm along it.
 //
-// Known failure: recal accepts the unmoved pose here (error = the whole 1 cm slide). Seen 0.6 m above the bare top
-// the fine stage reports 0 degenerate directions and a 0.05 mm uncertainty, so the verdict's degeneracy rule never
-// fires; the same slide seen from the cell's default camera (1.4 m, table edges in view) is rejected as degenerate.
+// Seen 0.6 m above the bare top, noisy normals lend the plane's three free directions 2 % of the information of the
+// best-constrained one; with the engine's 1 % threshold recal accepted the unmoved pose (error = the whole slide).
+// The recalibrator's 3 % threshold rejects it as degenerate.
 TEST(AdversarialGeometry, FlatEmptyTableSlideIsRejectedAsDegenerate) {
-  const Outcome o = recalibrate(flat_table(), "camera-bump", "tx=0.01", 3);
-  const RecalibrationResult& r = o.result;
-  if (r.accepted && translation_distance_m(r.T_reference_current, o.truth) >= kMaxAcceptedTranslationErrorM) {
-    GTEST_SKIP() << "KNOWN FAILURE (accepted a wrong pose, the Recalibrator's to fix): flat-table scene, "
-                    "camera-bump tx=0.01, seed 3: "
-                 << describe(o);
+  for (const char* motion : {"tx=0.01", "ty=0.01", "tx=0.003", "rz_deg=1", "tx=0.01,rz_deg=0.5"}) {
+    for (std::uint64_t seed : {1u, 3u}) {
+      const Outcome o = recalibrate(flat_table(), "camera-bump", motion, seed);
+      SCOPED_TRACE(std::string(motion) + ", seed " + std::to_string(seed));
+      expect_never_wrong(o, {RejectReason::kDegenerate});
+      EXPECT_FALSE(o.result.accepted) << describe(o);
+    }
   }
-  expect_never_wrong(o, {RejectReason::kDegenerate});
-  EXPECT_FALSE(r.accepted) << describe(o);
 }
 
 // The camera moved by exactly one grid period: box k now sits where box k+1 was, so the boxes alone say "nothing
@@ -172,8 +171,9 @@ TEST(AdversarialGeometry, IdenticalBoxesSmallBumpIsNeverAcceptedWrong) {
 TEST(AdversarialGeometry, PeopleFillingTheViewAreNeverAcceptedWrong) {
   const Outcome o = recalibrate(people_in_view(), "camera-bump", "tx=0.004,rz_deg=0.2", 3, true);
   ASSERT_GT(o.person_fraction, 0.5) << "the scene does not do what it is meant to";
+  // kDegenerate: what is left in view (the floor and parts of the bench) can leave directions weakly constrained.
   expect_never_wrong(o, {RejectReason::kTooFewPoints, RejectReason::kCoarseFailed, RejectReason::kLowOverlap,
-                         RejectReason::kDisagreement, RejectReason::kUncertain});
+                         RejectReason::kDisagreement, RejectReason::kUncertain, RejectReason::kDegenerate});
 }
 
 }  // namespace
