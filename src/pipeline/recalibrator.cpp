@@ -179,9 +179,9 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   Eigen::Isometry3d initial = Eigen::Isometry3d::Identity();
   result.coarse_source = CoarseSource::kIdentity;
   // With descriptor matches the current frame's keypoints are found once, whichever reference set they meet.
-  const KeypointRegistration& keypoint_registration = reference_.keypoint_registration();
   std::optional<KeypointFrame> current_keypoints;
-  auto coarse_from_keypoints = [&](bool workspace_only) {
+  auto coarse_from_keypoints = [&](bool workspace_only) {  // only when the reference has keypoints
+    const KeypointRegistration& keypoint_registration = reference_.keypoint_registration();
     const KeypointFrame& reference_keypoints =
         workspace_only ? reference_.workspace_keypoints() : reference_.keypoints();
     KeypointRegistrationResult keypoints;
