@@ -59,13 +59,6 @@ std::vector<MonitorObservation> watch(const std::string& scenario, const std::st
   return observations;
 }
 
-double rank_percentile(std::vector<double> values, double p) {
-  if (values.empty()) return std::nan("");
-  std::sort(values.begin(), values.end());
-  const std::size_t k = std::min(values.size() - 1, static_cast<std::size_t>(p * static_cast<double>(values.size())));
-  return values[k];
-}
-
 // Sorted values against their rank fraction: a distribution read as a curve.
 Series distribution(const std::string& label, std::vector<double> values) {
   std::sort(values.begin(), values.end());
@@ -192,9 +185,9 @@ ExperimentOutput run_monitor_soak(const ExperimentOptions& options, const std::f
                         "z-score median / p99.9 / max"},
                        {{std::to_string(frames), std::to_string(false_alarms), std::to_string(suspicions),
                          std::to_string(occluded),
-                         fixed_text(rank_percentile(still_z, 0.5), 2) + " / " +
-                             fixed_text(rank_percentile(still_z, 0.999), 2) + " / " +
-                             fixed_text(rank_percentile(still_z, 1.0), 2)}});
+                         fixed_text(percentile(still_z, 50), 2) + " / " +
+                             fixed_text(percentile(still_z, 99.9), 2) + " / " +
+                             fixed_text(percentile(still_z, 100), 2)}});
   md += "\nTarget: no false alarm over 10,000 frames. A move needs " + std::to_string(MonitorOptions{}.confirm_frames) +
         " moved frames in a row and a z-score above " + fixed_text(significance, 0) + ".\n\n";
   md += "## Detection (camera bumps, people in view)\n\n";
@@ -203,8 +196,8 @@ ExperimentOutput run_monitor_soak(const ExperimentOptions& options, const std::f
         std::to_string(bumps.size()) + ".\n\n";
   md += "## Time per frame (one thread, includes the motion fit)\n\n";
   md += markdown_table({"median [ms]", "p95 [ms]", "max [ms]"},
-                       {{fixed_text(rank_percentile(times, 0.5), 3), fixed_text(rank_percentile(times, 0.95), 3),
-                         fixed_text(rank_percentile(times, 1.0), 3)}});
+                       {{fixed_text(percentile(times, 50), 3), fixed_text(percentile(times, 95), 3),
+                         fixed_text(percentile(times, 100), 3)}});
   md += "\nTarget: <= 0.5 ms per frame (the benchmark `bench_pipeline --benchmark_filter=Monitor` measures it "
         "without the simulator beside it).\n\n![monitor](monitor.png)\n";
   output.summary = directory / "summary.md";

@@ -244,7 +244,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
     // pairs; the Tukey scale is a few sensor sigmas, so occluders have no weight at all.
     const PointToPlaneModel model;
     const RegistrationProblem problem(source, loop_target_, model.attributes());
-    const double noise = std::sqrt(2.0) * calibration.depth_noise.sigma_m(reference_.median_depth_m());
+    const double noise = reference_.difference_noise_m();
     const SamePixelAssociator associator(problem, 0.05);
     const TukeyKernel kernel;
     RegistrationPieces pieces;

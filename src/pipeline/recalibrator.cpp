@@ -85,11 +85,6 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
   return s;
 }
 
-// The noise of a depth difference between the two frames at the reference's median depth [m].
-double expected_noise_m(const ReferenceModel& reference) {
-  return std::sqrt(2.0) * reference.calibration().depth_noise.sigma_m(reference.median_depth_m());
-}
-
 }  // namespace
 
 std::string to_string(MotionMode mode) {
@@ -137,7 +132,7 @@ std::string to_string(RejectReason reason) {
 Recalibrator::Recalibrator(const ReferenceModel& reference, RecalibrationOptions options)
     : reference_(reference),
       options_(std::move(options)),
-      fine_(fine_settings(options_, reference.calibration().camera, expected_noise_m(reference))),
+      fine_(fine_settings(options_, reference.calibration().camera, reference.difference_noise_m())),
       whole_target_(reference.cloud(), fine_) {
   options_.consistency.noise = reference.calibration().depth_noise;
   if (reference.has_workspace()) {
@@ -259,7 +254,7 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
 
   // Fine.
   stage = Clock::now();
-  result.expected_noise_m = expected_noise_m(reference_);
+  result.expected_noise_m = reference_.difference_noise_m();
   result.fine = register_clouds(cloud, bench ? *workspace_target_ : whole_target_, fine_, initial);
   result.T_reference_current = result.fine.T_target_source;
   result.T_world_camera = calibration.T_world_camera * result.T_reference_current;

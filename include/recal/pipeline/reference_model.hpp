@@ -7,6 +7,7 @@
 // Frames: everything here is in the reference camera frame [m] except workspace_world (world frame).
 // Thread-safety: immutable after construction; any number of threads may use one model at once.
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -61,6 +62,12 @@ class ReferenceModel {
 
   /// Median depth [m] of the valid reference pixels (scene scale for noise thresholds).
   double median_depth_m() const { return median_depth_m_; }
+  /// Standard deviation [m] of one pixel's depth difference between a frame and the reference at the median
+  /// depth: sqrt(2) x the calibration's axial noise (both frames are noisy), the yardstick of the verdict and the
+  /// monitor.
+  double difference_noise_m() const {
+    return std::sqrt(2.0) * calibration_.depth_noise.sigma_m(median_depth_m_);
+  }
 
  private:
   Calibration calibration_;
