@@ -17,12 +17,21 @@ bool Distortion::operator==(const Distortion& o) const {
 }
 
 Eigen::Vector2d Distortion::distort(const Eigen::Vector2d& n) const {
-  const double x = n.x(), y = n.y();
-  const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-  const double radial = (1 + k1 * r2 + k2 * r4 + k3 * r6) / (1 + k4 * r2 + k5 * r4 + k6 * r6);
-  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+  double x = n.x(), y = n.y();
+  distort_in_place(*this, k4 != 0 || k5 != 0 || k6 != 0, x, y);
+  return {x, y};
 }
+
+DistortionF::DistortionF(const Distortion& d)
+    : k1(static_cast<float>(d.k1)),
+      k2(static_cast<float>(d.k2)),
+      p1(static_cast<float>(d.p1)),
+      p2(static_cast<float>(d.p2)),
+      k3(static_cast<float>(d.k3)),
+      k4(static_cast<float>(d.k4)),
+      k5(static_cast<float>(d.k5)),
+      k6(static_cast<float>(d.k6)),
+      rational(d.k4 != 0 || d.k5 != 0 || d.k6 != 0) {}
 
 Eigen::Vector2d Distortion::undistort(const Eigen::Vector2d& distorted) const {
   if (is_zero()) return distorted;

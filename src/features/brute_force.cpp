@@ -3,7 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <string>
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -55,6 +60,88 @@ HammingRow pick_hamming() { return __builtin_cpu_supports("popcnt") ? hamming_ro
 HammingRow pick_hamming() { return hamming_row_generic; }
 #endif
 
+#if defined(__GNUC__) && defined(__x86_64__)
+#define RECAL_HAVE_AVX512_HAMMING 1
+// The train rows stored word-major for the AVX-512 kernel: word k of every row contiguous, rows padded to a multiple
+// of eight with zeros (their distances are masked to "infinite").
+struct WordMajorBits {
+  std::vector<std::uint64_t> words;
+  int words_per_row = 0, rows = 0, padded_rows = 0;
+  const std::uint64_t* word(int k) const { return words.data() + static_cast<std::size_t>(k) * padded_rows; }
+};
+
+WordMajorBits pack_word_major(const PackedBits& rows) {
+  WordMajorBits w;
+  w.words_per_row = rows.words_per_row;
+  w.rows = static_cast<int>(rows.words.size() / static_cast<std::size_t>(rows.words_per_row));
+  w.padded_rows = (w.rows + 7) / 8 * 8;
+  w.words.assign(static_cast<std::size_t>(w.words_per_row) * w.padded_rows, 0);
+  for (int r = 0; r < w.rows; ++r) {
+    for (int k = 0; k < w.words_per_row; ++k) w.words[static_cast<std::size_t>(k) * w.padded_rows + r] = rows.row(r)[k];
+  }
+  return w;
+}
+
+// GCC 12's AVX-512 min/max intrinsics start from _mm512_undefined_epi32() and warn about it (GCC bug 105593).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// One query row against every train row, eight train rows per step (XOR with the broadcast query word, VPOPCNTQ,
+// add): the distances, the query's best and second-best train row, and the train rows' best query (strictly
+// smaller distance wins, so with ascending queries ties keep the lower query index, as in the portable loop).
+// Per lane it keeps the two smallest distances and the first index of the smallest; the lanes are merged at the end.
+__attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_avx512(const std::uint64_t* q, const WordMajorBits& train,
+                                                                      int query, NearestTwo& forward,
+                                                                      std::int64_t* backward_distance,
+                                                                      std::int64_t* backward_query) {
+  const __m512i infinite = _mm512_set1_epi64(std::numeric_limits<std::int64_t>::max());
+  const __m512i lane = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+  const __m512i query_index = _mm512_set1_epi64(query);
+  __m512i best = infinite, second = infinite, best_index = _mm512_set1_epi64(-1);
+  for (int t = 0; t < train.padded_rows; t += 8) {
+    __m512i d = _mm512_setzero_si512();
+    for (int k = 0; k < train.words_per_row; ++k) {
+      const __m512i w = _mm512_loadu_si512(train.word(k) + t);
+      d = _mm512_add_epi64(d, _mm512_popcnt_epi64(_mm512_xor_si512(w, _mm512_set1_epi64(static_cast<long long>(q[k])))));
+    }
+    const int left = train.rows - t;
+    if (left < 8) d = _mm512_mask_mov_epi64(infinite, static_cast<__mmask8>((1u << left) - 1), d);
+    const __mmask8 closer = _mm512_cmplt_epi64_mask(d, best);
+    second = _mm512_min_epi64(second, _mm512_max_epi64(best, d));
+    best = _mm512_min_epi64(best, d);
+    best_index = _mm512_mask_mov_epi64(best_index, closer, _mm512_add_epi64(lane, _mm512_set1_epi64(t)));
+    const __m512i previous = _mm512_loadu_si512(backward_distance + t);
+    const __mmask8 improves = _mm512_cmplt_epi64_mask(d, previous);
+    _mm512_mask_storeu_epi64(backward_distance + t, improves, d);
+    _mm512_mask_storeu_epi64(backward_query + t, improves, query_index);
+  }
+  alignas(64) std::int64_t b[8], s[8], i[8];
+  _mm512_store_si512(b, best);
+  _mm512_store_si512(s, second);
+  _mm512_store_si512(i, best_index);
+  int winner = 0;  // lane 0 always holds a real row (train row 0)
+  for (int l = 1; l < 8; ++l) {
+    if (b[l] < b[winner] || (b[l] == b[winner] && i[l] >= 0 && i[l] < i[winner])) winner = l;
+  }
+  std::int64_t runner_up = s[winner];
+  for (int l = 0; l < 8; ++l) {
+    if (l != winner) runner_up = std::min(runner_up, b[l]);
+  }
+  const std::int64_t none = std::numeric_limits<std::int64_t>::max();
+  forward.best = static_cast<int>(i[winner]);
+  forward.best_distance = b[winner] == none ? std::numeric_limits<float>::infinity() : static_cast<float>(b[winner]);
+  forward.second_distance = runner_up == none ? std::numeric_limits<float>::infinity() : static_cast<float>(runner_up);
+}
+
+#pragma GCC diagnostic pop
+
+bool use_avx512() {
+  // RECAL_PORTABLE_MATCHING=1 forces the portable loop (tests compare the two).
+  const char* portable = std::getenv("RECAL_PORTABLE_MATCHING");
+  if (portable != nullptr && std::string(portable) == "1") return false;
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq");
+}
+#endif
+
 void l2_row(const float* q, const cv::Mat& train, float* out) {
   const int dims = train.cols;
   for (int t = 0; t < train.rows; ++t) {
@@ -73,6 +160,19 @@ struct Best {
   int index = -1;
 };
 
+// Merges the threads' backward bests: the smaller distance, on a tie the lower query index.
+void merge_backward(const std::vector<std::vector<Best>>& backward, std::vector<int>& backward_best) {
+  for (std::size_t t = 0; t < backward_best.size(); ++t) {
+    Best best;
+    for (const std::vector<Best>& part : backward) {
+      const Best& b = part[t];
+      if (b.index < 0) continue;
+      if (b.distance < best.distance || (b.distance == best.distance && b.index < best.index)) best = b;
+    }
+    backward_best[t] = best.index;
+  }
+}
+
 }  // namespace
 
 void brute_force_nearest(const cv::Mat& query, const cv::Mat& train, bool binary, int num_threads,
@@ -90,9 +190,37 @@ void brute_force_nearest(const cv::Mat& query, const cv::Mat& train, bool binary
     query_f = query.isContinuous() ? query : query.clone();
     train_f = train.isContinuous() ? train : train.clone();
   }
-  const HammingRow hamming = pick_hamming();
   const int threads = std::max(1, std::min(num_threads, nq));
   std::vector<std::vector<Best>> backward(static_cast<std::size_t>(threads), std::vector<Best>(static_cast<std::size_t>(nt)));
+#ifdef RECAL_HAVE_AVX512_HAMMING
+  if (binary && use_avx512()) {
+    const WordMajorBits word_major = pack_word_major(packed_train);
+#pragma omp parallel num_threads(threads) if (threads > 1)
+    {
+      int thread = 0;
+#ifdef _OPENMP
+      thread = omp_get_thread_num();
+#endif
+      std::vector<std::int64_t> distance(static_cast<std::size_t>(word_major.padded_rows),
+                                         std::numeric_limits<std::int64_t>::max());
+      std::vector<std::int64_t> best_query(distance.size(), -1);
+#pragma omp for schedule(static)
+      for (int q = 0; q < nq; ++q) {
+        nearest_avx512(packed_query.row(q), word_major, q, forward[static_cast<std::size_t>(q)], distance.data(),
+                       best_query.data());
+      }
+      std::vector<Best>& mine = backward[static_cast<std::size_t>(thread)];
+      for (int t = 0; t < nt; ++t) {
+        if (best_query[static_cast<std::size_t>(t)] < 0) continue;
+        mine[static_cast<std::size_t>(t)] = {static_cast<float>(distance[static_cast<std::size_t>(t)]),
+                                             static_cast<int>(best_query[static_cast<std::size_t>(t)])};
+      }
+    }
+    merge_backward(backward, backward_best);
+    return;
+  }
+#endif
+  const HammingRow hamming = pick_hamming();
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     int thread = 0;
@@ -123,16 +251,7 @@ void brute_force_nearest(const cv::Mat& query, const cv::Mat& train, bool binary
       }
     }
   }
-  // Merge the threads' backward bests: the smaller distance, on a tie the lower query index.
-  for (int t = 0; t < nt; ++t) {
-    Best best;
-    for (const std::vector<Best>& part : backward) {
-      const Best& b = part[static_cast<std::size_t>(t)];
-      if (b.index < 0) continue;
-      if (b.distance < best.distance || (b.distance == best.distance && b.index < best.index)) best = b;
-    }
-    backward_best[static_cast<std::size_t>(t)] = best.index;
-  }
+  merge_backward(backward, backward_best);
 }
 
 }  // namespace recal::detail

@@ -168,7 +168,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
   const std::size_t tile_count = static_cast<std::size_t>(options_.tiles * options_.tiles);
   std::vector<std::uint32_t> tile_visible(tile_count, 0), tile_disagreeing(tile_count, 0);
   ConsistencyCounts& counts = observation.counts;
-  const ConsistencyOptions& c = options_.consistency;  // with the calibration's noise model
+  const DepthClassifier classifier(options_.consistency, calibration.camera.fx);  // the calibration's noise model
   for (std::size_t k = 0; k < pixels_.size(); ++k) {
     const std::uint32_t i = pixels_[k];
     const std::uint16_t raw = frame.depth.pixels[i];
@@ -181,13 +181,13 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
     const Eigen::Vector3f p(rays.x()[i] * z, rays.y()[i] * z, z);
     source.points[k] = p;
     const Eigen::Vector3f& q = target_.points[k];
-    double r = 0;
+    float r = 0;
     ++counts.compared;
     const std::uint16_t tile = tile_of_[k];
-    switch (classify_depth(p, q, target_.normals[k], calibration.camera.fx, c, r)) {
+    switch (classifier.classify(p, q, target_.normals[k], r)) {
       case DepthRelation::kConsistent:
         ++counts.consistent;
-        counts.sum_sq_residual_m2 += r * r;
+        counts.sum_sq_residual_m2 += static_cast<double>(r) * r;
         ++tile_visible[tile];
         break;
       case DepthRelation::kNearMiss:
@@ -206,13 +206,13 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
         }
         break;
     }
-    const double tau = c.tau_m(q.z());
+    const float tau = classifier.tau_m(q.z());
     const float previous = previous_depth_m_[k];
     if (previous == previous) {
       // Frame to frame: a still scene changes only where people move, by far more than the gross gate; a camera
       // still swinging changes everywhere by a little. So jumps beyond the gate are left out.
-      const double change = std::abs(z - previous);
-      if (change <= c.gross_m(q.z())) {
+      const float change = std::abs(z - previous);
+      if (change <= classifier.gross_m(q.z())) {
         ++quiet_compared;
         quiet_agreeing += change <= 2 * tau;
       }

@@ -7,26 +7,61 @@
 
 namespace recal {
 
-double ConsistencyOptions::tau_m(double z_m) const { return noise_factor * noise.sigma_m(z_m) + margin_m; }
-
-double ConsistencyOptions::gross_m(double z_m) const { return std::max(gross_min_m, gross_factor * tau_m(z_m)); }
-
 double ConsistencyCounts::consistent_rmse_m() const {
   return consistent == 0 ? 0.0 : std::sqrt(sum_sq_residual_m2 / static_cast<double>(consistent));
 }
 
+DepthClassifier::DepthClassifier(const ConsistencyOptions& options, double fx)
+    : a_mm_(static_cast<float>(options.noise.a_mm)),
+      b_mm_per_m_(static_cast<float>(options.noise.b_mm_per_m)),
+      c_mm_per_m2_(static_cast<float>(options.noise.c_mm_per_m2)),
+      noise_factor_(static_cast<float>(options.noise_factor)),
+      margin_m_(static_cast<float>(options.margin_m)),
+      gross_factor_(static_cast<float>(options.gross_factor)),
+      gross_min_m_(static_cast<float>(options.gross_min_m)),
+      inverse_fx_(static_cast<float>(1.0 / fx)) {}
+
 DepthRelation classify_depth(const Eigen::Vector3f& p, const Eigen::Vector3f& q, const Eigen::Vector3f& n, double fx,
                              const ConsistencyOptions& options, double& plane_distance_m) {
-  const Eigen::Vector3f d = p - q;
-  const double distance = d.norm();
-  plane_distance_m = n.dot(d);
-  const double tau = options.tau_m(q.z());
-  // A point may slide along the surface by about a pixel footprint (z / f) and still be the same surface; far
-  // beyond that, a small plane distance only means the two points share a plane, not a place.
-  const double footprint_m = q.z() / fx;
-  if (std::abs(plane_distance_m) <= tau && distance <= tau + 4 * footprint_m) return DepthRelation::kConsistent;
-  return distance <= options.gross_m(q.z()) ? DepthRelation::kNearMiss : DepthRelation::kUnrelated;
+  float plane_distance = 0;
+  const DepthRelation relation = DepthClassifier(options, fx).classify(p, q, n, plane_distance);
+  plane_distance_m = plane_distance;
+  return relation;
 }
+
+namespace {
+
+// The reference camera in single precision: the pixel a point of its frame falls on (Intrinsics::project, rounded).
+class PixelProjector {
+ public:
+  explicit PixelProjector(const Intrinsics& camera)
+      : fx_(static_cast<float>(camera.fx)),
+        fy_(static_cast<float>(camera.fy)),
+        cx_(static_cast<float>(camera.cx)),
+        cy_(static_cast<float>(camera.cy)),
+        u_max_(static_cast<float>(camera.width) - 0.5f),
+        v_max_(static_cast<float>(camera.height) - 0.5f),
+        distorted_(!camera.distortion.is_zero()),
+        distortion_(camera.distortion) {}
+
+  /// False when p (z > 0) falls outside the image. Pixel (0, 0) covers [-0.5, 0.5)^2.
+  bool pixel(const Eigen::Vector3f& p, int& u, int& v) const {
+    float x = p.x() / p.z(), y = p.y() / p.z();
+    if (distorted_) distort_in_place(distortion_, distortion_.rational, x, y);
+    const float pu = fx_ * x + cx_, pv = fy_ * y + cy_;
+    if (!(pu > -0.5f && pv > -0.5f && pu < u_max_ && pv < v_max_)) return false;  // NaN fails too
+    u = static_cast<int>(pu + 0.5f);  // positive here, so truncation rounds
+    v = static_cast<int>(pv + 0.5f);
+    return true;
+  }
+
+ private:
+  float fx_, fy_, cx_, cy_, u_max_, v_max_;
+  bool distorted_;
+  DistortionF distortion_;
+};
+
+}  // namespace
 
 ConsistencyCounts compare_with_reference(const PointCloud& current, const Eigen::Isometry3d& T_reference_current,
                                          const PointCloud& reference, const Intrinsics& camera,
@@ -42,6 +77,8 @@ ConsistencyCounts compare_with_reference(const PointCloud& current, const Eigen:
   const Eigen::Vector3f translation = T_reference_current.translation().cast<float>();
   const std::vector<std::uint8_t>* mask = options.reference_mask;
 
+  const PixelProjector projector(camera);
+  const DepthClassifier classifier(options, camera.fx);
   ConsistencyCounts counts;
   const int tile = std::max(1, options.tile_size_px);
   const int tiles_x = (camera.width + tile - 1) / tile, tiles_y = (camera.height + tile - 1) / tile;
@@ -61,9 +98,8 @@ ConsistencyCounts compare_with_reference(const PointCloud& current, const Eigen:
         ++counts.outside;
         continue;
       }
-      const Eigen::Vector2d pixel = camera.project(p.cast<double>());
-      const int u = static_cast<int>(std::lround(pixel.x())), v = static_cast<int>(std::lround(pixel.y()));
-      if (u < 0 || v < 0 || u >= camera.width || v >= camera.height) {
+      int u = 0, v = 0;
+      if (!projector.pixel(p, u, v)) {
         ++counts.outside;
         continue;
       }
@@ -73,16 +109,15 @@ ConsistencyCounts compare_with_reference(const PointCloud& current, const Eigen:
         ++counts.outside;
         continue;
       }
-      double plane_distance = 0;
-      const DepthRelation relation =
-          classify_depth(p, reference.points[j], reference.normals[j], camera.fx, options, plane_distance);
+      float plane_distance = 0;
+      const DepthRelation relation = classifier.classify(p, reference.points[j], reference.normals[j], plane_distance);
       const std::size_t tile_index = static_cast<std::size_t>((v / tile) * tiles_x + u / tile);
       ++counts.compared;
       switch (relation) {
         case DepthRelation::kConsistent:
           ++counts.consistent;
           ++tile_consistent[tile_index];
-          counts.sum_sq_residual_m2 += plane_distance * plane_distance;
+          counts.sum_sq_residual_m2 += static_cast<double>(plane_distance) * plane_distance;
           break;
         case DepthRelation::kNearMiss:
           ++counts.near_miss;

@@ -9,9 +9,28 @@
 
 namespace recal {
 
+ProjectiveTargetRows::ProjectiveTargetRows(std::shared_ptr<const RegistrationCloud> target,
+                                           const Eigen::Isometry3d& T_camera_target)
+    : target_(std::move(target)), T_camera_target_(T_camera_target) {
+  Eigen::Isometry3d T_camera_centred = T_camera_target;
+  T_camera_centred.translate(target_->centre);
+  rows_.assign(4 * target_->size(), 0.0f);
+  for (std::size_t j = 0; j < target_->size(); ++j) {
+    const Eigen::Vector3d q = T_camera_centred * target_->point(j);  // NaN stays NaN
+    rows_[4 * j] = static_cast<float>(q.x());
+    rows_[4 * j + 1] = static_cast<float>(q.y());
+    rows_[4 * j + 2] = static_cast<float>(q.z());
+  }
+}
+
+bool ProjectiveTargetRows::made_for(const RegistrationCloud& target, const Eigen::Isometry3d& T_camera_target) const {
+  return &target == target_.get() && T_camera_target.matrix() == T_camera_target_.matrix();
+}
+
 ProjectiveAssociator::ProjectiveAssociator(const RegistrationProblem& problem,
-                                           const ProjectiveAssociationOptions& options)
-    : problem_(problem), options_(options) {
+                                           const ProjectiveAssociationOptions& options,
+                                           std::shared_ptr<const ProjectiveTargetRows> rows)
+    : problem_(problem), options_(options), rows_(std::move(rows)) {
   options_.intrinsics.validate("projective association");
   const RegistrationCloud& target = problem.target();
   if (!target.grid()) {
@@ -26,14 +45,8 @@ ProjectiveAssociator::ProjectiveAssociator(const RegistrationProblem& problem,
                 ErrorKind::kUsage);
   }
   if (options_.window_radius_px < 0) throw Error("projective association: negative window radius", ErrorKind::kUsage);
-  Eigen::Isometry3d T_camera_centred = options_.T_camera_target;
-  T_camera_centred.translate(target.centre);
-  camera_points_.assign(4 * target.size(), 0.0f);
-  for (std::size_t j = 0; j < target.size(); ++j) {
-    const Eigen::Vector3d q = T_camera_centred * target.point(j);  // NaN stays NaN
-    camera_points_[4 * j] = static_cast<float>(q.x());
-    camera_points_[4 * j + 1] = static_cast<float>(q.y());
-    camera_points_[4 * j + 2] = static_cast<float>(q.z());
+  if (rows_ == nullptr || !rows_->made_for(target, options_.T_camera_target)) {
+    rows_ = std::make_shared<const ProjectiveTargetRows>(problem.shared_target(), options_.T_camera_target);
   }
 }
 
@@ -69,18 +82,14 @@ void ProjectiveAssociator::associate(const Eigen::Isometry3d& T_centred, int num
     // The fast path: the vectorised kernel (projective_kernel.cpp) does exactly the loop below for radius 0.
     detail::ProjectiveKernelInput in{};
     in.sx = source.x.data(), in.sy = source.y.data(), in.sz = source.z.data();
-    in.target_points = camera_points_.data();
+    in.target_points = rows_->data();
     for (int a = 0; a < 3; ++a) {
       for (int b = 0; b < 3; ++b) in.Rc[3 * a + b] = Rc(a, b);
       in.tc[a] = tc(a);
     }
     in.fx = fx, in.fy = fy, in.cx = cx, in.cy = cy;
     in.distorted = distorted;
-    const Distortion& d = K.distortion;
-    in.k1 = static_cast<float>(d.k1), in.k2 = static_cast<float>(d.k2), in.k3 = static_cast<float>(d.k3);
-    in.k4 = static_cast<float>(d.k4), in.k5 = static_cast<float>(d.k5), in.k6 = static_cast<float>(d.k6);
-    in.p1 = static_cast<float>(d.p1), in.p2 = static_cast<float>(d.p2);
-    in.rational = d.k4 != 0 || d.k5 != 0 || d.k6 != 0;
+    in.distortion = DistortionF(K.distortion);
     in.width = width, in.height = height;
     in.max_distance_sq = max_sq;
     detail::for_each_block(source.size(), num_threads, [&](std::size_t begin, std::size_t end) {

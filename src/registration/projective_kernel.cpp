@@ -27,18 +27,7 @@ inline __attribute__((always_inline)) void group(const ProjectiveKernelInput& in
   const Int8 in_front = cz > 0.0f;
   const Float8 safe_z = in_front ? cz : Float8{} + 1.0f;
   Float8 nx = cx / safe_z, ny = cy / safe_z;
-  if (in.distorted) {
-    // recal::Distortion::distort, lane-wise.
-    const Float8 r2 = nx * nx + ny * ny, r4 = r2 * r2, r6 = r4 * r2;
-    // Without k4..k6 the denominator is exactly 1 and dividing by it changes no bit: the division is skipped (the
-    // plain Brown-Conrady model of most depth cameras, the Kinect v2's included).
-    const Float8 numerator = 1.0f + in.k1 * r2 + in.k2 * r4 + in.k3 * r6;
-    const Float8 radial = in.rational ? numerator / (1.0f + in.k4 * r2 + in.k5 * r4 + in.k6 * r6) : numerator;
-    const Float8 dx = nx * radial + 2.0f * in.p1 * nx * ny + in.p2 * (r2 + 2.0f * nx * nx);
-    const Float8 dy = ny * radial + in.p1 * (r2 + 2.0f * ny * ny) + 2.0f * in.p2 * nx * ny;
-    nx = dx;
-    ny = dy;
-  }
+  if (in.distorted) distort_in_place(in.distortion, in.distortion.rational, nx, ny);
   const Float8 u = in.fx * nx + in.cx, v = in.fy * ny + in.cy;
   // Pixel (0, 0) covers [-0.5, 0.5)^2; inside the image u + 0.5 > 0, so truncation rounds correctly.
   const Int8 inside = in_front & (u > -0.5f) & (v > -0.5f) & (u < static_cast<float>(in.width) - 0.5f) &

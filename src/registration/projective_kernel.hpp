@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "recal/core/intrinsics.hpp"
+
 namespace recal::detail {
 
 struct ProjectiveKernelInput {
@@ -16,8 +18,7 @@ struct ProjectiveKernelInput {
   float Rc[9], tc[3];          ///< centred source -> target camera (row-major R)
   float fx, fy, cx, cy;
   bool distorted;                          ///< apply the Brown-Conrady model below
-  bool rational;                           ///< k4, k5 or k6 non-zero: the radial factor has a denominator
-  float k1, k2, k3, k4, k5, k6, p1, p2;    ///< as recal::Distortion
+  DistortionF distortion;
   int width, height;                       ///< target grid [px]
   float max_distance_sq;                   ///< [m^2]
 };

@@ -150,7 +150,8 @@ ProblemAttributes attributes_for(const RegistrationSettings& settings, bool targ
 }
 
 LevelPieces make_level_pieces(const RegistrationSettings& settings, const ScheduleLevel& level,
-                              const RegistrationProblem& problem, const std::optional<Intrinsics>& intrinsics) {
+                              const RegistrationProblem& problem, const std::optional<Intrinsics>& intrinsics,
+                              std::shared_ptr<const ProjectiveTargetRows> projective_rows) {
   LevelPieces pieces;
   const double max_distance_m = level.max_correspondence_distance_m.value_or(settings.max_correspondence_distance_m);
   if (settings.method == RegistrationMethod::kNdt) {
@@ -170,7 +171,7 @@ LevelPieces make_level_pieces(const RegistrationSettings& settings, const Schedu
       options.T_camera_target = settings.T_camera_target;
       options.max_distance_m = max_distance_m;
       options.window_radius_px = settings.projective_window_radius_px;
-      pieces.associator = std::make_unique<ProjectiveAssociator>(problem, options);
+      pieces.associator = std::make_unique<ProjectiveAssociator>(problem, options, std::move(projective_rows));
     } else {
       KdTreeAssociationOptions options;
       options.max_distance_m = max_distance_m;
@@ -294,11 +295,16 @@ PreparedTarget::PreparedTarget(const PointCloud& target, const RegistrationSetti
     level_keys_.push_back(key);
     if (same < levels_.size()) {
       levels_.push_back(levels_[same]);
+      projective_rows_.push_back(projective_rows_[same]);
       continue;
     }
     PointCloud storage;
     const PointCloud& level_target = level_cloud(target, true, level, settings, attributes.target, storage);
     levels_.push_back(RegistrationProblem::make_target(level_target, attributes));
+    const bool projective = association_ == AssociationKind::kProjective && method_ != RegistrationMethod::kNdt;
+    projective_rows_.push_back(projective && levels_.back()->grid()
+                                   ? std::make_shared<const ProjectiveTargetRows>(levels_.back(), settings.T_camera_target)
+                                   : nullptr);
   }
 }
 
@@ -348,7 +354,7 @@ RegistrationResult register_clouds(const PointCloud& source, const PreparedTarge
     PointCloud source_storage;
     const PointCloud& level_source = level_cloud(source, false, level, settings, attributes.source, source_storage);
     const RegistrationProblem problem(level_source, target.level(k), attributes);
-    const LevelPieces pieces = make_level_pieces(settings, level, problem, intrinsics);
+    const LevelPieces pieces = make_level_pieces(settings, level, problem, intrinsics, target.projective_rows(k));
 
     LoopSettings loop;
     loop.criteria = settings.criteria;

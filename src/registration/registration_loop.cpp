@@ -76,16 +76,17 @@ double compute_weights(const RegistrationProblem& problem, const RegistrationPie
   pieces.model->residual_sizes(problem, T, ws.pairs, num_threads, ws.sizes);
   double scale = pieces.kernel_scale.value;
   if (pieces.kernel_scale.adaptive) {
-    // The median of at most kScaleSamples evenly spaced pairs: a scale needs two digits, not an exact median of
-    // 200k values, and the sample is fixed by the pair count (deterministic).
-    constexpr std::size_t kScaleSamples = 16384;
-    const std::size_t matched = ws.pairs.count_matched();
-    const std::size_t stride = std::max<std::size_t>(1, matched / kScaleSamples);
+    // The median over one pair drawn from each of kScaleSamples equal runs of pairs (the matched ones counted): a
+    // scale needs two digits, not an exact median of 200k values (4096 samples give it to about 2 %). The draw
+    // inside a run is a fixed hash of the run's number, so the sample is deterministic and cannot alias with a
+    // periodic pattern of the cloud (every third point an outlier, one image row in N).
+    constexpr std::size_t kScaleSamples = 4096;
+    const std::size_t n = ws.pairs.size();
+    const std::size_t run = std::max<std::size_t>(1, n / kScaleSamples);
     ws.matched_sizes.clear();
-    for (std::size_t i = 0, skip = 0; i < ws.pairs.size(); ++i) {
-      if (!ws.pairs.matched(i)) continue;
-      if (skip == 0) ws.matched_sizes.push_back(std::abs(ws.sizes[i]));
-      skip = skip + 1 == stride ? 0 : skip + 1;
+    for (std::size_t first = 0, k = 0; first < n; first += run, ++k) {
+      const std::size_t i = first + (run > 1 ? (k * 2654435761u >> 7) % run : 0);  // Knuth's multiplicative hash
+      if (i < n && ws.pairs.matched(i)) ws.matched_sizes.push_back(std::abs(ws.sizes[i]));
     }
     double median = 0;
     if (!ws.matched_sizes.empty()) {

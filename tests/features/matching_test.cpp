@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <opencv2/features2d.hpp>
 #include <set>
 
@@ -97,6 +98,30 @@ TEST(Matching, BruteForceAgreesWithOpenCvAndThreadCount) {
     for (std::size_t i = 0; i < one.size(); ++i) {
       EXPECT_EQ(one[i].queryIdx, two[i].queryIdx);
       EXPECT_EQ(one[i].trainIdx, two[i].trainIdx);
+    }
+  }
+}
+
+// The vectorised Hamming kernel (AVX-512, chosen at run time where the CPU has it) and the portable loop give the
+// same matches, distances included, ties among them: 2-byte descriptors collide often. Where the CPU lacks AVX-512
+// both runs take the portable loop and the test still checks the thread-count independence below.
+TEST(Matching, VectorisedAndPortableHammingAgreeExactly) {
+  for (const auto& [cols, rows] : std::vector<std::pair<int, int>>{{2, 97}, {16, 300}, {32, 1001}, {61, 40}, {64, 9}}) {
+    const Features a = random_features(rows, cols, CV_8U, 21), b = random_features(rows + 3, cols, CV_8U, 22);
+    for (const bool mutual : {false, true}) {
+      MatchOptions options;
+      options.ratio = mutual ? 0.8 : 0;
+      options.mutual = mutual;
+      const std::vector<cv::DMatch> fast = match_features(a, b, options);
+      ASSERT_EQ(setenv("RECAL_PORTABLE_MATCHING", "1", 1), 0);
+      const std::vector<cv::DMatch> portable = match_features(a, b, options);
+      ASSERT_EQ(unsetenv("RECAL_PORTABLE_MATCHING"), 0);
+      ASSERT_EQ(fast.size(), portable.size()) << cols;
+      for (std::size_t i = 0; i < fast.size(); ++i) {
+        EXPECT_EQ(fast[i].queryIdx, portable[i].queryIdx) << cols;
+        EXPECT_EQ(fast[i].trainIdx, portable[i].trainIdx) << cols;
+        EXPECT_EQ(fast[i].distance, portable[i].distance) << cols;
+      }
     }
   }
 }

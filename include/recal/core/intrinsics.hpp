@@ -24,6 +24,32 @@ struct Distortion {
   Eigen::Vector2d undistort(const Eigen::Vector2d& distorted) const;
 };
 
+/// Distortion's coefficients in single precision, for the per-pixel loops (association, depth comparison).
+struct DistortionF {
+  float k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0, k4 = 0, k5 = 0, k6 = 0;
+  bool rational = false;  ///< k4, k5 or k6 non-zero: the radial factor has a denominator
+
+  DistortionF() = default;
+  explicit DistortionF(const Distortion& d);
+};
+
+/// The Brown–Conrady model on a normalised point (x, y) = (X/Z, Y/Z), in place: the one formula behind
+/// Distortion::distort and the float and SIMD loops. `Coefficients` has Distortion's member names (Distortion,
+/// DistortionF); T is double, float or a vector of lanes. Without a rational denominator (`rational` false) the
+/// division by exactly 1 is skipped, which changes no bit.
+template <class Coefficients, class T>
+inline void distort_in_place(const Coefficients& k, bool rational, T& x, T& y) {
+  using Scalar = decltype(k.k1);
+  const Scalar one = 1, two = 2;
+  const T r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+  const T numerator = one + k.k1 * r2 + k.k2 * r4 + k.k3 * r6;
+  const T radial = rational ? numerator / (one + k.k4 * r2 + k.k5 * r4 + k.k6 * r6) : numerator;
+  const T dx = x * radial + two * k.p1 * x * y + k.p2 * (r2 + two * x * x);
+  const T dy = y * radial + k.p1 * (r2 + two * y * y) + two * k.p2 * x * y;
+  x = dx;
+  y = dy;
+}
+
 struct Intrinsics {
   int width = 0;   ///< [px]
   int height = 0;  ///< [px]

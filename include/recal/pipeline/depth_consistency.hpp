@@ -19,6 +19,8 @@
 // Thread-safety: pure functions.
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -41,14 +43,45 @@ struct ConsistencyOptions {
   int tile_size_px = 64;      ///< tiles of the reference image for the per-tile agreement
   std::size_t min_tile_points = 20;  ///< tiles with fewer judged (consistent + near miss) points are skipped
   double tile_agreement = 0.85;      ///< a tile agrees when its agreement reaches this
-
-  double tau_m(double z_m) const;
-  double gross_m(double z_m) const;
 };
 
 enum class DepthRelation { kConsistent, kNearMiss, kUnrelated };
 
-/// How point p' (already in the reference camera frame) relates to reference point q with normal n.
+/// classify_depth for one set of options, in single precision: the per-pixel test of the verdict, the mode choice
+/// and the monitor (tens of thousands of pixels per frame).
+class DepthClassifier {
+ public:
+  /// fx: the reference camera's focal length [px], for the footprint of a pixel at depth z (z / fx).
+  DepthClassifier(const ConsistencyOptions& options, double fx);
+
+  /// tau(z) [m] at reference depth z_m.
+  float tau_m(float z_m) const {
+    return noise_factor_ * std::max(0.1f, a_mm_ + z_m * (b_mm_per_m_ + c_mm_per_m2_ * z_m)) * 1e-3f + margin_m_;
+  }
+  float gross_m(float z_m) const { return std::max(gross_min_m_, gross_factor_ * tau_m(z_m)); }
+
+  /// How point p (already in the reference camera frame) relates to reference point q with normal n;
+  /// plane_distance_m = n . (p - q).
+  DepthRelation classify(const Eigen::Vector3f& p, const Eigen::Vector3f& q, const Eigen::Vector3f& n,
+                         float& plane_distance_m) const {
+    const Eigen::Vector3f d = p - q;
+    const float distance_sq = d.squaredNorm();
+    plane_distance_m = n.dot(d);
+    const float tau = tau_m(q.z());
+    // A point may slide along the surface by about a pixel footprint (z / f) and still be the same surface; far
+    // beyond that, a small plane distance only means the two points share a plane, not a place.
+    const float reach = tau + 4 * q.z() * inverse_fx_;
+    if (std::abs(plane_distance_m) <= tau && distance_sq <= reach * reach) return DepthRelation::kConsistent;
+    const float gross = std::max(gross_min_m_, gross_factor_ * tau);
+    return distance_sq <= gross * gross ? DepthRelation::kNearMiss : DepthRelation::kUnrelated;
+  }
+
+ private:
+  float a_mm_, b_mm_per_m_, c_mm_per_m2_;  ///< the noise model's sigma_z(z) = a + b z + c z^2 [mm]
+  float noise_factor_, margin_m_, gross_factor_, gross_min_m_, inverse_fx_;
+};
+
+/// DepthClassifier(options, fx).classify(p, q, n, ...) for a single point.
 DepthRelation classify_depth(const Eigen::Vector3f& p, const Eigen::Vector3f& q, const Eigen::Vector3f& n,
                              double fx, const ConsistencyOptions& options, double& plane_distance_m);
 

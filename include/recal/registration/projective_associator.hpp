@@ -9,6 +9,7 @@
 // identity when the target was backprojected and left in the camera frame).
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <vector>
 
 #include "recal/core/intrinsics.hpp"
@@ -24,11 +25,30 @@ struct ProjectiveAssociationOptions {
   int window_radius_px = 0;      ///< 0: the projected pixel only; r: the closest in a (2r+1)^2 window
 };
 
+/// The target's pixels in its camera's frame as 16-byte rows (x y z 0; NaN where empty), the layout the
+/// association reads: distances are the same in any frame, so one transform per source point serves both the
+/// projection and the distance gate. Made once per target and camera pose (PreparedTarget keeps one per level).
+class ProjectiveTargetRows {
+ public:
+  ProjectiveTargetRows(std::shared_ptr<const RegistrationCloud> target, const Eigen::Isometry3d& T_camera_target);
+
+  /// Whether these are the rows of `target` seen from `T_camera_target`.
+  bool made_for(const RegistrationCloud& target, const Eigen::Isometry3d& T_camera_target) const;
+  const float* data() const { return rows_.data(); }
+
+ private:
+  std::shared_ptr<const RegistrationCloud> target_;  ///< kept alive, so made_for's identity test stays sound
+  Eigen::Isometry3d T_camera_target_;
+  std::vector<float> rows_;
+};
+
 class ProjectiveAssociator final : public Associator {
  public:
   /// Throws recal::Error (kUsage) unless the target has the grid layout with the intrinsics' size. Keeps a
-  /// reference to `problem`.
-  ProjectiveAssociator(const RegistrationProblem& problem, const ProjectiveAssociationOptions& options);
+  /// reference to `problem`. `rows`, when made for the problem's target and options.T_camera_target, are used
+  /// instead of laying the target out again.
+  ProjectiveAssociator(const RegistrationProblem& problem, const ProjectiveAssociationOptions& options,
+                       std::shared_ptr<const ProjectiveTargetRows> rows = nullptr);
 
   std::string name() const override { return "projective"; }
   void associate(const Eigen::Isometry3d& T_centred, int num_threads, Correspondences& out) const override;
@@ -36,9 +56,7 @@ class ProjectiveAssociator final : public Associator {
  private:
   const RegistrationProblem& problem_;
   ProjectiveAssociationOptions options_;
-  /// The target's pixels in the camera frame as 16-byte rows (x y z 0; NaN where empty): distances are the same in
-  /// any frame, so one transform per source point serves both the projection and the distance gate.
-  std::vector<float> camera_points_;
+  std::shared_ptr<const ProjectiveTargetRows> rows_;
 };
 
 }  // namespace recal

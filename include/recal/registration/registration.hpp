@@ -26,6 +26,7 @@
 #include "recal/geometry/normals.hpp"
 #include "recal/registration/convergence.hpp"
 #include "recal/registration/ndt.hpp"
+#include "recal/registration/projective_associator.hpp"
 #include "recal/registration/registration_problem.hpp"
 #include "recal/registration/registration_result.hpp"
 #include "recal/registration/robust_kernel.hpp"
@@ -142,6 +143,10 @@ class PreparedTarget {
   bool fits(const RegistrationSettings& settings) const;
   /// The cloud of schedule level k in the loop's layout.
   const std::shared_ptr<const RegistrationCloud>& level(std::size_t k) const { return levels_.at(k); }
+  /// Level k's pixels in the camera frame for projective association (nullptr for other associations).
+  const std::shared_ptr<const ProjectiveTargetRows>& projective_rows(std::size_t k) const {
+    return projective_rows_.at(k);
+  }
   /// Whether the cloud it was prepared from had normals (it decides which attributes a method reads).
   bool target_has_normals() const { return target_normals_; }
 
@@ -152,6 +157,7 @@ class PreparedTarget {
   ProblemAttributes attributes_;
   std::vector<std::pair<int, double>> level_keys_;  ///< pyramid_level, voxel_m per schedule level
   std::vector<std::shared_ptr<const RegistrationCloud>> levels_;
+  std::vector<std::shared_ptr<const ProjectiveTargetRows>> projective_rows_;
 };
 
 /// register_clouds against a prepared target (the same results as with the cloud it was prepared from).

@@ -41,6 +41,7 @@ class RegistrationProblem {
 
   const RegistrationCloud& source() const { return source_; }
   const RegistrationCloud& target() const { return *target_; }
+  const std::shared_ptr<const RegistrationCloud>& shared_target() const { return target_; }
 
   /// RMS distance of the source points from their centroid [m] (at least 1 mm): the length that makes rotation
   /// and translation comparable (rotation [rad] x length = displacement [m]).
