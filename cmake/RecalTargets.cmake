@@ -50,6 +50,10 @@ function(recal_add_library area)
   target_include_directories(recal_${area} PUBLIC "${PROJECT_SOURCE_DIR}/include")
   target_link_libraries(recal_${area} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   set_target_properties(recal_${area} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # Position-independent code in GCC otherwise assumes any exported function may be replaced at load time and will
+  # not inline it across the file (a robust kernel's per-pair weight() stayed a call); these are static libraries
+  # linked into executables, where nothing is interposed. Clang assumes this already.
+  target_compile_options(recal_${area} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
   recal_target_warnings(recal_${area})
 endfunction()
 

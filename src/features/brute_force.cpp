@@ -89,8 +89,9 @@ WordMajorBits pack_word_major(const PackedBits& rows) {
 // add): the distances, the query's best and second-best train row, and the train rows' best query (strictly
 // smaller distance wins, so with ascending queries ties keep the lower query index, as in the portable loop).
 // Per lane it keeps the two smallest distances and the first index of the smallest; the lanes are merged at the end.
-__attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_avx512(const std::uint64_t* q, const WordMajorBits& train,
-                                                                      int query, NearestTwo& forward,
+__attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_avx512(const std::uint64_t* q,
+                                                                      const WordMajorBits& train, int query,
+                                                                      NearestTwo& forward,
                                                                       std::int64_t* backward_distance,
                                                                       std::int64_t* backward_query) {
   const __m512i infinite = _mm512_set1_epi64(std::numeric_limits<std::int64_t>::max());
@@ -101,7 +102,8 @@ __attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_avx512(const std
     __m512i d = _mm512_setzero_si512();
     for (int k = 0; k < train.words_per_row; ++k) {
       const __m512i w = _mm512_loadu_si512(train.word(k) + t);
-      d = _mm512_add_epi64(d, _mm512_popcnt_epi64(_mm512_xor_si512(w, _mm512_set1_epi64(static_cast<long long>(q[k])))));
+      const __m512i x = _mm512_xor_si512(w, _mm512_set1_epi64(static_cast<long long>(q[k])));
+      d = _mm512_add_epi64(d, _mm512_popcnt_epi64(x));
     }
     const int left = train.rows - t;
     if (left < 8) d = _mm512_mask_mov_epi64(infinite, static_cast<__mmask8>((1u << left) - 1), d);
@@ -191,7 +193,8 @@ void brute_force_nearest(const cv::Mat& query, const cv::Mat& train, bool binary
     train_f = train.isContinuous() ? train : train.clone();
   }
   const int threads = std::max(1, std::min(num_threads, nq));
-  std::vector<std::vector<Best>> backward(static_cast<std::size_t>(threads), std::vector<Best>(static_cast<std::size_t>(nt)));
+  std::vector<std::vector<Best>> backward(static_cast<std::size_t>(threads),
+                                          std::vector<Best>(static_cast<std::size_t>(nt)));
 #ifdef RECAL_HAVE_AVX512_HAMMING
   if (binary && use_avx512()) {
     const WordMajorBits word_major = pack_word_major(packed_train);

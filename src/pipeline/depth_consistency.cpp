@@ -84,6 +84,10 @@ ConsistencyCounts compare_with_reference(const PointCloud& current, const Eigen:
   const int tiles_x = (camera.width + tile - 1) / tile, tiles_y = (camera.height + tile - 1) / tile;
   std::vector<std::uint32_t> tile_consistent(static_cast<std::size_t>(tiles_x * tiles_y), 0);
   std::vector<std::uint32_t> tile_near(tile_consistent.size(), 0);
+  // The tile column of every image column and the first tile of every image row: no division per point.
+  std::vector<std::uint32_t> tile_of_column, tile_of_row;
+  for (int u = 0; u < camera.width; ++u) tile_of_column.push_back(static_cast<std::uint32_t>(u / tile));
+  for (int v = 0; v < camera.height; ++v) tile_of_row.push_back(static_cast<std::uint32_t>((v / tile) * tiles_x));
 
   const bool grid = current.organized();
   const std::size_t rows = grid ? current.height : 1;
@@ -111,7 +115,8 @@ ConsistencyCounts compare_with_reference(const PointCloud& current, const Eigen:
       }
       float plane_distance = 0;
       const DepthRelation relation = classifier.classify(p, reference.points[j], reference.normals[j], plane_distance);
-      const std::size_t tile_index = static_cast<std::size_t>((v / tile) * tiles_x + u / tile);
+      const std::size_t tile_index =
+          tile_of_row[static_cast<std::size_t>(v)] + tile_of_column[static_cast<std::size_t>(u)];
       ++counts.compared;
       switch (relation) {
         case DepthRelation::kConsistent:

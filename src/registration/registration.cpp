@@ -301,10 +301,10 @@ PreparedTarget::PreparedTarget(const PointCloud& target, const RegistrationSetti
     PointCloud storage;
     const PointCloud& level_target = level_cloud(target, true, level, settings, attributes.target, storage);
     levels_.push_back(RegistrationProblem::make_target(level_target, attributes));
-    const bool projective = association_ == AssociationKind::kProjective && method_ != RegistrationMethod::kNdt;
-    projective_rows_.push_back(projective && levels_.back()->grid()
-                                   ? std::make_shared<const ProjectiveTargetRows>(levels_.back(), settings.T_camera_target)
-                                   : nullptr);
+    const bool projective = association_ == AssociationKind::kProjective && method_ != RegistrationMethod::kNdt &&
+                            levels_.back()->grid();
+    projective_rows_.push_back(
+        projective ? std::make_shared<const ProjectiveTargetRows>(levels_.back(), settings.T_camera_target) : nullptr);
   }
 }
 
