@@ -1,10 +1,12 @@
 #include "recal/pipeline/recalibrator.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
 
+#include "recal/core/depth_noise_estimate.hpp"
 #include "recal/core/error.hpp"
 
 namespace recal {
@@ -161,6 +163,7 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   PointCloud cloud;
   reference_.backprojector().backproject(current.depth, cloud);
   const std::size_t valid = cloud.count_valid();
+  result.measured_noise_scale = measured_noise_scale(current.depth, calibration);
   result.timings.prepare_ms = ms_since(stage);
   const std::size_t min_valid = std::max<std::size_t>(options_.verdict.min_compared_points, cloud.size() / 50);
   if (valid < min_valid) {
@@ -209,6 +212,22 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   }
   result.timings.coarse_ms = ms_since(stage);
 
+  // The yardstick of every depth check below: the calibration's noise model, widened where the frames measure
+  // noisier (RMS of both frames' factors, each at least 1 and at most max_noise_scale), never narrowed; and only
+  // when a coarse estimate confirms the motion. From the identity alone the depth checks are the only evidence
+  // against a neighbouring minimum, and a wider yardstick let one through on real Kinect v1 data (7-Scenes
+  // 150 -> 153 accepted 13 mm off).
+  double widening = 1.0;
+  if (result.coarse_source != CoarseSource::kIdentity) {
+    const double cap = std::max(1.0, options_.verdict.max_noise_scale);
+    const double k_reference = std::clamp(reference_.measured_noise_scale(), 1.0, cap);
+    const double k_current = std::clamp(result.measured_noise_scale, 1.0, cap);
+    widening = std::sqrt((k_reference * k_reference + k_current * k_current) / 2);
+  }
+  ConsistencyOptions consistency = options_.consistency;
+  consistency.noise = consistency.noise.scaled(widening);
+  result.expected_noise_m = widening * reference_.difference_noise_m();
+
   // Mode. The bench moved (and the room did not) when the room outside the workspace agrees with the reference as
   // it is and, if a motion was estimated, better than it does under that motion: a floor alone agrees with both
   // when the camera slid parallel to it.
@@ -217,7 +236,7 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   if (result.mode == MotionMode::kAuto) {
     result.mode = MotionMode::kCameraMoved;
     if (reference_.has_workspace()) {
-      ConsistencyOptions room = options_.consistency;
+      ConsistencyOptions room = consistency;
       room.stride = 4;
       room.reference_mask = &reference_.workspace_mask();
       room.invert_mask = true;
@@ -254,7 +273,6 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
 
   // Fine.
   stage = Clock::now();
-  result.expected_noise_m = reference_.difference_noise_m();
   result.fine = register_clouds(cloud, bench ? *workspace_target_ : whole_target_, fine_, initial);
   result.T_reference_current = result.fine.T_target_source;
   result.T_world_camera = calibration.T_world_camera * result.T_reference_current;
@@ -264,7 +282,7 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
 
   // Verdict.
   stage = Clock::now();
-  ConsistencyOptions check = options_.consistency;
+  ConsistencyOptions check = consistency;
   check.stride = 2;
   check.reference_mask = bench ? &reference_.workspace_mask() : nullptr;
   check.invert_mask = false;
@@ -307,8 +325,11 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   if (result.fine.inlier_rmse_m > limits.max_rmse_noise_ratio * result.expected_noise_m) {
     return reject(RejectReason::kHighResidual, "inlier RMSE " + format(1e3 * result.fine.inlier_rmse_m, 2) +
                                                    " mm exceeds " + format(limits.max_rmse_noise_ratio, 1) +
-                                                   " x the sensor noise " +
-                                                   format(1e3 * result.expected_noise_m, 2) + " mm");
+                                                   " x the expected noise " +
+                                                   format(1e3 * result.expected_noise_m, 2) +
+                                                   " mm (the current depth measures " +
+                                                   format(result.measured_noise_scale, 1) +
+                                                   " x the calibration's noise model)");
   }
   if (result.translation_sigma_m > limits.max_translation_sigma_m ||
       result.rotation_sigma_deg > limits.max_rotation_sigma_deg) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "recal/core/depth_noise_estimate.hpp"
 #include "recal/core/error.hpp"
 #include "recal/features/feature_config.hpp"
 
@@ -90,6 +91,7 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
     std::nth_element(depths.begin(), middle, depths.end());
     median_depth_m_ = *middle;
   }
+  measured_noise_scale_ = recal::measured_noise_scale(depth_, calibration_);
 
   workspace_mask_.assign(cloud_.size(), 0);
   workspace_cloud_ = cloud_;

@@ -35,6 +35,7 @@ nlohmann::json to_json(const RecalibrationResult& r) {
        {{"fitness", r.fine.fitness},
         {"inlier_rmse_m", r.fine.inlier_rmse_m},
         {"expected_noise_m", r.expected_noise_m},
+        {"measured_noise_scale", r.measured_noise_scale},
         {"covariance_6x6", matrix6_to_json(r.fine.covariance)},
         {"translation_sigma_m", r.translation_sigma_m},
         {"rotation_sigma_deg", r.rotation_sigma_deg},

@@ -67,6 +67,26 @@ TEST(Recalibrator, EmptyTableMovedIsRejectedAsDegenerate) {
   EXPECT_NE(r.explanation.find("translation"), std::string::npos);
 }
 
+// A current sensor twice as noisy as the calibration's model: the frame's own measured noise widens the verdict's
+// yardstick, and the pose, accurate thanks to the averaging over tens of thousands of points, is accepted. With
+// the widening switched off (max_noise_scale 1) the same frame fails the residual and depth checks, as before.
+TEST(Recalibrator, ASensorNoisierThanItsCalibrationIsMeasuredAndAccepted) {
+  const auto s = make_pipeline_scenario("extra-noise", "2", 4);
+  const RecalibrationResult r = Recalibrator(*s.reference).recalibrate(s.current());
+  // The simulated sensor itself measures about 1.25 x the model (oblique surfaces, edges); the current one twice that.
+  EXPECT_NEAR(r.measured_noise_scale / s.reference->measured_noise_scale(), 2.0, 0.3);
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_LT(translation_error_m(r.T_reference_current, s.truth()), 0.001);
+  EXPECT_LT(rotation_error_deg(r.T_reference_current, s.truth()), 0.05);
+
+  RecalibrationOptions model_only;
+  model_only.verdict.max_noise_scale = 1.0;
+  const RecalibrationResult strict = Recalibrator(*s.reference, model_only).recalibrate(s.current());
+  EXPECT_FALSE(strict.accepted);
+  EXPECT_TRUE(strict.reason == RejectReason::kHighResidual || strict.reason == RejectReason::kDisagreement)
+      << to_string(strict.reason);
+}
+
 TEST(Recalibrator, AllInvalidDepthIsTooFewPoints) {
   const auto s = make_pipeline_scenario("static", "", 1);
   Frame blank = s.current();
@@ -83,7 +103,7 @@ TEST(Recalibrator, FrameOfAnotherSizeIsBadInput) {
   EXPECT_THROW(Recalibrator(*s.reference).recalibrate(small), Error);
 }
 
-// Without keypoints or a guess, a motion found from the identity beyond 2 cm / 2 deg is not trusted, however well it
+// Without keypoints or a guess, a motion found from the identity beyond 1 cm / 1 deg is not trusted, however well it
 // agrees: a neighbouring minimum would agree as well.
 TEST(Recalibrator, ALargeMotionFromTheIdentityAloneIsCoarseFailed) {
   const auto s = make_pipeline_scenario("camera-bump", "tx=0.03,rz_deg=1", 6);

@@ -21,6 +21,9 @@ struct DepthNoiseModel {
     return std::max(0.1, a_mm + b_mm_per_m * z_m + c_mm_per_m2 * z_m * z_m) * 1e-3;
   }
 
+  /// The model with every sigma multiplied by k (above the 0.1 mm floor).
+  DepthNoiseModel scaled(double k) const { return {k * a_mm, k * b_mm_per_m, k * c_mm_per_m2}; }
+
   static DepthNoiseModel time_of_flight() { return {}; }
   static DepthNoiseModel structured_light() { return {0.5, 0.0, 1.6}; }
 

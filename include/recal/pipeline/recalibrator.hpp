@@ -50,9 +50,14 @@ struct VerdictThresholds {
   double max_rotation_deg = 50.0;          ///< [deg]
   /// Without a coarse estimate the dense stage starts at the identity, and a larger motion than this may be a
   /// neighbouring minimum that agrees with the reference just as well (measured on 7-Scenes: 7 deg of motion
-  /// converged 1.8 cm off): reject it as coarse_failed rather than trust it.
-  double max_unconfirmed_translation_m = 0.02;  ///< [m]
-  double max_unconfirmed_rotation_deg = 2.0;    ///< [deg]
+  /// converged 1.8 cm off; 2.2 deg, estimated just inside an earlier 2 deg bound, 1.3 cm and 0.38 deg off):
+  /// reject it as coarse_failed rather than trust it.
+  double max_unconfirmed_translation_m = 0.01;  ///< [m]
+  double max_unconfirmed_rotation_deg = 1.0;    ///< [deg]
+  /// The frames' measured noise (core/depth_noise_estimate.hpp) widens the noise yardstick of the checks above
+  /// when it exceeds the calibration's model, by at most this factor; beyond it the sensor is out of spec and the
+  /// residual checks reject. 1: the calibration's model only.
+  double max_noise_scale = 4.0;
 };
 
 struct RecalibrationOptions {
@@ -105,7 +110,8 @@ struct RecalibrationResult {
 
   RegistrationResult fine;           ///< the dense stage as it ended
   ConsistencyCounts consistency;     ///< at the final pose
-  double expected_noise_m = 0;       ///< sensor sigma at the reference's median depth [m]
+  double expected_noise_m = 0;       ///< sigma of a depth difference at the reference's median depth [m]
+  double measured_noise_scale = 0;   ///< the current frame's noise in units of the calibration's model
   double translation_sigma_m = 0;    ///< sqrt of the largest eigenvalue of the translation covariance [m]
   double rotation_sigma_deg = 0;     ///< same for the rotation block [deg]
   ConsistencyCounts room_at_identity;  ///< auto mode: the room outside the workspace before any motion

@@ -68,6 +68,9 @@ class ReferenceModel {
   double difference_noise_m() const {
     return std::sqrt(2.0) * calibration_.depth_noise.sigma_m(median_depth_m_);
   }
+  /// The reference depth's measured noise in units of the calibration's model (core/depth_noise_estimate.hpp; 0
+  /// when too little of it could be measured).
+  double measured_noise_scale() const { return measured_noise_scale_; }
 
  private:
   Calibration calibration_;
@@ -81,6 +84,7 @@ class ReferenceModel {
   std::shared_ptr<const KeypointFrame> keypoints_;
   std::shared_ptr<const KeypointFrame> workspace_keypoints_;
   double median_depth_m_ = 0;
+  double measured_noise_scale_ = 0;
 };
 
 /// Per-pixel median of the valid depths of several frames (raw units); a pixel valid in fewer than half of the
