@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <tuple>
 #include <vector>
 
 namespace recal {
@@ -10,22 +12,29 @@ double measured_noise_scale(const DepthImage& depth, const Calibration& calibrat
   const DepthNoiseModel& model = calibration.depth_noise;
   const double scale = calibration.depth_scale_m;
   const int step = std::max(1, row_stride);
+  // Calibration::is_valid_depth as a raw range and the invalid codes, tested inline (three per triple); a pixel at
+  // the range's very edge may be judged differently, which changes nothing for a statistic of thousands.
+  double low_m = 0, high_m = std::numeric_limits<double>::infinity();
+  if (calibration.depth_range_m) std::tie(low_m, high_m) = *calibration.depth_range_m;
+  const double low_raw = low_m / scale, high_raw = high_m / scale;
+  const std::vector<std::uint16_t>& invalid = calibration.invalid_depth_values;
+  auto valid = [&](std::uint16_t raw) {
+    return raw >= low_raw && raw <= high_raw && std::find(invalid.begin(), invalid.end(), raw) == invalid.end();
+  };
+  const double inverse_sqrt6 = 1 / std::sqrt(6.0);
   std::vector<float> ratios;
   ratios.reserve(static_cast<std::size_t>(depth.width / 2) * static_cast<std::size_t>(depth.height / step + 1));
   for (int v = 0; v < depth.height; v += step) {
     const std::uint16_t* row = depth.pixels.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(depth.width);
     for (int u = 1; u + 1 < depth.width; u += 2) {
       const std::uint16_t left = row[u - 1], centre = row[u], right = row[u + 1];
-      if (!calibration.is_valid_depth(left) || !calibration.is_valid_depth(centre) ||
-          !calibration.is_valid_depth(right)) {
-        continue;
-      }
+      if (!valid(centre) || !valid(left) || !valid(right)) continue;
       const double z = centre * scale;
       const double sigma = model.sigma_m(z);
       const double to_left = (static_cast<double>(left) - centre) * scale;
       const double to_right = (static_cast<double>(right) - centre) * scale;
       if (std::abs(to_left) > 20 * sigma || std::abs(to_right) > 20 * sigma) continue;  // an edge
-      ratios.push_back(static_cast<float>(std::abs(to_left + to_right) / (std::sqrt(6.0) * sigma)));
+      ratios.push_back(static_cast<float>(std::abs(to_left + to_right) * inverse_sqrt6 / sigma));
     }
   }
   if (ratios.size() < 500) return 0.0;
