@@ -25,7 +25,8 @@ double measured_noise_scale(const DepthImage& depth, const Calibration& calibrat
   std::vector<float> ratios;
   ratios.reserve(static_cast<std::size_t>(depth.width / 2) * static_cast<std::size_t>(depth.height / step + 1));
   for (int v = 0; v < depth.height; v += step) {
-    const std::uint16_t* row = depth.pixels.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(depth.width);
+    const std::uint16_t* row =
+        depth.pixels.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(depth.width);
     for (int u = 1; u + 1 < depth.width; u += 2) {
       const std::uint16_t left = row[u - 1], centre = row[u], right = row[u + 1];
       if (!valid(centre) || !valid(left) || !valid(right)) continue;
