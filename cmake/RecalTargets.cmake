@@ -32,13 +32,6 @@ function(recal_apply_sanitizers)
   endif()
 endfunction()
 
-# Eigen and the standard library parsed once per target instead of once per file (most of a build's time: every
-# file includes Eigen through the core headers).
-function(recal_precompile_common_headers target)
-  target_precompile_headers(${target} PRIVATE <Eigen/Core> <Eigen/Geometry> <algorithm> <cmath> <cstdint> <memory>
-                            <optional> <string> <vector>)
-endfunction()
-
 # recal_add_library(area DEPS ...): every .cpp in src/<area>/ becomes recal_<area>, alias recal::<area>.
 # Globbing keeps adding a file to an area a one-file change.
 function(recal_add_library area)
@@ -61,14 +54,12 @@ function(recal_add_library area)
   # not inline it across the file (a robust kernel's per-pair weight() stayed a call); these are static libraries
   # linked into executables, where nothing is interposed. Clang assumes this already.
   target_compile_options(recal_${area} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
-  recal_precompile_common_headers(recal_${area})
   recal_target_warnings(recal_${area})
 endfunction()
 
-# recal_add_test_suite(area [SHARDS N] [TIMEOUT S] DEPS ...): every .cpp in tests/<area>/ becomes one executable
-# test_<area>, run by ctest as one entry or as N shards.
+# recal_add_test_suite(area DEPS ...): every .cpp in tests/<area>/ becomes one executable test_<area>.
 function(recal_add_test_suite area)
-  cmake_parse_arguments(ARG "" "TIMEOUT;SHARDS" "DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "DEPS" ${ARGN})
   file(GLOB _sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp")
   if(NOT _sources)
     return()
@@ -76,26 +67,11 @@ function(recal_add_test_suite area)
   add_executable(test_${area} ${_sources})
   target_link_libraries(test_${area} PRIVATE recal_test_support ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_options(test_${area} PRIVATE ${RECAL_TEST_COMPILE_OPTIONS})
-  recal_precompile_common_headers(test_${area})
-  target_precompile_headers(test_${area} PRIVATE <gtest/gtest.h>)
   recal_target_warnings(test_${area})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
+  add_test(NAME ${area} COMMAND test_${area} --gtest_brief=1)
   set(_environment "RECAL_TEST_BINARY_DIR=${CMAKE_BINARY_DIR}" ${RECAL_SANITIZER_ENVIRONMENT})
-  if(NOT ARG_SHARDS OR ARG_SHARDS LESS 2)
-    add_test(NAME ${area} COMMAND test_${area} --gtest_brief=1)
-    set_tests_properties(${area} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS ${area} ENVIRONMENT "${_environment}")
-    return()
-  endif()
-  # A long suite as SHARDS ctest entries (GoogleTest's own sharding: each runs every SHARDS-th test), so that
-  # `ctest -j` keeps both cores busy to the end instead of waiting for one long process.
-  math(EXPR _last "${ARG_SHARDS} - 1")
-  foreach(_index RANGE ${_last})
-    math(EXPR _number "${_index} + 1")
-    set(_name ${area}_${_number}of${ARG_SHARDS})
-    add_test(NAME ${_name} COMMAND test_${area} --gtest_brief=1)
-    set_tests_properties(${_name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS ${area} ENVIRONMENT
-                         "${_environment};GTEST_TOTAL_SHARDS=${ARG_SHARDS};GTEST_SHARD_INDEX=${_index}")
-  endforeach()
+  set_tests_properties(${area} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS ${area} ENVIRONMENT "${_environment}")
 endfunction()
