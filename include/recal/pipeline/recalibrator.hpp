@@ -54,9 +54,9 @@ struct VerdictThresholds {
   /// reject it as coarse_failed rather than trust it.
   double max_unconfirmed_translation_m = 0.01;  ///< [m]
   double max_unconfirmed_rotation_deg = 1.0;    ///< [deg]
-  /// The frames' measured noise (core/depth_noise_estimate.hpp) widens the noise yardstick of the checks above
-  /// when it exceeds the calibration's model, by at most this factor; beyond it the sensor is out of spec and the
-  /// residual checks reject. 1: the calibration's model only.
+  /// The frames' measured noise (core/depth_noise_estimate.hpp) widens the noise yardstick of the depth and
+  /// residual checks when it exceeds the calibration's model and a coarse estimate confirms the motion, by at most
+  /// this factor (a noisier sensor is judged as if it were this noisy). 1: the calibration's model only.
   double max_noise_scale = 4.0;
 };
 
