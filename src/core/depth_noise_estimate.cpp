@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <tuple>
 #include <vector>
 
 namespace recal {
@@ -12,15 +10,6 @@ double measured_noise_scale(const DepthImage& depth, const Calibration& calibrat
   const DepthNoiseModel& model = calibration.depth_noise;
   const double scale = calibration.depth_scale_m;
   const int step = std::max(1, row_stride);
-  // Calibration::is_valid_depth as a raw range and the invalid codes, tested inline (three per triple); a pixel at
-  // the range's very edge may be judged differently, which changes nothing for a statistic of thousands.
-  double low_m = 0, high_m = std::numeric_limits<double>::infinity();
-  if (calibration.depth_range_m) std::tie(low_m, high_m) = *calibration.depth_range_m;
-  const double low_raw = low_m / scale, high_raw = high_m / scale;
-  const std::vector<std::uint16_t>& invalid = calibration.invalid_depth_values;
-  auto valid = [&](std::uint16_t raw) {
-    return raw >= low_raw && raw <= high_raw && std::find(invalid.begin(), invalid.end(), raw) == invalid.end();
-  };
   const double inverse_sqrt6 = 1 / std::sqrt(6.0);
   std::vector<float> ratios;
   ratios.reserve(static_cast<std::size_t>(depth.width / 2) * static_cast<std::size_t>(depth.height / step + 1));
@@ -29,7 +18,10 @@ double measured_noise_scale(const DepthImage& depth, const Calibration& calibrat
         depth.pixels.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(depth.width);
     for (int u = 1; u + 1 < depth.width; u += 2) {
       const std::uint16_t left = row[u - 1], centre = row[u], right = row[u + 1];
-      if (!valid(centre) || !valid(left) || !valid(right)) continue;
+      if (!calibration.is_valid_depth(centre) || !calibration.is_valid_depth(left) ||
+          !calibration.is_valid_depth(right)) {
+        continue;
+      }
       const double z = centre * scale;
       const double sigma = model.sigma_m(z);
       const double to_left = (static_cast<double>(left) - centre) * scale;

@@ -21,14 +21,6 @@ DepthClassifier::DepthClassifier(const ConsistencyOptions& options, double fx)
       gross_min_m_(static_cast<float>(options.gross_min_m)),
       inverse_fx_(static_cast<float>(1.0 / fx)) {}
 
-DepthRelation classify_depth(const Eigen::Vector3f& p, const Eigen::Vector3f& q, const Eigen::Vector3f& n, double fx,
-                             const ConsistencyOptions& options, double& plane_distance_m) {
-  float plane_distance = 0;
-  const DepthRelation relation = DepthClassifier(options, fx).classify(p, q, n, plane_distance);
-  plane_distance_m = plane_distance;
-  return relation;
-}
-
 namespace {
 
 // The reference camera in single precision: the pixel a point of its frame falls on (Intrinsics::project, rounded).

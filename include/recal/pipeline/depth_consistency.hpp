@@ -47,7 +47,8 @@ struct ConsistencyOptions {
 
 enum class DepthRelation { kConsistent, kNearMiss, kUnrelated };
 
-/// classify_depth for one set of options, in single precision: the per-pixel test of the verdict, the mode choice
+/// How a posed point relates to the reference surface (the three relations above) for one set of options, in
+/// single precision: the per-pixel test of the verdict, the mode choice
 /// and the monitor (tens of thousands of pixels per frame).
 class DepthClassifier {
  public:
@@ -58,7 +59,7 @@ class DepthClassifier {
   float tau_m(float z_m) const {
     return noise_factor_ * std::max(0.1f, a_mm_ + z_m * (b_mm_per_m_ + c_mm_per_m2_ * z_m)) * 1e-3f + margin_m_;
   }
-  float gross_m(float z_m) const { return std::max(gross_min_m_, gross_factor_ * tau_m(z_m)); }
+  float gross_m(float z_m) const { return gross_for(tau_m(z_m)); }
 
   /// How point p (already in the reference camera frame) relates to reference point q with normal n;
   /// plane_distance_m = n . (p - q).
@@ -72,18 +73,16 @@ class DepthClassifier {
     // beyond that, a small plane distance only means the two points share a plane, not a place.
     const float reach = tau + 4 * q.z() * inverse_fx_;
     if (std::abs(plane_distance_m) <= tau && distance_sq <= reach * reach) return DepthRelation::kConsistent;
-    const float gross = std::max(gross_min_m_, gross_factor_ * tau);
+    const float gross = gross_for(tau);
     return distance_sq <= gross * gross ? DepthRelation::kNearMiss : DepthRelation::kUnrelated;
   }
 
  private:
+  float gross_for(float tau_m) const { return std::max(gross_min_m_, gross_factor_ * tau_m); }
+
   float a_mm_, b_mm_per_m_, c_mm_per_m2_;  ///< the noise model's sigma_z(z) = a + b z + c z^2 [mm]
   float noise_factor_, margin_m_, gross_factor_, gross_min_m_, inverse_fx_;
 };
-
-/// DepthClassifier(options, fx).classify(p, q, n, ...) for a single point.
-DepthRelation classify_depth(const Eigen::Vector3f& p, const Eigen::Vector3f& q, const Eigen::Vector3f& n,
-                             double fx, const ConsistencyOptions& options, double& plane_distance_m);
 
 struct ConsistencyCounts {
   std::size_t compared = 0;    ///< current points that landed on a usable reference pixel

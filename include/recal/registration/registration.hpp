@@ -26,7 +26,6 @@
 #include "recal/geometry/normals.hpp"
 #include "recal/registration/convergence.hpp"
 #include "recal/registration/ndt.hpp"
-#include "recal/registration/projective_associator.hpp"
 #include "recal/registration/registration_problem.hpp"
 #include "recal/registration/registration_result.hpp"
 #include "recal/registration/robust_kernel.hpp"
@@ -133,6 +132,8 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
 /// the level clouds in the loop's layout, with normals estimated where the method needs them. A reference frame
 /// that current frames are registered against again and again pays for this once.
 /// Thread-safety: immutable after construction; any number of concurrent register_clouds may share it.
+class ProjectiveTargetRows;  // projective_associator.hpp
+
 class PreparedTarget {
  public:
   /// Throws recal::Error as register_clouds does for the same target and settings.
