@@ -39,6 +39,9 @@ recal_apply_sanitizers()
 
 add_subdirectory(src)
 add_subdirectory(apps)
+if(RECAL_BUILD_TESTS OR RECAL_BUILD_BENCH)
+  add_subdirectory(tests/support)
+endif()
 
 if(RECAL_BUILD_TESTS)
   enable_testing()

@@ -6,7 +6,7 @@ foreach(_source ${_benches})
   add_executable(bench_${_name} ${_source})
   target_link_libraries(bench_${_name} PRIVATE recal::core recal::io recal::geometry recal::search
                         recal::registration recal::features recal::sim recal::pipeline
-                        benchmark::benchmark OpenMP::OpenMP_CXX)
+                        recal_box_scenes benchmark::benchmark OpenMP::OpenMP_CXX)
   target_compile_definitions(bench_${_name} PRIVATE RECAL_SHARED_DATA_DEFAULT="${RECAL_SHARED_DATA_DEFAULT}")
   recal_target_warnings(bench_${_name})
 endforeach()

@@ -11,7 +11,7 @@
 
 #include <memory>
 
-#include "../tests/registration/synthetic_scenes.hpp"
+#include "support/box_scenes.hpp"
 #include "recal/registration/kd_tree_associator.hpp"
 #include "recal/registration/plane_to_plane.hpp"
 #include "recal/registration/point_to_plane.hpp"

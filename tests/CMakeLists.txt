@@ -1,7 +1,7 @@
 # Shared test helpers (real-data lookup, temporary directories, small fixtures).
 add_library(recal_test_support STATIC support/test_data.cpp)
 target_include_directories(recal_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(recal_test_support PUBLIC recal::core GTest::gtest)
+target_link_libraries(recal_test_support PUBLIC recal::core recal_box_scenes GTest::gtest)
 target_compile_definitions(recal_test_support PRIVATE
                            RECAL_SHARED_DATA_DEFAULT="${RECAL_SHARED_DATA_DEFAULT}"
                            RECAL_CLI_PATH="$<TARGET_FILE:recal>")

@@ -2,7 +2,8 @@
 // 65535 or 0 = no data), frame-XXXXXX.color.png (not registered to depth in raw 7-Scenes), frame-XXXXXX.pose.txt
 // (4x4 camera to world, KinectFusion tracking, written with ~1e-4 orthogonality error) and camera-intrinsics.txt (K).
 #include <algorithm>
-#include <regex>
+#include <cctype>
+#include <string_view>
 
 #include "import_common.hpp"
 #include "recal/core/error.hpp"
@@ -18,18 +19,31 @@ struct SceneFrame {
   fs::path depth, pose;
 };
 
+// The digits of a name "frame-<1 to 9 digits>.depth.png" (the frame number as the dataset spells it, leading zeros
+// included), or empty for any other name.
+std::string_view depth_frame_digits(std::string_view name) {
+  constexpr std::string_view kPrefix = "frame-", kSuffix = ".depth.png";
+  if (name.size() <= kPrefix.size() + kSuffix.size() || name.substr(0, kPrefix.size()) != kPrefix ||
+      name.substr(name.size() - kSuffix.size()) != kSuffix) {
+    return {};
+  }
+  const std::string_view digits = name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+  const bool all_digits = std::all_of(digits.begin(), digits.end(),
+                                      [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
+  return all_digits && digits.size() <= 9 ? digits : std::string_view{};
+}
+
 std::vector<SceneFrame> list_scene_frames(const fs::path& folder) {
-  static const std::regex kName(R"(frame-(\d{1,9})\.depth\.png)");
   std::vector<SceneFrame> frames;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(folder, ec)) {
-    std::smatch m;
     const std::string name = entry.path().filename().string();
-    if (!std::regex_match(name, m, kName)) continue;
+    const std::string digits(depth_frame_digits(name));
+    if (digits.empty()) continue;
     SceneFrame f;
-    f.number = std::stoi(m[1].str());
+    f.number = std::stoi(digits);
     f.depth = entry.path();
-    f.pose = folder / ("frame-" + m[1].str() + ".pose.txt");
+    f.pose = folder / ("frame-" + digits + ".pose.txt");
     frames.push_back(f);
   }
   std::sort(frames.begin(), frames.end(), [](const SceneFrame& a, const SceneFrame& b) { return a.number < b.number; });

@@ -8,7 +8,7 @@
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/registration/registration.hpp"
 #include "support/test_data.hpp"
-#include "synthetic_scenes.hpp"
+#include "support/box_scenes.hpp"
 
 namespace recal {
 namespace {

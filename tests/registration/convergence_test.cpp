@@ -7,7 +7,7 @@
 #include "recal/registration/point_to_plane.hpp"
 #include "recal/registration/registration.hpp"
 #include "recal/registration/registration_loop.hpp"
-#include "synthetic_scenes.hpp"
+#include "support/box_scenes.hpp"
 
 namespace recal {
 namespace {

@@ -4,7 +4,7 @@
 
 #include "recal/registration/degeneracy.hpp"
 #include "recal/registration/registration.hpp"
-#include "synthetic_scenes.hpp"
+#include "support/box_scenes.hpp"
 
 namespace recal {
 namespace {

@@ -7,7 +7,7 @@
 #include "recal/core/error.hpp"
 #include "recal/registration/projective_associator.hpp"
 #include "recal/registration/registration.hpp"
-#include "synthetic_scenes.hpp"
+#include "support/box_scenes.hpp"
 
 namespace recal {
 namespace {

@@ -5,7 +5,7 @@
 #include <random>
 
 #include "recal/registration/registration.hpp"
-#include "synthetic_scenes.hpp"
+#include "support/box_scenes.hpp"
 
 namespace recal {
 namespace {
