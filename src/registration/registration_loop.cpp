@@ -71,8 +71,10 @@ struct Workspace {
 // Kernel weights for the current pairs; returns the scale used (0 without a kernel, weights left empty).
 double compute_weights(const RegistrationProblem& problem, const RegistrationPieces& pieces,
                        const Eigen::Isometry3d& T, int num_threads, Workspace& ws) {
-  ws.weights.clear();
-  if (pieces.kernel == nullptr) return 0.0;
+  if (pieces.kernel == nullptr) {
+    ws.weights.clear();  // no weights: every pair counts fully
+    return 0.0;
+  }
   pieces.model->residual_sizes(problem, T, ws.pairs, num_threads, ws.sizes);
   double scale = pieces.kernel_scale.value;
   if (pieces.kernel_scale.adaptive) {
@@ -97,7 +99,7 @@ double compute_weights(const RegistrationProblem& problem, const RegistrationPie
     // 1.4826 x median |r|: the standard deviation of zero-mean Gaussian residuals, estimated robustly.
     scale = std::max(pieces.kernel_scale.mad_factor * 1.4826 * median, pieces.kernel_scale.min_value);
   }
-  ws.weights.resize(ws.pairs.size());
+  ws.weights.resize(ws.sizes.size());  // kept between iterations: no zero-fill of the whole array each time
   pieces.kernel->weights(ws.sizes.data(), ws.sizes.size(), scale, ws.weights.data());
   return scale;
 }
