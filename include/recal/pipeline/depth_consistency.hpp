@@ -48,8 +48,8 @@ struct ConsistencyOptions {
 enum class DepthRelation { kConsistent, kNearMiss, kUnrelated };
 
 /// How a posed point relates to the reference surface (the three relations above) for one set of options, in
-/// single precision: the per-pixel test of the verdict, the mode choice
-/// and the monitor (tens of thousands of pixels per frame).
+/// single precision: the per-pixel test of the verdict, the mode choice and the monitor (tens of thousands of
+/// pixels per frame).
 class DepthClassifier {
  public:
   /// fx: the reference camera's focal length [px], for the footprint of a pixel at depth z (z / fx).

@@ -127,13 +127,13 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
                                    const RegistrationSettings& settings,
                                    const Eigen::Isometry3d& initial_T_target_source = Eigen::Isometry3d::Identity());
 
+class ProjectiveTargetRows;  // projective_associator.hpp
+
 /// A target made ready once for many registrations with settings of one method, association and schedule (only
 /// the schedule's pyramid_level and voxel_m matter; gates, iterations, kernels and criteria may differ per call):
 /// the level clouds in the loop's layout, with normals estimated where the method needs them. A reference frame
 /// that current frames are registered against again and again pays for this once.
 /// Thread-safety: immutable after construction; any number of concurrent register_clouds may share it.
-class ProjectiveTargetRows;  // projective_associator.hpp
-
 class PreparedTarget {
  public:
   /// Throws recal::Error as register_clouds does for the same target and settings.
