@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "kernel_scale.hpp"
 #include "pair_passes.hpp"
 #include "point_to_plane_kernel.hpp"
 
@@ -23,6 +24,8 @@ ProblemAttributes PointToPlaneModel::attributes() const {
 
 namespace {
 
+using detail::KernelKind;
+
 detail::PointToPlaneKernelInput kernel_input(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
                                              const Correspondences& pairs, const std::vector<double>& weights) {
   const RegistrationCloud& source = problem.source();
@@ -33,6 +36,7 @@ detail::PointToPlaneKernelInput kernel_input(const RegistrationProblem& problem,
   in.target_planes = target.planes.data();
   in.zero_row = static_cast<std::uint32_t>(target.size());
   in.weights = weights.empty() ? nullptr : weights.data();
+  in.kernel = KernelKind::kNone;
   const Eigen::Matrix3f R = T_centred.linear().cast<float>();
   const Eigen::Vector3f t = T_centred.translation().cast<float>();
   for (int r = 0; r < 3; ++r) {
@@ -67,6 +71,37 @@ void PointToPlaneModel::linearise(const RegistrationProblem& problem, const Eige
                           detail::point_to_plane_block(in, begin, end, sums);
                         });
   detail::to_linear_system(total, system);
+}
+
+double PointToPlaneModel::linearise_reweighted(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                                               const Correspondences& pairs, const RobustKernel* kernel,
+                                               const KernelScale& scale, int num_threads,
+                                               std::vector<double>& weights, LinearSystem& system) const {
+  const KernelKind kind = detail::kind_of(kernel);
+  if (kind == KernelKind::kNone || kind == KernelKind::kOther) {
+    return ResidualModel::linearise_reweighted(problem, T_centred, pairs, kernel, scale, num_threads, weights, system);
+  }
+  // One pass: each block forms its residuals, their weights and its sums; the adaptive scale needs the residual
+  // sizes of the sampled pairs only, by the same arithmetic as residual_sizes().
+  detail::PointToPlaneKernelInput in = kernel_input(problem, T_centred, pairs, {});
+  scale_sizes_.clear();
+  if (scale.adaptive) {
+    detail::scale_sample(pairs, scale_sample_);
+    scale_sizes_.resize(scale_sample_.size());
+    detail::point_to_plane_sizes_at(in, scale_sample_.data(), scale_sample_.size(), scale_sizes_.data());
+  }
+  const double c = detail::kernel_scale(scale, scale_sizes_);
+  weights.resize(pairs.size());
+  in.kernel = kind;
+  in.inverse_kernel_scale = 1.0 / c;
+  in.kernel_weights = weights.data();
+  double total[detail::kSystemWidth];
+  detail::reduce_blocks(pairs.size(), num_threads, detail::kSystemWidth, partial_sums_, total,
+                        [&](std::size_t begin, std::size_t end, double* sums) {
+                          detail::point_to_plane_block(in, begin, end, sums);
+                        });
+  detail::to_linear_system(total, system);
+  return c;
 }
 
 }  // namespace recal

@@ -23,24 +23,45 @@ struct Accumulator {
   std::uint64_t pairs = 0;     // pairs with positive weight (= scalar residuals)
 };
 
+// How the pairs are weighted: all 1, by given per-element weights, or by a robust kernel of the residual just
+// formed (IRLS; the weights are stored for the model's update as well).
+enum class Weighting { kUnit, kGiven, kKernel };
+
+// Up to eight source elements copied into padded lanes: the lanes past `count` are unmatched, at the origin, so a
+// short tail goes through the same arithmetic as a full group.
+struct Lanes {
+  float sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
+  std::uint32_t pair[kLanes];
+};
+
+template <class ElementOf>
+inline __attribute__((always_inline)) void load_lanes(const PointToPlaneKernelInput& in, std::size_t count,
+                                                      ElementOf element_of, Lanes& lanes) {
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    lanes.pair[l] = kNoMatch;
+    if (l >= count) continue;
+    const std::size_t i = element_of(l);
+    lanes.pair[l] = in.pair[i];
+    lanes.sx[l] = in.sx[i];
+    lanes.sy[l] = in.sy[i];
+    lanes.sz[l] = in.sz[i];
+  }
+}
+
 // One group of eight lanes. pair[l] == kNoMatch (or weight <= 0) marks a lane that contributes nothing.
-template <bool kWeighted>
+// `given` (kGiven) holds the lanes' weights; `kernel_weights` (kKernel) receives them.
+template <Weighting kWeighting, KernelKind kKernel>
 inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& in, const float* sx,
                                                  const float* sy, const float* sz, const std::uint32_t* pair,
-                                                 const double* weights, Accumulator& acc) {
+                                                 const double* given, double* kernel_weights, Accumulator& acc) {
   // A lane without a pair reads the zero row after the last plane (n = 0, d = 0): its residual and Jacobian come
   // out as exact zeros, so no lane needs masking. Weights multiply, so a zero weight removes a pair as well.
   const std::uint32_t zero_row = in.zero_row;
   std::uint32_t j[kLanes];
+  bool matched[kLanes];
   for (int l = 0; l < kLanes; ++l) {
-    const bool matched = pair[l] != kNoMatch;
-    j[l] = matched ? pair[l] : zero_row;
-    acc.pairs += static_cast<unsigned>(matched) & static_cast<unsigned>(!kWeighted || weights[l] > 0);
-  }
-  Double8 w = Double8{} + 1.0;
-  if constexpr (kWeighted) {
-    std::memcpy(&w, weights, sizeof w);
-    w = w > 0.0 ? w : Double8{};
+    matched[l] = pair[l] != kNoMatch;
+    j[l] = matched[l] ? pair[l] : zero_row;
   }
   // The eight target planes as columns nx, ny, nz, d.
   Float8 plane[4];
@@ -62,8 +83,21 @@ inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& 
   const Double8 J[6] = {__builtin_convertvector(c0, Double8), __builtin_convertvector(c1, Double8),
                         __builtin_convertvector(c2, Double8), __builtin_convertvector(c3, Double8),
                         __builtin_convertvector(c4, Double8), __builtin_convertvector(c5, Double8)};
+  Double8 w = Double8{} + 1.0;
+  if constexpr (kWeighting == Weighting::kGiven) {
+    std::memcpy(&w, given, sizeof w);
+    w = w > 0.0 ? w : Double8{};
+  }
+  if constexpr (kWeighting == Weighting::kKernel) {
+    w = kernel_weight<kKernel>((r < 0.0 ? -r : r) * in.inverse_kernel_scale);
+    std::memcpy(kernel_weights, &w, sizeof w);
+  }
+  for (int l = 0; l < kLanes; ++l) {
+    acc.pairs += static_cast<unsigned>(matched[l]) & static_cast<unsigned>(kWeighting == Weighting::kUnit || w[l] > 0);
+  }
   Double8* s = acc.sum;
   // Unweighted, w = 1: the multiplications can go.
+  constexpr bool kWeighted = kWeighting != Weighting::kUnit;
   const Double8 w0 = kWeighted ? w * J[0] : J[0], w1 = kWeighted ? w * J[1] : J[1];
   const Double8 w2 = kWeighted ? w * J[2] : J[2], w3 = kWeighted ? w * J[3] : J[3];
   const Double8 w4 = kWeighted ? w * J[4] : J[4], w5 = kWeighted ? w * J[5] : J[5];
@@ -78,30 +112,24 @@ inline __attribute__((always_inline)) void group(const PointToPlaneKernelInput& 
   s[27] += (kWeighted ? w * r : r) * r;  // halved at the end
 }
 
-template <bool kWeighted>
+template <Weighting kWeighting, KernelKind kKernel = KernelKind::kNone>
 inline __attribute__((always_inline)) void block(const PointToPlaneKernelInput& in, std::size_t begin,
                                                   std::size_t end, double* sums) {
+  constexpr bool kGiven = kWeighting == Weighting::kGiven, kKernelWeights = kWeighting == Weighting::kKernel;
   Accumulator acc;
   for (Double8& a : acc.sum) a = Double8{};
   std::size_t i = begin;
   for (; i + kLanes <= end; i += kLanes) {
-    group<kWeighted>(in, in.sx + i, in.sy + i, in.sz + i, in.pair + i, kWeighted ? in.weights + i : nullptr, acc);
+    group<kWeighting, kKernel>(in, in.sx + i, in.sy + i, in.sz + i, in.pair + i, kGiven ? in.weights + i : nullptr,
+                               kKernelWeights ? in.kernel_weights + i : nullptr, acc);
   }
   if (i < end) {
-    // Tail: copy into padded lanes (unmatched, at the origin).
-    float sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
-    std::uint32_t pair[kLanes];
-    double weights[kLanes] = {};
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      const bool inside = i + l < end;
-      pair[l] = inside ? in.pair[i + l] : kNoMatch;
-      if (!inside) continue;
-      sx[l] = in.sx[i + l];
-      sy[l] = in.sy[i + l];
-      sz[l] = in.sz[i + l];
-      if (kWeighted) weights[l] = in.weights[i + l];
-    }
-    group<kWeighted>(in, sx, sy, sz, pair, weights, acc);
+    Lanes lanes;
+    load_lanes(in, end - i, [i](std::size_t l) { return i + l; }, lanes);
+    double given[kLanes] = {}, kernel_weights[kLanes];
+    for (std::size_t l = 0; kGiven && i + l < end; ++l) given[l] = in.weights[i + l];
+    group<kWeighting, kKernel>(in, lanes.sx, lanes.sy, lanes.sz, lanes.pair, given, kernel_weights, acc);
+    for (std::size_t l = 0; kKernelWeights && i + l < end; ++l) in.kernel_weights[i + l] = kernel_weights[l];
   }
   for (int k = 0; k < 28; ++k) {
     double total = 0;
@@ -139,27 +167,39 @@ void point_to_plane_sizes(const PointToPlaneKernelInput& in, std::size_t begin, 
   std::size_t i = begin;
   for (; i + kLanes <= end; i += kLanes) sizes_group(in, in.sx + i, in.sy + i, in.sz + i, in.pair + i, sizes + i);
   if (i == end) return;
-  float sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
-  std::uint32_t pair[kLanes];
+  Lanes lanes;
+  load_lanes(in, end - i, [i](std::size_t l) { return i + l; }, lanes);
   double out[kLanes];
-  for (std::size_t l = 0; l < kLanes; ++l) {
-    const bool inside = i + l < end;
-    pair[l] = inside ? in.pair[i + l] : kNoMatch;
-    if (!inside) continue;
-    sx[l] = in.sx[i + l];
-    sy[l] = in.sy[i + l];
-    sz[l] = in.sz[i + l];
-  }
-  sizes_group(in, sx, sy, sz, pair, out);
+  sizes_group(in, lanes.sx, lanes.sy, lanes.sz, lanes.pair, out);
   for (std::size_t l = 0; i + l < end; ++l) sizes[i + l] = out[l];
 }
 
 RECAL_SIMD_CLONES
+void point_to_plane_sizes_at(const PointToPlaneKernelInput& in, const std::uint32_t* elements, std::size_t n,
+                             double* sizes) {
+  for (std::size_t k = 0; k < n; k += kLanes) {
+    Lanes lanes;
+    load_lanes(in, n - k, [&](std::size_t l) { return elements[k + l]; }, lanes);
+    double out[kLanes];
+    sizes_group(in, lanes.sx, lanes.sy, lanes.sz, lanes.pair, out);
+    for (std::size_t l = 0; l < kLanes && k + l < n; ++l) sizes[k + l] = out[l];
+  }
+}
+
+RECAL_SIMD_CLONES
 void point_to_plane_block(const PointToPlaneKernelInput& in, std::size_t begin, std::size_t end, double* sums) {
+  switch (in.kernel) {
+    case KernelKind::kHuber: return block<Weighting::kKernel, KernelKind::kHuber>(in, begin, end, sums);
+    case KernelKind::kCauchy: return block<Weighting::kKernel, KernelKind::kCauchy>(in, begin, end, sums);
+    case KernelKind::kTukey: return block<Weighting::kKernel, KernelKind::kTukey>(in, begin, end, sums);
+    case KernelKind::kGemanMcClure: return block<Weighting::kKernel, KernelKind::kGemanMcClure>(in, begin, end, sums);
+    case KernelKind::kNone:
+    case KernelKind::kOther: break;
+  }
   if (in.weights != nullptr) {
-    block<true>(in, begin, end, sums);
+    block<Weighting::kGiven>(in, begin, end, sums);
   } else {
-    block<false>(in, begin, end, sums);
+    block<Weighting::kUnit>(in, begin, end, sums);
   }
 }
 

@@ -63,46 +63,8 @@ Eigen::Isometry3d reorthonormalised(const Eigen::Isometry3d& T) {
 // The loop's buffers, allocated once per run and reused by every iteration.
 struct Workspace {
   Correspondences pairs;
-  std::vector<double> sizes;
-  std::vector<double> weights;
-  std::vector<double> matched_sizes;
+  std::vector<double> weights;  // the robust kernel's weight per source element (empty without a kernel)
 };
-
-// Kernel weights for the current pairs; returns the scale used (0 without a kernel, weights left empty).
-double compute_weights(const RegistrationProblem& problem, const RegistrationPieces& pieces,
-                       const Eigen::Isometry3d& T, int num_threads, Workspace& ws) {
-  if (pieces.kernel == nullptr) {
-    ws.weights.clear();  // no weights: every pair counts fully
-    return 0.0;
-  }
-  pieces.model->residual_sizes(problem, T, ws.pairs, num_threads, ws.sizes);
-  double scale = pieces.kernel_scale.value;
-  if (pieces.kernel_scale.adaptive) {
-    // The median over one pair drawn from each of kScaleSamples equal runs of pairs (the matched ones counted): a
-    // scale needs two digits, not an exact median of 200k values (4096 samples give it to about 2 %). The draw
-    // inside a run is a fixed hash of the run's number, so the sample is deterministic and cannot alias with a
-    // periodic pattern of the cloud (every third point an outlier, one image row in N).
-    constexpr std::size_t kScaleSamples = 4096;
-    const std::size_t n = ws.pairs.size();
-    const std::size_t run = std::max<std::size_t>(1, n / kScaleSamples);
-    ws.matched_sizes.clear();
-    for (std::size_t first = 0, k = 0; first < n; first += run, ++k) {
-      const std::size_t i = first + (run > 1 ? (k * 2654435761u >> 7) % run : 0);  // Knuth's multiplicative hash
-      if (i < n && ws.pairs.matched(i)) ws.matched_sizes.push_back(std::abs(ws.sizes[i]));
-    }
-    double median = 0;
-    if (!ws.matched_sizes.empty()) {
-      const auto middle = ws.matched_sizes.begin() + static_cast<std::ptrdiff_t>(ws.matched_sizes.size() / 2);
-      std::nth_element(ws.matched_sizes.begin(), middle, ws.matched_sizes.end());
-      median = *middle;
-    }
-    // 1.4826 x median |r|: the standard deviation of zero-mean Gaussian residuals, estimated robustly.
-    scale = std::max(pieces.kernel_scale.mad_factor * 1.4826 * median, pieces.kernel_scale.min_value);
-  }
-  ws.weights.resize(ws.sizes.size());  // kept between iterations: no zero-fill of the whole array each time
-  pieces.kernel->weights(ws.sizes.data(), ws.sizes.size(), scale, ws.weights.data());
-  return scale;
-}
 
 void validate(const RegistrationPieces& pieces, const LoopSettings& settings) {
   if (pieces.associator == nullptr || pieces.model == nullptr) {
@@ -153,8 +115,9 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
       stop = StopCriterion::kTooFewCorrespondences;
       break;
     }
-    const double scale = compute_weights(problem, pieces, T, threads, ws);  // robust kernel (IRLS)
-    pieces.model->linearise(problem, T, ws.pairs, ws.weights, threads, system);  // 3. linearise
+    // 3. linearise, each pair weighted by the robust kernel at T (IRLS)
+    const double scale = pieces.model->linearise_reweighted(problem, T, ws.pairs, pieces.kernel, pieces.kernel_scale,
+                                                            threads, ws.weights, system);
     Eigen::Isometry3d T_next;
     if (!pieces.model->update(problem, T, system, ws.pairs, ws.weights, threads, T_next) ||  // 4. solve, update
         !T_next.matrix().allFinite()) {
@@ -198,8 +161,8 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
                        ? static_cast<double>(result.num_inliers) / static_cast<double>(result.num_source_points)
                        : 0.0;
   if (result.num_inliers >= settings.min_correspondences) {
-    compute_weights(problem, pieces, T, threads, ws);
-    pieces.model->linearise(problem, T, ws.pairs, ws.weights, threads, system);
+    pieces.model->linearise_reweighted(problem, T, ws.pairs, pieces.kernel, pieces.kernel_scale, threads, ws.weights,
+                                       system);
     const Matrix6d A = problem.centred_to_target_tangent();
     const Matrix6d A_inverse = A.inverse();
     result.hessian = A_inverse.transpose() * system.H * A_inverse;

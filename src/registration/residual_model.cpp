@@ -2,12 +2,35 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "kernel_scale.hpp"
 #include "tangent_solve.hpp"
 
 namespace recal {
 
 bool ResidualModel::solve_step(const LinearSystem& system, double length_scale_m, Vector6d& xi) {
   return detail::pseudo_solve(system.H, -system.b, length_scale_m, xi);
+}
+
+double ResidualModel::linearise_reweighted(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                                           const Correspondences& pairs, const RobustKernel* kernel,
+                                           const KernelScale& scale, int num_threads, std::vector<double>& weights,
+                                           LinearSystem& system) const {
+  if (kernel == nullptr) {
+    weights.clear();  // no weights: every pair counts fully
+    linearise(problem, T_centred, pairs, weights, num_threads, system);
+    return 0.0;
+  }
+  residual_sizes(problem, T_centred, pairs, num_threads, sizes_);
+  sample_sizes_.clear();
+  if (scale.adaptive) {
+    detail::scale_sample(pairs, sample_);
+    for (const std::uint32_t i : sample_) sample_sizes_.push_back(sizes_[i]);
+  }
+  const double c = detail::kernel_scale(scale, sample_sizes_);
+  weights.resize(sizes_.size());  // kept between iterations: no zero-fill of the whole array each time
+  kernel->weights(sizes_.data(), sizes_.size(), c, weights.data());
+  linearise(problem, T_centred, pairs, weights, num_threads, system);
+  return c;
 }
 
 bool ResidualModel::update(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,

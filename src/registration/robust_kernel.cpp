@@ -3,49 +3,36 @@
 #include <cmath>
 
 #include "recal/core/error.hpp"
+#include "robust_weights.hpp"
 
 namespace recal {
 
-// Each kernel: rho(r; c) and w(r; c) = rho'(r) / r, written for r >= 0 (they are even in r).
+// Each kernel: rho(r; c), and w(r; c) = rho'(r) / r from robust_weights.hpp (both even in r).
 
 double HuberKernel::rho(double r, double c) const {
   const double a = std::abs(r);
   return a <= c ? 0.5 * r * r : c * a - 0.5 * c * c;
 }
-double HuberKernel::weight(double r, double c) const {
-  const double a = std::abs(r);
-  return a <= c ? 1.0 : c / a;
-}
+double HuberKernel::weight(double r, double c) const { return detail::huber_weight(std::abs(r) / c); }
 
 double CauchyKernel::rho(double r, double c) const {
   const double u = r / c;
   return 0.5 * c * c * std::log1p(u * u);
 }
-double CauchyKernel::weight(double r, double c) const {
-  const double u = r / c;
-  return 1.0 / (1.0 + u * u);
-}
+double CauchyKernel::weight(double r, double c) const { return detail::cauchy_weight(std::abs(r) / c); }
 
 double TukeyKernel::rho(double r, double c) const {
   if (std::abs(r) >= c) return c * c / 6.0;
   const double v = 1.0 - (r / c) * (r / c);
   return c * c / 6.0 * (1.0 - v * v * v);
 }
-double TukeyKernel::weight(double r, double c) const {
-  if (std::abs(r) >= c) return 0.0;
-  const double v = 1.0 - (r / c) * (r / c);
-  return v * v;
-}
+double TukeyKernel::weight(double r, double c) const { return detail::tukey_weight(std::abs(r) / c); }
 
 double GemanMcClureKernel::rho(double r, double c) const {
   const double u = r / c;
   return 0.5 * r * r / (1.0 + u * u);
 }
-double GemanMcClureKernel::weight(double r, double c) const {
-  const double u = r / c;
-  const double d = 1.0 + u * u;
-  return 1.0 / (d * d);
-}
+double GemanMcClureKernel::weight(double r, double c) const { return detail::geman_mcclure_weight(std::abs(r) / c); }
 
 template <class Kernel>
 void BatchedKernel<Kernel>::weights(const double* r, std::size_t n, double c, double* w) const {

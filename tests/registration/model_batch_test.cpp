@@ -10,6 +10,7 @@
 #include "recal/registration/plane_to_plane.hpp"
 #include "recal/registration/point_to_plane.hpp"
 #include "recal/registration/point_to_point.hpp"
+#include "recal/registration/robust_kernel.hpp"
 #include "recal/registration/symmetric_point_to_plane.hpp"
 
 namespace recal {
@@ -115,6 +116,55 @@ TEST(ModelBatch, PointToPlaneKernelMatchesTheReference) {
       expect_system(s, ref, 1e-5, "n = " + std::to_string(n) + (weighted ? " weighted" : ""));
       EXPECT_EQ(s.num_residuals, static_cast<double>(ref.pairs));
     }
+  }
+}
+
+// The one-pass reweighting (weights formed in the vectorised kernel, the scale from sampled residuals) against the
+// general path every model has (all residual sizes, the kernel's batch weights, then the weighted linearisation).
+TEST(ModelBatch, PointToPlaneReweightsInOnePassAsTheGeneralPathDoes) {
+  for (std::size_t n : {61u, 20001u}) {  // 20001: several blocks, a tail, and more pairs than the scale samples
+    Batch b = make_batch(n, 12);
+    const PointToPlaneModel model;
+    const RegistrationProblem problem(b.source, b.target, grid(model.attributes()));
+    pair_up(b, problem, 13);
+    for (const char* name : {"huber", "cauchy", "tukey", "geman_mcclure"}) {
+      const std::unique_ptr<RobustKernel> kernel = make_robust_kernel(name);
+      for (bool adaptive : {false, true}) {
+        KernelScale scale;
+        scale.adaptive = adaptive;
+        scale.value = 0.2;  // residuals here reach ~1: the fixed scale leaves some pairs beyond it
+        const std::string what = std::string(name) + (adaptive ? " adaptive" : " fixed") + " n = " + std::to_string(n);
+        std::vector<double> fused_weights, general_weights;
+        LinearSystem fused, general;
+        const double fused_scale =
+            model.linearise_reweighted(problem, kPose, b.pairs, kernel.get(), scale, 1, fused_weights, fused);
+        const double general_scale = model.ResidualModel::linearise_reweighted(problem, kPose, b.pairs, kernel.get(),
+                                                                               scale, 1, general_weights, general);
+        EXPECT_EQ(fused_scale, general_scale) << what;  // the same sample, sized by the same arithmetic
+        ASSERT_EQ(fused_weights.size(), n) << what;
+        ASSERT_EQ(general_weights.size(), n) << what;
+        double largest_difference = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!b.pairs.matched(i)) continue;
+          largest_difference = std::max(largest_difference, std::abs(fused_weights[i] - general_weights[i]));
+        }
+        EXPECT_LT(largest_difference, 1e-12) << what;  // one rounding apart at most (FMA in the wide clones)
+        const double tolerance = 1e-9 * (1 + general.H.cwiseAbs().maxCoeff());
+        EXPECT_LT((fused.H - general.H).cwiseAbs().maxCoeff(), tolerance) << what;
+        EXPECT_LT((fused.b - general.b).cwiseAbs().maxCoeff(), tolerance) << what;
+        EXPECT_NEAR(fused.cost, general.cost, 1e-9 * (1 + general.cost)) << what;
+        EXPECT_EQ(fused.num_pairs, general.num_pairs) << what;
+        if (std::string(name) == "tukey" && !adaptive) {
+          EXPECT_LT(fused.num_pairs, b.pairs.count_matched()) << what;  // Tukey gives no weight beyond c
+        }
+      }
+    }
+    std::vector<double> weights{1.0};
+    LinearSystem plain, unweighted;
+    EXPECT_EQ(model.linearise_reweighted(problem, kPose, b.pairs, nullptr, KernelScale{}, 1, weights, plain), 0.0);
+    EXPECT_TRUE(weights.empty());  // no kernel: every pair counts fully
+    model.linearise(problem, kPose, b.pairs, {}, 1, unweighted);
+    EXPECT_EQ(plain.H, unweighted.H);
   }
 }
 

@@ -6,6 +6,7 @@
 // Jacobian in registers and accumulates the 28 sums of H and b in double.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "recal/registration/residual_model.hpp"
@@ -24,9 +25,15 @@ class PointToPlaneModel final : public ResidualModel {
                       const Correspondences& pairs, int num_threads, std::vector<double>& sizes) const override;
   void linearise(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred, const Correspondences& pairs,
                  const std::vector<double>& weights, int num_threads, LinearSystem& system) const override;
+  /// recal's kernels in one vectorised pass (weights formed with the residuals); other kernels as the default.
+  double linearise_reweighted(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                              const Correspondences& pairs, const RobustKernel* kernel, const KernelScale& scale,
+                              int num_threads, std::vector<double>& weights, LinearSystem& system) const override;
 
  private:
   mutable std::vector<double> partial_sums_;
+  mutable std::vector<std::uint32_t> scale_sample_;
+  mutable std::vector<double> scale_sizes_;
 };
 
 }  // namespace recal

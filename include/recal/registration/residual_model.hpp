@@ -14,12 +14,14 @@
 // A model keeps scratch memory between calls and serves one registration at a time.
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "recal/core/pose.hpp"
 #include "recal/registration/correspondences.hpp"
 #include "recal/registration/registration_problem.hpp"
+#include "recal/registration/robust_kernel.hpp"
 
 namespace recal {
 
@@ -50,6 +52,17 @@ class ResidualModel {
                          const Correspondences& pairs, const std::vector<double>& weights, int num_threads,
                          LinearSystem& system) const = 0;
 
+  /// One IRLS iteration's linearisation (Zhang 1997): the weights w_i = kernel.weight(size_i, c) at pose T, with c
+  /// fixed or adaptive as `scale` says (robust_kernel.hpp), written to `weights` (one per source element, for
+  /// update() and the covariance, which must see the same weights), then H, b and cost as linearise() with them.
+  /// Without a kernel `weights` is cleared (all 1). Returns c (0 without a kernel).
+  /// Default: residual_sizes(), the kernel's batch weights, linearise(). A model with a vectorised inner loop
+  /// forms each weight where it forms the residual, in one pass over the pairs.
+  virtual double linearise_reweighted(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                                      const Correspondences& pairs, const RobustKernel* kernel,
+                                      const KernelScale& scale, int num_threads, std::vector<double>& weights,
+                                      LinearSystem& system) const;
+
   /// The next estimate. Default: Gauss-Newton (solve_step) and T' <- exp(xi) T'. Returns false when no finite
   /// step exists.
   virtual bool update(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
@@ -64,6 +77,11 @@ class ResidualModel {
   /// Solves H xi = -b in the scale-normalised space (rotation scaled by `length_scale_m`), dropping directions whose
   /// eigenvalue is below 1e-9 of the largest (no step where the data says nothing). False if not finite.
   static bool solve_step(const LinearSystem& system, double length_scale_m, Vector6d& xi);
+
+ private:
+  mutable std::vector<double> sizes_;              // linearise_reweighted(): every pair's residual size
+  mutable std::vector<std::uint32_t> sample_;      // the pairs that set the adaptive scale
+  mutable std::vector<double> sample_sizes_;
 };
 
 }  // namespace recal
