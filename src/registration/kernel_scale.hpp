@@ -3,7 +3,7 @@
 // matched pairs, at least min_value (robust_kernel.hpp, KernelScale).
 //
 // The median is taken over one pair drawn from each of kScaleSamples equal runs of pairs (the matched ones
-// counted): a scale needs two digits, not an exact median of 200k values (4096 samples give it to about 2 %), and
+// counted): a scale needs two digits, not an exact median of 200k values (1024 samples give it to about 4 %), and
 // a model then needs residual sizes for the sample only. The draw inside a run is a fixed hash of the run's number,
 // so the sample is deterministic and cannot alias with a periodic pattern of the cloud (every third point an
 // outlier, one image row in N).
@@ -16,7 +16,7 @@
 
 namespace recal::detail {
 
-inline constexpr std::size_t kScaleSamples = 4096;
+inline constexpr std::size_t kScaleSamples = 1024;
 
 /// The matched source elements whose residual sizes set the adaptive scale, in increasing order.
 void scale_sample(const Correspondences& pairs, std::vector<std::uint32_t>& elements);
