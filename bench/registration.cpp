@@ -123,6 +123,28 @@ void BM_ProjectiveLoop(benchmark::State& state) {
 }
 BENCHMARK(BM_ProjectiveLoop)->Arg(0)->Arg(1)->ArgName("tukey")->Unit(benchmark::kMillisecond);
 
+// What a coarse-to-fine run builds from the current frame before its iterations: the source of every level of the
+// recalibrator's schedule (pyramid steps 8, 4, 2 of the 512 x 424 frame), each subsampled and laid out as the
+// loop's float arrays, centred.
+void BM_SourceLevels(benchmark::State& state) {
+  const FramePair& f = frame_pair();
+  const PointToPlaneModel model;
+  ProblemAttributes attributes = model.attributes();
+  attributes.target_grid = true;
+  const std::shared_ptr<const RegistrationCloud> target = RegistrationProblem::make_target(f.target, attributes);
+  std::size_t points = 0;
+  for (auto _ : state) {
+    points = 0;
+    for (int step : {8, 4, 2}) {
+      const RegistrationProblem problem(subsample_grid(f.source, step), target, attributes);
+      points += problem.source().size();
+      benchmark::DoNotOptimize(problem.length_scale_m());
+    }
+  }
+  state.counters["points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_SourceLevels)->Unit(benchmark::kMicrosecond);
+
 // kd-tree association with `Model` on the pair as unorganized clouds. Arguments: threads, swing [micrometres]
 // between successive iterations (with a rotation of 1.25e-5 degrees per micrometre): 5000 (5 mm, 0.06 degrees)
 // leaves nothing to reuse, every element searches the tree; 40 (0.0005 degrees) is the 2-cycle seen near the optimum

@@ -72,17 +72,25 @@ PointCloud subsample_grid(const PointCloud& organized, int step) {
   if (step < 1) throw Error("subsample_grid: step must be at least 1", ErrorKind::kUsage);
   organized.check_consistent("subsample_grid");
   const std::size_t s = static_cast<std::size_t>(step);
-  const std::size_t width = (organized.width + s - 1) / s, height = (organized.height + s - 1) / s;
-  std::vector<std::size_t> indices;
-  indices.reserve(width * height);
-  for (std::size_t v = 0; v < organized.height; v += s) {
-    for (std::size_t u = 0; u < organized.width; u += s) indices.push_back(v * organized.width + u);
-  }
-  PointCloud out = select(organized, indices);
-  out.valid.reserve(indices.size());
-  for (std::size_t i : indices) out.valid.push_back(organized.valid[i]);
-  out.width = width;
-  out.height = height;
+  PointCloud out;
+  out.width = (organized.width + s - 1) / s;
+  out.height = (organized.height + s - 1) / s;
+  // Every attribute the cloud has: pixel (u, v) of the result is pixel (s u, s v) of the input.
+  auto take = [&](const auto& from, auto& to) {
+    if (from.empty()) return;
+    to.resize(out.width * out.height);
+    auto* next = to.data();
+    for (std::size_t v = 0; v < organized.height; v += s) {
+      const auto* row = from.data() + v * organized.width;
+      for (std::size_t u = 0; u < organized.width; u += s) *next++ = row[u];
+    }
+  };
+  take(organized.points, out.points);
+  take(organized.valid, out.valid);
+  take(organized.normals, out.normals);
+  take(organized.covariances, out.covariances);
+  take(organized.intensities, out.intensities);
+  take(organized.colors, out.colors);
   return out;
 }
 

@@ -30,69 +30,62 @@ RegistrationCloud::RegistrationCloud(const PointCloud& cloud, const Eigen::Vecto
                 ErrorKind::kUsage);
   }
   const bool grid_layout = layout == Layout::kGrid;
+  const bool own_covariances = attributes.covariances && cloud.has_covariances();
+  // Pass 1: which points are usable, and the elements kept (every pixel of a grid, the usable points otherwise).
   const std::size_t n = cloud.size();
-  const std::size_t reserve = grid_layout ? n : cloud.count_valid();
-  x.reserve(reserve);
-  y.reserve(reserve);
-  z.reserve(reserve);
-  source_index.reserve(reserve);
+  std::vector<std::uint8_t> ok(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    bool usable = cloud.is_valid(i) && finite(cloud.points[i]);
+    if (want_normals) usable = usable && finite(cloud.normals[i]) && cloud.normals[i].squaredNorm() > 0.25f;
+    if (own_covariances) usable = usable && cloud.covariances[i].allFinite();
+    ok[i] = usable;
+    usable_ += usable;
+  }
+  source_index.resize(grid_layout ? n : usable_);
+  for (std::size_t i = 0, k = 0; i < n; ++i) {
+    if (grid_layout || ok[i]) source_index[k++] = static_cast<std::uint32_t>(i);
+  }
+  // Pass 2: the attributes of each element, NaN for a pixel without a usable point.
+  const std::size_t m = source_index.size();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  x.resize(m);
+  y.resize(m);
+  z.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::size_t i = source_index[k];
+    // Subtract in double: the float input may be far from the origin, the centred value is small.
+    const Eigen::Vector3d p = cloud.points[i].cast<double>() - centre;
+    x[k] = ok[i] ? static_cast<float>(p.x()) : nan;
+    y[k] = ok[i] ? static_cast<float>(p.y()) : nan;
+    z[k] = ok[i] ? static_cast<float>(p.z()) : nan;
+  }
+  auto unit_normal = [&](std::size_t i) -> Eigen::Vector3f {
+    return want_normals ? Eigen::Vector3f(cloud.normals[i].normalized()) : Eigen::Vector3f::Zero();
+  };
   if (attributes.normals) {
-    nx.reserve(reserve);
-    ny.reserve(reserve);
-    nz.reserve(reserve);
+    nx.resize(m);
+    ny.resize(m);
+    nz.resize(m);
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t i = source_index[k];
+      const Eigen::Vector3f normal = ok[i] ? unit_normal(i) : Eigen::Vector3f::Constant(nan);
+      nx[k] = normal.x(), ny[k] = normal.y(), nz[k] = normal.z();
+    }
   }
   if (attributes.covariances) {
-    for (auto& c : cov) c.reserve(reserve);
-  }
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const Eigen::Vector3d cd = centre;
-  for (std::size_t i = 0; i < n; ++i) {
-    bool ok = cloud.is_valid(i) && finite(cloud.points[i]);
-    if (ok && want_normals) ok = finite(cloud.normals[i]) && cloud.normals[i].squaredNorm() > 0.25f;
-    if (ok && attributes.covariances && cloud.has_covariances()) ok = cloud.covariances[i].allFinite();
-    if (!ok && !grid_layout) continue;
-    source_index.push_back(static_cast<std::uint32_t>(i));
-    if (!ok) {
-      x.push_back(nan);
-      y.push_back(nan);
-      z.push_back(nan);
-      if (attributes.normals) {
-        nx.push_back(nan);
-        ny.push_back(nan);
-        nz.push_back(nan);
-      }
-      if (attributes.covariances) {
-        for (auto& e : cov) e.push_back(nan);
-      }
-      continue;
-    }
-    ++usable_;
-    // Subtract in double: the float input may be far from the origin, the centred value is small.
-    const Eigen::Vector3d p = cloud.points[i].cast<double>() - cd;
-    x.push_back(static_cast<float>(p.x()));
-    y.push_back(static_cast<float>(p.y()));
-    z.push_back(static_cast<float>(p.z()));
-    Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-    if (want_normals) normal = cloud.normals[i].normalized();
-    if (attributes.normals) {
-      nx.push_back(normal.x());
-      ny.push_back(normal.y());
-      nz.push_back(normal.z());
-    }
-    if (attributes.covariances) {
-      Eigen::Matrix3f C;
-      if (cloud.has_covariances()) {
+    for (auto& c : cov) c.resize(m);
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t i = source_index[k];
+      Eigen::Matrix3f C = Eigen::Matrix3f::Constant(nan);
+      if (ok[i] && own_covariances) {
         C = cloud.covariances[i];
-      } else {
+      } else if (ok[i]) {
         // Segal et al. 2009, sec. III-B: the covariance of a plane patch, epsilon along the normal, 1 in the plane.
+        const Eigen::Vector3f normal = unit_normal(i);
         C = Eigen::Matrix3f::Identity() - (1.0f - plane_epsilon) * normal * normal.transpose();
       }
-      cov[0].push_back(C(0, 0));
-      cov[1].push_back(C(0, 1));
-      cov[2].push_back(C(0, 2));
-      cov[3].push_back(C(1, 1));
-      cov[4].push_back(C(1, 2));
-      cov[5].push_back(C(2, 2));
+      cov[0][k] = C(0, 0), cov[1][k] = C(0, 1), cov[2][k] = C(0, 2);
+      cov[3][k] = C(1, 1), cov[4][k] = C(1, 2), cov[5][k] = C(2, 2);
     }
   }
   if (grid_layout) {
