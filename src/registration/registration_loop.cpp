@@ -110,7 +110,7 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
     pieces.associator->associate(T, threads, ws.pairs);                     // 1. associate
     const PairStatistics associated = statistics(ws.pairs);                // eq. (32) over the associated pairs
     for (const Rejector* rejector : pieces.rejectors) rejector->reject(T, threads, ws.pairs);  // 2. reject
-    const std::size_t inliers = ws.pairs.count_matched();
+    const std::size_t inliers = pieces.rejectors.empty() ? associated.count : ws.pairs.count_matched();
     if (inliers < settings.min_correspondences) {
       stop = StopCriterion::kTooFewCorrespondences;
       break;
@@ -154,7 +154,7 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
   result.num_correspondences = final_pairs.count;
   result.mse_m2 = final_pairs.mean_sq;
   for (const Rejector* rejector : pieces.rejectors) rejector->reject(T, threads, ws.pairs);
-  const PairStatistics final_inliers = statistics(ws.pairs);
+  const PairStatistics final_inliers = pieces.rejectors.empty() ? final_pairs : statistics(ws.pairs);
   result.num_inliers = final_inliers.count;
   result.inlier_rmse_m = std::sqrt(final_inliers.mean_sq);
   result.fitness = result.num_source_points > 0
