@@ -44,6 +44,22 @@ Eigen::Isometry3d gravity_guess(const Eigen::Vector3d& gravity_current, const Ei
   return T;
 }
 
+// Whether a keypoint estimate's matches cannot tell pose T from the estimate: over its inliers, T moves the current
+// keypoints by less than half RANSAC's inlier threshold from where the estimate puts them (median; the threshold
+// is three standard deviations of a match's distance, so half of it is far beyond the estimate's own error).
+bool indistinguishable(const KeypointRegistrationResult& keypoints, const Eigen::Isometry3d& T) {
+  if (keypoints.inliers.empty()) return true;
+  std::vector<double> shifts;
+  shifts.reserve(keypoints.inliers.size());
+  for (const std::uint32_t k : keypoints.inliers) {
+    const Eigen::Vector3d& p = keypoints.correspondences[k].p_current;
+    shifts.push_back((T * p - keypoints.T_reference_current * p).norm());
+  }
+  const auto middle = shifts.begin() + static_cast<std::ptrdiff_t>(shifts.size() / 2);
+  std::nth_element(shifts.begin(), middle, shifts.end());
+  return *middle < 0.5 * keypoints.inlier_threshold_m;
+}
+
 // Dense stage: projective point-to-plane (or the chosen method), coarse to fine. The gates shrink with the pyramid
 // so that the first level absorbs a coarse guess that is a few centimetres off and the last one sees only the
 // same surface (but never less than 4 noise sigmas of this sensor); the Tukey kernel's scale follows the residuals
@@ -197,13 +213,15 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
       initial = keypoints.T_reference_current;
       result.coarse_source = CoarseSource::kKeypoints;
     }
+    return keypoints;
   };
+  KeypointRegistrationResult whole_frame_keypoints;
   if (options_.initial_T_reference_current) {
     initial = *options_.initial_T_reference_current;
     result.coarse_source = CoarseSource::kInitialGuess;
   } else {
     if (options_.use_keypoints && reference_.has_keypoints()) {
-      coarse_from_keypoints(options_.mode == MotionMode::kBenchMoved);
+      whole_frame_keypoints = coarse_from_keypoints(options_.mode == MotionMode::kBenchMoved);
     }
     if (result.coarse_source == CoarseSource::kIdentity && options_.gravity_current) {
       initial = gravity_guess(*options_.gravity_current, calibration.T_world_camera);
@@ -246,24 +264,45 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
       bool bench_moved = still.compared >= 500 && still.agreement() >= options_.verdict.min_agreement &&
                          still.tile_agreement() >= options_.verdict.min_tile_agreement;
       const bool estimated = result.coarse_source != CoarseSource::kIdentity;
+      const bool from_keypoints = result.coarse_source == CoarseSource::kKeypoints;
+      const Eigen::Isometry3d whole_frame = initial;
+      // The bench's own keypoints (the whole-frame ones may have locked onto the static room); `initial` is left
+      // as it was when they fail.
+      std::optional<KeypointRegistrationResult> bench_keypoints;
+      auto from_bench_keypoints = [&] {
+        const auto again = Clock::now();
+        bench_keypoints = coarse_from_keypoints(true);
+        if (!bench_keypoints->ok()) {
+          result.keypoint_status = whole_frame_keypoints.status;
+          result.keypoint_inliers = whole_frame_keypoints.inlier_count();
+        }
+        result.timings.coarse_ms += ms_since(again);
+      };
       if (bench_moved && estimated) {
         const ConsistencyCounts moved = compare_with_reference(cloud, initial, reference_.cloud(), camera, room);
         bench_moved = static_cast<double>(still.consistent) > 1.2 * static_cast<double>(moved.consistent);
+        if (!bench_moved && from_keypoints) {
+          // The room agrees as it is and under the estimate alike (a room that is mostly floor cannot tell a
+          // slide along it). The bench may have slid along its own plane, which leaves a bare top's depth
+          // unchanged: its own keypoints decide, moved unless the whole frame's estimate explains them as well.
+          // When they give no estimate and the whole frame's keypoints cannot tell the camera from unmoved, the
+          // bench is all that can have moved: it is registered on its own, which is right whether or not it did
+          // (the calibration is the camera's pose relative to the bench) and rejected as degenerate where its
+          // shape cannot tell.
+          from_bench_keypoints();
+          bench_moved = bench_keypoints->ok()
+                            ? !indistinguishable(*bench_keypoints, whole_frame)
+                            : indistinguishable(whole_frame_keypoints, Eigen::Isometry3d::Identity());
+          if (!bench_moved) {
+            initial = whole_frame;
+            result.keypoint_status = whole_frame_keypoints.status;
+            result.keypoint_inliers = whole_frame_keypoints.inlier_count();
+          }
+        }
       }
       if (bench_moved) {
         result.mode = MotionMode::kBenchMoved;
-        // The whole-frame keypoints may have locked onto the static room: estimate from the bench's own, and
-        // keep the whole-frame estimate if the bench alone has too few.
-        if (result.coarse_source == CoarseSource::kKeypoints) {
-          const auto again = Clock::now();
-          const int whole_frame_inliers = result.keypoint_inliers;
-          coarse_from_keypoints(true);  // leaves `initial` as it was when it fails
-          if (result.keypoint_status != KeypointRegistrationStatus::kSuccess) {
-            result.keypoint_status = KeypointRegistrationStatus::kSuccess;
-            result.keypoint_inliers = whole_frame_inliers;
-          }
-          result.timings.coarse_ms += ms_since(again);
-        }
+        if (from_keypoints && !bench_keypoints) from_bench_keypoints();
       }
     }
   }

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
 #include "recal/core/error.hpp"
+#include "recal/features/feature_config.hpp"
 #include "recal/pipeline/recalibrator.hpp"
+#include "recal/sim/builtin_scenes.hpp"
+#include "recal/sim/random.hpp"
 #include "scenario_fixture.hpp"
 
 namespace recal {
@@ -65,6 +68,29 @@ TEST(Recalibrator, EmptyTableMovedIsRejectedAsDegenerate) {
   EXPECT_FALSE(r.accepted);
   EXPECT_EQ(r.reason, RejectReason::kDegenerate) << r.explanation;
   EXPECT_NE(r.explanation.find("translation"), std::string::npos);
+}
+
+// The bare table pushed 15 cm and turned 7.7 degrees while the room stayed, with FAST keypoints described by ORB
+// (a detector `recal experiment select-detector` may choose): their whole-frame estimate finds the room where it
+// was, the table's top gives the depth nothing to see, and "the camera did not move" was once accepted 15 cm off.
+// The whole frame cannot tell the camera from unmoved and the bench's own keypoints give no estimate, so the bench
+// is registered alone, and its bare top is rejected as degenerate. (Scenario 106 of `recal experiment suite`,
+// seed 1; with these keypoints five more of its bench shifts on the bare table were accepted 1-22 cm off.)
+TEST(Recalibrator, ABareBenchSlidWhileTheRoomStayedIsNotTakenForAStaticCamera) {
+  sim::ScenarioSpec spec = sim::scenario_spec("static", "none", sim::hash_keys(1, 0x5eed, 106));
+  spec.scene = "empty-table";
+  spec.bench_motion.translation_m = Eigen::Vector3d(-0.0115018097, -0.145887386, 0);
+  spec.bench_motion.rotation_rad = Eigen::Vector3d(0, 0, deg_to_rad(-7.73163372));
+  spec.people_current = true;
+  const sim::ScenarioResult scenario = sim::run_scenario(sim::builtin_scene("empty-table"), spec);
+  ReferenceOptions options;
+  options.keypoints.features = parse_feature_config("fast+orb");
+  const ReferenceModel reference(scenario.reference.calibration, testing::frames_of(scenario.reference), options);
+  const RecalibrationResult r = Recalibrator(reference).recalibrate(scenario.current.frames.front().frame);
+  EXPECT_EQ(r.mode, MotionMode::kBenchMoved);
+  EXPECT_FALSE(r.accepted) << "accepted " << 1e3 * translation_error_m(r.T_reference_current, scenario.T_reference_current)
+                           << " mm off: " << r.explanation;
+  EXPECT_EQ(r.reason, RejectReason::kDegenerate) << r.explanation;
 }
 
 // A current sensor twice as noisy as the calibration's model: the frame's own measured noise widens the verdict's
