@@ -8,6 +8,7 @@
 #include <string>
 
 #include "recal/pipeline/bump_monitor.hpp"
+#include "recal/pipeline/depth_consistency.hpp"
 #include "recal/pipeline/recalibrator.hpp"
 #include "recal/sim/scenario.hpp"
 
@@ -71,6 +72,29 @@ void BM_MonitorFrame(benchmark::State& state) {
   state.counters["samples"] = static_cast<double>(monitor.samples());
 }
 
+// The verdict's depth comparison alone (three calls per recalibration: twice at stride 4 for the mode choice, once
+// at stride 2 for the verdict), on the 10 cm bump frame pair at its true pose, Kinect v2 distortion, people in it.
+void BM_CompareWithReference(benchmark::State& state) {
+  const Fixture& f = fixture("camera-bump", "x10");
+  PointCloud current;
+  f.reference->backprojector().backproject(f.scenario.current.frames[0].frame.depth, current);
+  ConsistencyOptions options;
+  options.noise = f.reference->calibration().depth_noise;
+  options.stride = static_cast<int>(state.range(0));
+  ConsistencyCounts c;
+  for (auto _ : state) {
+    c = compare_with_reference(current, f.scenario.T_reference_current, f.reference->cloud(),
+                               f.reference->calibration().camera, options);
+    benchmark::DoNotOptimize(c.consistent);
+  }
+  const auto points = static_cast<double>(c.compared + c.outside);
+  state.counters["points"] = points;
+  state.counters["ns_per_point"] =
+      benchmark::Counter(points, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["agreement"] = c.agreement();
+}
+
+BENCHMARK(BM_CompareWithReference)->Arg(2)->Arg(4)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RecalibrateCameraBump10cm)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RecalibrateBenchShift)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RecalibrateSmallBumpNoKeypoints)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
