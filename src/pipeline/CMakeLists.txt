@@ -1,1 +1,4 @@
 recal_add_library(pipeline DEPS recal::core recal::io recal::geometry recal::registration recal::features nlohmann_json::nlohmann_json PRIVATE_DEPS OpenMP::OpenMP_CXX)
+# The depth comparison's vector loop is compiled per ISA (AVX2 clones have FMA); without contraction every clone
+# rounds as the plain per-point code does, so its counts are the same bits on every CPU (depth_consistency.cpp).
+set_source_files_properties(depth_consistency.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

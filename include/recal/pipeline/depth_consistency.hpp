@@ -57,28 +57,53 @@ class DepthClassifier {
 
   /// tau(z) [m] at reference depth z_m.
   float tau_m(float z_m) const {
-    return noise_factor_ * std::max(0.1f, a_mm_ + z_m * (b_mm_per_m_ + c_mm_per_m2_ * z_m)) * 1e-3f + margin_m_;
+    float tau = 0, gross = 0;
+    thresholds(z_m, tau, gross);
+    return tau;
   }
-  float gross_m(float z_m) const { return gross_for(tau_m(z_m)); }
+  float gross_m(float z_m) const {
+    float tau = 0, gross = 0;
+    thresholds(z_m, tau, gross);
+    return gross;
+  }
 
   /// How point p (already in the reference camera frame) relates to reference point q with normal n;
   /// plane_distance_m = n . (p - q).
   DepthRelation classify(const Eigen::Vector3f& p, const Eigen::Vector3f& q, const Eigen::Vector3f& n,
                          float& plane_distance_m) const {
-    const Eigen::Vector3f d = p - q;
-    const float distance_sq = d.squaredNorm();
-    plane_distance_m = n.dot(d);
-    const float tau = tau_m(q.z());
+    bool consistent = false, near_miss = false;
+    classify_lanes(p.x() - q.x(), p.y() - q.y(), p.z() - q.z(), n.x(), n.y(), n.z(), q.z(), plane_distance_m,
+                   consistent, near_miss);
+    return consistent ? DepthRelation::kConsistent : near_miss ? DepthRelation::kNearMiss : DepthRelation::kUnrelated;
+  }
+
+  /// classify() on the coordinates of d = p - q, n and q.z, for one point (T = float) or for lanes of points (T a
+  /// GCC/Clang vector of floats, the depth comparison's loop). consistent and near_miss are what comparing two T
+  /// gives (bool, or lanes of -1 where true and 0) and exclude each other; neither: unrelated (where NaN ends).
+  template <class T, class Mask = decltype(T{} < T{})>
+  void classify_lanes(const T& dx, const T& dy, const T& dz, const T& nx, const T& ny, const T& nz, const T& qz,
+                      T& plane_distance_m, Mask& consistent, Mask& near_miss) const {
+    // Sums in Eigen's order for a 3-vector (x + (y + z)): the same bits as d.squaredNorm() and n.dot(d).
+    const T distance_sq = dx * dx + (dy * dy + dz * dz);
+    plane_distance_m = nx * dx + (ny * dy + nz * dz);
+    T tau, gross;
+    thresholds(qz, tau, gross);
     // A point may slide along the surface by about a pixel footprint (z / f) and still be the same surface; far
     // beyond that, a small plane distance only means the two points share a plane, not a place.
-    const float reach = tau + 4 * q.z() * inverse_fx_;
-    if (std::abs(plane_distance_m) <= tau && distance_sq <= reach * reach) return DepthRelation::kConsistent;
-    const float gross = gross_for(tau);
-    return distance_sq <= gross * gross ? DepthRelation::kNearMiss : DepthRelation::kUnrelated;
+    const T reach = tau + 4.0f * qz * inverse_fx_;
+    consistent = (plane_distance_m <= tau) & (-plane_distance_m <= tau) & (distance_sq <= reach * reach);
+    near_miss = (!consistent) & (distance_sq <= gross * gross);
   }
 
  private:
-  float gross_for(float tau_m) const { return std::max(gross_min_m_, gross_factor_ * tau_m); }
+  /// tau(z) and gross(z) [m] at reference depth z_m, for a float or for lanes of them.
+  template <class T>
+  void thresholds(const T& z_m, T& tau, T& gross) const {
+    const T sigma_mm = a_mm_ + z_m * (b_mm_per_m_ + c_mm_per_m2_ * z_m), floor_mm = T{} + 0.1f;
+    tau = noise_factor_ * (sigma_mm > floor_mm ? sigma_mm : floor_mm) * 1e-3f + margin_m_;
+    const T scaled = gross_factor_ * tau, floor_m = T{} + gross_min_m_;
+    gross = scaled > floor_m ? scaled : floor_m;
+  }
 
   float a_mm_, b_mm_per_m_, c_mm_per_m2_;  ///< the noise model's sigma_z(z) = a + b z + c z^2 [mm]
   float noise_factor_, margin_m_, gross_factor_, gross_min_m_, inverse_fx_;
