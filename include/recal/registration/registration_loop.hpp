@@ -1,7 +1,7 @@
 #pragma once
 // The one registration loop that every method runs (docs/REGISTRATION.md, "The loop"):
 //
-//   repeat:  associate -> reject -> residual sizes -> kernel weights -> linearise (H, b in double, centred)
+//   repeat:  associate -> reject -> linearise with the robust kernel's weights (IRLS; H, b in double, centred)
 //            -> update (solve and T' <- exp(xi) T', or the model's own step) -> convergence criteria
 //   then:    associate and reject once more at the final pose for the result's statistics, H, covariance and
 //            degeneracy report.
