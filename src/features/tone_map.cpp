@@ -46,16 +46,10 @@ std::vector<std::uint8_t> build_lut(std::uint16_t low, std::uint16_t high, const
   std::array<double, 256> start{};  // first raw value (as a real number) of each level
   start[0] = -1e300;
   for (int k = 1; k < 256; ++k) start[static_cast<std::size_t>(k)] = low + span * curve_inverse((k - 0.5) / 255.0, options);
+  // 0 up to low, 255 from high on; the curve only in between (a few thousand of the 65536 raw values).
+  std::fill(lut.begin() + high, lut.end(), std::uint8_t{255});
   int level = 0;
-  for (int v = 0; v < kLevels; ++v) {
-    if (v <= low) {
-      lut[static_cast<std::size_t>(v)] = 0;
-      continue;
-    }
-    if (v >= high) {
-      lut[static_cast<std::size_t>(v)] = 255;
-      continue;
-    }
+  for (int v = low + 1; v < high; ++v) {
     while (level < 255 && static_cast<double>(v) >= start[static_cast<std::size_t>(level + 1)]) ++level;
     lut[static_cast<std::size_t>(v)] = static_cast<std::uint8_t>(level);
   }

@@ -55,6 +55,22 @@ TEST(ToneMap, PercentileClippingIgnoresHotPixelsAndZeros) {
   EXPECT_NEAR(tone_map(with_range, options).at<std::uint8_t>(50, 50), 128, 1);
 }
 
+// Every raw value maps to its curve value in 0..255, rounded: 0 up to the low percentile, 255 from the high one.
+TEST(ToneMap, EveryRawValueMapsToItsRoundedCurveValue) {
+  const cv::Mat ir = ramp_with_hot_pixels();
+  ToneMapOptions options;
+  options.curve = ToneCurve::kLinear;
+  ToneMapRange range;
+  const cv::Mat out = tone_map(ir, options, &range);
+  const double span = static_cast<double>(range.high) - static_cast<double>(range.low);
+  for (int i = 20; i < 10000; ++i) {  // the ramp: raw value i + 1
+    const double raw = i + 1;
+    const long expected =
+        raw <= range.low ? 0 : raw >= range.high ? 255 : std::lround(255.0 * (raw - range.low) / span);
+    ASSERT_EQ(out.at<std::uint8_t>(i / 100, i % 100), expected) << "raw " << raw;
+  }
+}
+
 TEST(ToneMap, CurvesAreMonotoneAndGammaAndLogLiftDarkValues) {
   const cv::Mat ir = ramp_with_hot_pixels();
   for (ToneCurve curve : {ToneCurve::kLinear, ToneCurve::kGamma, ToneCurve::kLog}) {
