@@ -124,8 +124,8 @@ void BM_ProjectiveLoop(benchmark::State& state) {
 BENCHMARK(BM_ProjectiveLoop)->Arg(0)->Arg(1)->ArgName("tukey")->Unit(benchmark::kMillisecond);
 
 // What a coarse-to-fine run builds from the current frame before its iterations: the source of every level of the
-// recalibrator's schedule (pyramid steps 8, 4, 2 of the 512 x 424 frame), each subsampled and laid out as the
-// loop's float arrays, centred.
+// recalibrator's schedule (pyramid steps 8, 4, 2 of the 512 x 424 frame), each laid out as the loop's float
+// arrays, centred; as register_clouds does, the frame is subsampled once (step 2) and the coarser levels from that.
 void BM_SourceLevels(benchmark::State& state) {
   const FramePair& f = frame_pair();
   const PointToPlaneModel model;
@@ -133,13 +133,17 @@ void BM_SourceLevels(benchmark::State& state) {
   attributes.target_grid = true;
   const std::shared_ptr<const RegistrationCloud> target = RegistrationProblem::make_target(f.target, attributes);
   std::size_t points = 0;
+  auto build = [&](const PointCloud& level) {
+    const RegistrationProblem problem(level, target, attributes);
+    points += problem.source().size();
+    benchmark::DoNotOptimize(problem.length_scale_m());
+  };
   for (auto _ : state) {
     points = 0;
-    for (int step : {8, 4, 2}) {
-      const RegistrationProblem problem(subsample_grid(f.source, step), target, attributes);
-      points += problem.source().size();
-      benchmark::DoNotOptimize(problem.length_scale_m());
-    }
+    const PointCloud finest = subsample_grid(f.source, 2);
+    build(subsample_grid(finest, 4));
+    build(subsample_grid(finest, 2));
+    build(finest);
   }
   state.counters["points"] = static_cast<double>(points);
 }

@@ -1,5 +1,6 @@
 #include "recal/registration/registration.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -246,18 +247,23 @@ void apply_ndt_divergence_bound(const RegistrationSettings& settings, const Regi
   }
 }
 
+int pyramid_of(const ScheduleLevel& level, bool is_target) {
+  return is_target ? level.pyramid_level : level.source_pyramid_level.value_or(level.pyramid_level);
+}
+
 // The cloud a level works on: subsampled (pyramid), downsampled (voxel) and with normals estimated as needed.
-// Returns `input` itself when nothing had to change, else `storage`.
-// An unorganized source is used whole on pyramid levels (only the target's grid is needed).
-const PointCloud& level_cloud(const PointCloud& input, bool is_target, const ScheduleLevel& level,
+// `input` is the cloud at pyramid level `input_level` (<= the level's; 0: as given). Returns `input` itself when
+// nothing had to change, else `storage`. An unorganized source is used whole on pyramid levels (only the target's
+// grid is needed).
+const PointCloud& level_cloud(const PointCloud& input, int input_level, bool is_target, const ScheduleLevel& level,
                               const RegistrationSettings& settings, const CloudAttributes& needs, PointCloud& storage) {
   const PointCloud* cloud = &input;
-  const int pyramid = is_target ? level.pyramid_level : level.source_pyramid_level.value_or(level.pyramid_level);
-  if (pyramid > 0 && (input.organized() || is_target)) {
+  const int pyramid = pyramid_of(level, is_target);
+  if (pyramid > input_level && (input.organized() || is_target)) {
     if (!input.organized()) {
       throw Error("registration settings: pyramid levels need an organized target", ErrorKind::kUsage);
     }
-    storage = subsample_grid(input, 1 << pyramid);
+    storage = subsample_grid(input, 1 << (pyramid - input_level));
     cloud = &storage;
   }
   if (level.voxel_m > 0) {
@@ -307,7 +313,7 @@ PreparedTarget::PreparedTarget(const PointCloud& target, const RegistrationSetti
       continue;
     }
     PointCloud storage;
-    const PointCloud& level_target = level_cloud(target, true, level, settings, attributes.target, storage);
+    const PointCloud& level_target = level_cloud(target, 0, true, level, settings, attributes.target, storage);
     levels_.push_back(RegistrationProblem::make_target(level_target, attributes));
     const bool projective = association_ == AssociationKind::kProjective && method_ != RegistrationMethod::kNdt &&
                             levels_.back()->grid();
@@ -350,6 +356,22 @@ RegistrationResult register_clouds(const PointCloud& source, const PreparedTarge
   const auto start = std::chrono::steady_clock::now();
   const std::vector<ScheduleLevel> levels = levels_of(settings);
 
+  // The source's pyramid levels are subsampled from the finest one the schedule uses, built once: a subsampled grid
+  // subsampled again is the same cloud (pixel (a b u, a b v) of the input), and the full-resolution frame is read
+  // once instead of once per level.
+  int base_level = 0;
+  PointCloud base_storage;
+  if (source.organized()) {
+    int finest = std::numeric_limits<int>::max();
+    for (const ScheduleLevel& level : levels) {
+      if (pyramid_of(level, false) > 0) finest = std::min(finest, pyramid_of(level, false));
+    }
+    if (finest != std::numeric_limits<int>::max()) {
+      base_storage = subsample_grid(source, 1 << finest);
+      if (base_storage.organized()) base_level = finest;  // a grid of one row cannot be subsampled further
+    }
+  }
+
   RegistrationResult result;
   Eigen::Isometry3d T = initial_T_target_source;
   int iterations = 0;
@@ -360,7 +382,9 @@ RegistrationResult register_clouds(const PointCloud& source, const PreparedTarge
     std::optional<Intrinsics> intrinsics = settings.target_intrinsics;
     if (level.pyramid_level > 0 && intrinsics) intrinsics = subsample_intrinsics(*intrinsics, 1 << level.pyramid_level);
     PointCloud source_storage;
-    const PointCloud& level_source = level_cloud(source, false, level, settings, attributes.source, source_storage);
+    const bool from_base = base_level > 0 && pyramid_of(level, false) >= base_level;
+    const PointCloud& level_source = level_cloud(from_base ? base_storage : source, from_base ? base_level : 0, false,
+                                                 level, settings, attributes.source, source_storage);
     const RegistrationProblem problem(level_source, target.level(k), attributes);
     const LevelPieces pieces = make_level_pieces(settings, level, problem, intrinsics, target.projective_rows(k));
 

@@ -216,6 +216,16 @@ TEST(ProjectiveRegistration, SubsampledIntrinsicsProjectOntoTheSubsampledGrid) {
   EXPECT_EQ(sub.width, static_cast<std::size_t>(K4.width));
   EXPECT_EQ(sub.height, static_cast<std::size_t>(K4.height));
   EXPECT_EQ(sub.points[sub.width * 3 + 5], cloud.points[cloud.width * 12 + 20]);
+  // A coarse-to-fine run subsamples its source levels from the finest one: the same pixels (each element's
+  // intensity is the index of the pixel it came from; positions hold NaN where the render has no surface).
+  PointCloud indexed = cloud;
+  indexed.intensities.resize(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) indexed.intensities[i] = static_cast<float>(i);
+  const PointCloud direct = subsample_grid(indexed, 8), twice = subsample_grid(subsample_grid(indexed, 2), 4);
+  EXPECT_EQ(twice.width, direct.width);
+  EXPECT_EQ(twice.height, direct.height);
+  EXPECT_EQ(twice.intensities, direct.intensities);
+  EXPECT_EQ(twice.valid, direct.valid);
 }
 
 }  // namespace
