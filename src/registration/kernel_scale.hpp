@@ -25,4 +25,18 @@ void scale_sample(const Correspondences& pairs, std::vector<std::uint32_t>& elem
 /// 1.4826 x median |r| is the standard deviation of zero-mean Gaussian residuals, estimated robustly.
 double kernel_scale(const KernelScale& scale, std::vector<double>& sample_sizes);
 
+/// c for the current pairs: the fixed value, or the adaptive one from the sampled pairs' residual sizes, which
+/// sizes_at(elements, n, sizes) gives the model's way. `sample` and `sample_sizes` are scratch.
+template <class SizesAt>
+double kernel_scale(const KernelScale& scale, const Correspondences& pairs, std::vector<std::uint32_t>& sample,
+                    std::vector<double>& sample_sizes, SizesAt&& sizes_at) {
+  sample_sizes.clear();
+  if (scale.adaptive) {
+    scale_sample(pairs, sample);
+    sample_sizes.resize(sample.size());
+    sizes_at(sample.data(), sample.size(), sample_sizes.data());
+  }
+  return kernel_scale(scale, sample_sizes);
+}
+
 }  // namespace recal::detail

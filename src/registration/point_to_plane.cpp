@@ -46,6 +46,17 @@ detail::PointToPlaneKernelInput kernel_input(const RegistrationProblem& problem,
   return in;
 }
 
+// H, b and cost from the vectorised kernel, in fixed blocks added in block order.
+void sum_blocks(const detail::PointToPlaneKernelInput& in, std::size_t n, int num_threads,
+                std::vector<double>& partial_sums, LinearSystem& system) {
+  double total[detail::kSystemWidth];
+  detail::reduce_blocks(n, num_threads, detail::kSystemWidth, partial_sums, total,
+                        [&](std::size_t begin, std::size_t end, double* sums) {
+                          detail::point_to_plane_block(in, begin, end, sums);
+                        });
+  detail::to_linear_system(total, system);
+}
+
 }  // namespace
 
 void PointToPlaneModel::residual_sizes(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
@@ -64,13 +75,7 @@ void PointToPlaneModel::linearise(const RegistrationProblem& problem, const Eige
                                   LinearSystem& system) const {
   // The fast path: a vectorised kernel over the float structure-of-arrays (point_to_plane_kernel.cpp), which
   // implements point_to_plane_residual() for every pair of a block at once.
-  const detail::PointToPlaneKernelInput in = kernel_input(problem, T_centred, pairs, weights);
-  double total[detail::kSystemWidth];
-  detail::reduce_blocks(pairs.size(), num_threads, detail::kSystemWidth, partial_sums_, total,
-                        [&](std::size_t begin, std::size_t end, double* sums) {
-                          detail::point_to_plane_block(in, begin, end, sums);
-                        });
-  detail::to_linear_system(total, system);
+  sum_blocks(kernel_input(problem, T_centred, pairs, weights), pairs.size(), num_threads, partial_sums_, system);
 }
 
 double PointToPlaneModel::linearise_reweighted(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
@@ -84,23 +89,15 @@ double PointToPlaneModel::linearise_reweighted(const RegistrationProblem& proble
   // One pass: each block forms its residuals, their weights and its sums; the adaptive scale needs the residual
   // sizes of the sampled pairs only, by the same arithmetic as residual_sizes().
   detail::PointToPlaneKernelInput in = kernel_input(problem, T_centred, pairs, {});
-  scale_sizes_.clear();
-  if (scale.adaptive) {
-    detail::scale_sample(pairs, scale_sample_);
-    scale_sizes_.resize(scale_sample_.size());
-    detail::point_to_plane_sizes_at(in, scale_sample_.data(), scale_sample_.size(), scale_sizes_.data());
-  }
-  const double c = detail::kernel_scale(scale, scale_sizes_);
+  const double c = detail::kernel_scale(scale, pairs, scale_sample_, scale_sizes_,
+                                        [&](const std::uint32_t* elements, std::size_t n, double* sizes) {
+                                          detail::point_to_plane_sizes_at(in, elements, n, sizes);
+                                        });
   weights.resize(pairs.size());
   in.kernel = kind;
   in.inverse_kernel_scale = 1.0 / c;
   in.kernel_weights = weights.data();
-  double total[detail::kSystemWidth];
-  detail::reduce_blocks(pairs.size(), num_threads, detail::kSystemWidth, partial_sums_, total,
-                        [&](std::size_t begin, std::size_t end, double* sums) {
-                          detail::point_to_plane_block(in, begin, end, sums);
-                        });
-  detail::to_linear_system(total, system);
+  sum_blocks(in, pairs.size(), num_threads, partial_sums_, system);
   return c;
 }
 

@@ -21,12 +21,10 @@ double ResidualModel::linearise_reweighted(const RegistrationProblem& problem, c
     return 0.0;
   }
   residual_sizes(problem, T_centred, pairs, num_threads, sizes_);
-  sample_sizes_.clear();
-  if (scale.adaptive) {
-    detail::scale_sample(pairs, sample_);
-    for (const std::uint32_t i : sample_) sample_sizes_.push_back(sizes_[i]);
-  }
-  const double c = detail::kernel_scale(scale, sample_sizes_);
+  const double c = detail::kernel_scale(scale, pairs, sample_, sample_sizes_,
+                                        [&](const std::uint32_t* elements, std::size_t n, double* sizes) {
+                                          for (std::size_t k = 0; k < n; ++k) sizes[k] = sizes_[elements[k]];
+                                        });
   weights.resize(sizes_.size());  // kept between iterations: no zero-fill of the whole array each time
   kernel->weights(sizes_.data(), sizes_.size(), c, weights.data());
   linearise(problem, T_centred, pairs, weights, num_threads, system);
