@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "../registration/simd_clones.hpp"
+#include "../registration/simd_rows.hpp"
 #include "recal/core/error.hpp"
 
 namespace recal {
@@ -39,8 +40,8 @@ namespace {
 // as from a plain loop over the points (DepthClassifier::classify), on every clone.
 constexpr int kLanes = 8;
 constexpr std::size_t kChunk = 512;
-using Float8 = float __attribute__((vector_size(32)));
-using Int8 = std::int32_t __attribute__((vector_size(32)));
+using detail::Float8;  // the registration kernels' vector types (simd_rows.hpp)
+using detail::Int8;
 
 template <class Lanes, class Scalar>
 inline void load(const Scalar* lanes, Lanes& v) {

@@ -265,17 +265,18 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
                          still.tile_agreement() >= options_.verdict.min_tile_agreement;
       const bool estimated = result.coarse_source != CoarseSource::kIdentity;
       const bool from_keypoints = result.coarse_source == CoarseSource::kKeypoints;
-      const Eigen::Isometry3d whole_frame = initial;
-      // The bench's own keypoints (the whole-frame ones may have locked onto the static room); `initial` is left
-      // as it was when they fail.
+      auto keep_whole_frame = [&] {  // the whole frame's keypoint estimate as the coarse pose
+        initial = whole_frame_keypoints.T_reference_current;
+        result.keypoint_status = whole_frame_keypoints.status;
+        result.keypoint_inliers = whole_frame_keypoints.inlier_count();
+      };
+      // The bench's own keypoints (the whole-frame ones may have locked onto the static room); the whole frame's
+      // estimate stays when they fail.
       std::optional<KeypointRegistrationResult> bench_keypoints;
       auto from_bench_keypoints = [&] {
         const auto again = Clock::now();
         bench_keypoints = coarse_from_keypoints(true);
-        if (!bench_keypoints->ok()) {
-          result.keypoint_status = whole_frame_keypoints.status;
-          result.keypoint_inliers = whole_frame_keypoints.inlier_count();
-        }
+        if (!bench_keypoints->ok()) keep_whole_frame();
         result.timings.coarse_ms += ms_since(again);
       };
       if (bench_moved && estimated) {
@@ -291,13 +292,9 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
           // shape cannot tell.
           from_bench_keypoints();
           bench_moved = bench_keypoints->ok()
-                            ? !indistinguishable(*bench_keypoints, whole_frame)
+                            ? !indistinguishable(*bench_keypoints, whole_frame_keypoints.T_reference_current)
                             : indistinguishable(whole_frame_keypoints, Eigen::Isometry3d::Identity());
-          if (!bench_moved) {
-            initial = whole_frame;
-            result.keypoint_status = whole_frame_keypoints.status;
-            result.keypoint_inliers = whole_frame_keypoints.inlier_count();
-          }
+          if (!bench_moved) keep_whole_frame();
         }
       }
       if (bench_moved) {
