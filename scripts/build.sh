@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 build_dir=${1:-build}
 shift || true
 jobs=${RECAL_JOBS:-$(nproc)}
-if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
+# A configure that failed (a package missing) leaves CMakeCache.txt but no build files: configure again then.
+if [[ ! -f "$build_dir/CMakeCache.txt" || ( ! -f "$build_dir/Makefile" && ! -f "$build_dir/build.ninja" ) ]]; then
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${RECAL_BUILD_TYPE:-Release}" "$@" >/dev/null
 elif [[ $# -gt 0 ]]; then
   cmake "$build_dir" "$@" >/dev/null
