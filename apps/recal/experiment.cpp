@@ -26,6 +26,7 @@ struct ExperimentCliOptions {
   bool quick = false;
   int threads = 1;
   std::uint64_t seed = 1;
+  std::string detector;
 };
 
 std::string duration_text(double seconds) {
@@ -109,6 +110,7 @@ int run_experiment_command(const ExperimentCliOptions& o) {
     options.quick = o.quick;
     options.num_threads = o.threads;
     options.seed = o.seed;
+    options.detector = o.detector;
     options.progress = [printer](const experiments::ProgressUpdate& u) { (*printer)(u); };
     const experiments::ExperimentOutput out = experiments::run_experiment(name, options);
     printer->finish(name, out.cases);
@@ -139,6 +141,8 @@ Command add_experiment_command(CLI::App& parent) {
   command.app->add_option("--threads", options->threads, "Cases run concurrently (each registration on one thread)")
       ->check(CLI::Range(1, 256));
   command.app->add_option("--seed", options->seed, "Seed of every random choice (RANSAC)");
+  command.app->add_option("--detector", options->detector,
+                          "suite: the recalibration's keypoint detector spec, e.g. 'fast+brief' (default: orb)");
   command.run = [options] { return run_experiment_command(*options); };
   return command;
 }

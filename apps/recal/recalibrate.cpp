@@ -29,7 +29,9 @@ void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isomet
   s << std::fixed;
   s << (r.accepted ? "ACCEPTED" : "REJECTED") << " (" << to_string(r.reason) << "): " << r.explanation << '\n';
   s << "  mode " << to_string(r.mode) << ", coarse from " << to_string(r.coarse_source);
-  if (r.coarse_source == CoarseSource::kKeypoints) s << " (" << r.keypoint_inliers << " inliers)";
+  if (r.coarse_source == CoarseSource::kKeypoints) {
+    s << " (" << r.keypoint_detector << ", " << r.keypoint_inliers << " inliers)";
+  }
   s << ", fine " << to_string(r.fine.status) << " after " << r.fine.iterations << " iterations\n";
   s << std::setprecision(2) << "  motion " << 1e3 * r.translation_change_m << " mm, " << std::setprecision(3)
     << r.rotation_change_deg << " deg\n";

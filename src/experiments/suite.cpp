@@ -11,6 +11,7 @@
 #include "recal/experiments/csv.hpp"
 #include "recal/experiments/plot.hpp"
 #include "recal/experiments/report.hpp"
+#include "recal/features/feature_config.hpp"
 #include "recal/pipeline/recalibrator.hpp"
 #include "recal/sim/builtin_scenes.hpp"
 #include "recal/sim/random.hpp"
@@ -78,7 +79,7 @@ double wall_ms_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-SuiteRow run_one(const SuiteScenario& s) {
+SuiteRow run_one(const SuiteScenario& s, const ReferenceOptions& reference_options) {
   SuiteRow row;
   row.scenario = s;
   auto start = std::chrono::steady_clock::now();
@@ -92,7 +93,7 @@ SuiteRow run_one(const SuiteScenario& s) {
     const double k = s.spec.noise_scale_current;
     n = DepthNoiseModel{k * n.a_mm, k * n.b_mm_per_m, k * n.c_mm_per_m2};
   }
-  const ReferenceModel model(calibration, frames_of(scenario.reference), ReferenceOptions{});
+  const ReferenceModel model(calibration, frames_of(scenario.reference), reference_options);
   row.reference_ms = wall_ms_since(start);
   const Recalibrator recalibrator(model, RecalibrationOptions{});
   const double cpu_start = thread_cpu_ms();
@@ -203,7 +204,7 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows, const ExperimentOp
   md += std::to_string(rows.size()) + " scenarios (seed " + std::to_string(options.seed) +
         (options.quick ? ", quick" : "") + "), each: simulate the reference and the current recording (one frame " +
         "each), build the reference model, recalibrate the current frame (Recalibrator defaults: auto mode, IR "
-        "keypoints, NICP, one thread). Noise xK: the current recording's depth noise K times the simulated Kinect "
+        "keypoints (" + (options.detector.empty() ? FeatureConfig{}.detector : options.detector) + "), NICP, one thread). Noise xK: the current recording's depth noise K times the simulated Kinect "
         "v2's; \"in the calibration\": the calibration's depth_noise model scaled by K too, \"calibration x1\": "
         "left at the default. Success: accepted and within " + mm_text(kSuiteMaxTranslationErrorM, 0) +
         " mm and " + fixed_text(kSuiteMaxRotationErrorDeg, 2) + " deg of the truth. " +
@@ -317,12 +318,14 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows, const ExperimentOp
 }  // namespace
 
 ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesystem::path& directory) {
+  ReferenceOptions reference_options;  // the Recalibrator's defaults, but for a detector asked for
+  if (!options.detector.empty()) reference_options.keypoints.features = parse_feature_config(options.detector);
   const std::vector<SuiteScenario> scenarios = suite_scenarios(options.seed, options.quick);
   ProgressTracker progress(options.progress, "suite", scenarios.size());
   progress.start_stage("simulate, reference model, recalibrate");
   std::vector<SuiteRow> rows(scenarios.size());
   const auto start = std::chrono::steady_clock::now();
-  run_cases(scenarios.size(), options.num_threads, progress, [&](std::size_t i) { rows[i] = run_one(scenarios[i]); });
+  run_cases(scenarios.size(), options.num_threads, progress, [&](std::size_t i) { rows[i] = run_one(scenarios[i], reference_options); });
   const double wall_s = wall_ms_since(start) / 1e3;
 
   ExperimentOutput output;
@@ -333,6 +336,7 @@ ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesyst
                 "noise_scale", "noise_in_calibration", "tx_m", "ty_m", "tz_m", "rx_deg", "ry_deg", "rz_deg",
                 "true_translation_m",
                 "true_rotation_deg", "accepted", "reason", "mode", "coarse_source", "keypoint_inliers",
+                "keypoint_detector",
                 "translation_error_m", "rotation_error_deg", "success", "accepted_wrong", "prepare_ms", "mode_ms",
                 "coarse_ms", "fine_ms", "verdict_ms", "total_ms", "total_cpu_ms", "simulate_ms", "reference_ms",
                 "explanation"};
@@ -349,7 +353,8 @@ ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesyst
                  csv_number(rad_to_deg(m.rotation_rad.z())), csv_number(row.truth.translation().norm()),
                  csv_number(rad_to_deg(rotation_angle_rad(row.truth))), row.result.accepted ? "1" : "0",
                  to_string(row.result.reason), to_string(row.result.mode), to_string(row.result.coarse_source),
-                 std::to_string(row.result.keypoint_inliers), csv_number(row.translation_error_m),
+                 std::to_string(row.result.keypoint_inliers), row.result.keypoint_detector,
+                 csv_number(row.translation_error_m),
                  csv_number(row.rotation_error_deg), row.success() ? "1" : "0", row.accepted_wrong() ? "1" : "0",
                  csv_number(t.prepare_ms), csv_number(t.mode_ms), csv_number(t.coarse_ms), csv_number(t.fine_ms),
                  csv_number(t.verdict_ms), csv_number(t.total_ms), csv_number(row.recalibrate_cpu_ms),

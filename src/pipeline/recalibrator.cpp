@@ -192,20 +192,25 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
   stage = Clock::now();
   Eigen::Isometry3d initial = Eigen::Isometry3d::Identity();
   result.coarse_source = CoarseSource::kIdentity;
-  // With descriptor matches the current frame's keypoints are found once, whichever reference set they meet.
-  std::optional<KeypointFrame> current_keypoints;
+  // The detectors in order until one gives an estimate. With descriptor matches each detector's current keypoints
+  // are found once, whichever reference set they meet.
+  const std::vector<ReferenceKeypoints>& detectors = reference_.keypoint_detectors();
+  std::vector<std::optional<KeypointFrame>> current_keypoints(detectors.size());
   auto coarse_from_keypoints = [&](bool workspace_only) {  // only when the reference has keypoints
-    const KeypointRegistration& keypoint_registration = reference_.keypoint_registration();
-    const KeypointFrame& reference_keypoints =
-        workspace_only ? reference_.workspace_keypoints() : reference_.keypoints();
     KeypointRegistrationResult keypoints;
-    if (keypoint_registration.options().source == CorrespondenceSource::kDescriptorMatches) {
-      if (!current_keypoints) {
-        current_keypoints = keypoint_registration.prepare(current, calibration, reference_.keypoints());
+    for (std::size_t d = 0; d < detectors.size() && !keypoints.ok(); ++d) {
+      const KeypointRegistration& registration = *detectors[d].registration;
+      const KeypointFrame& reference_keypoints =
+          workspace_only ? *detectors[d].workspace : *detectors[d].whole_frame;
+      if (registration.options().source == CorrespondenceSource::kDescriptorMatches) {
+        if (!current_keypoints[d]) {
+          current_keypoints[d] = registration.prepare(current, calibration, *detectors[d].whole_frame);
+        }
+        keypoints = registration.estimate(reference_keypoints, *current_keypoints[d]);
+      } else {
+        keypoints = registration.estimate(reference_keypoints, current, calibration);
       }
-      keypoints = keypoint_registration.estimate(reference_keypoints, *current_keypoints);
-    } else {
-      keypoints = keypoint_registration.estimate(reference_keypoints, current, calibration);
+      result.keypoint_detector = registration.options().features.spec();
     }
     result.keypoint_status = keypoints.status;
     result.keypoint_inliers = keypoints.inlier_count();
@@ -216,12 +221,14 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
     return keypoints;
   };
   KeypointRegistrationResult whole_frame_keypoints;
+  std::string whole_frame_detector;
   if (options_.initial_T_reference_current) {
     initial = *options_.initial_T_reference_current;
     result.coarse_source = CoarseSource::kInitialGuess;
   } else {
     if (options_.use_keypoints && reference_.has_keypoints()) {
       whole_frame_keypoints = coarse_from_keypoints(options_.mode == MotionMode::kBenchMoved);
+      whole_frame_detector = result.keypoint_detector;
     }
     if (result.coarse_source == CoarseSource::kIdentity && options_.gravity_current) {
       initial = gravity_guess(*options_.gravity_current, calibration.T_world_camera);
@@ -269,6 +276,7 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
         initial = whole_frame_keypoints.T_reference_current;
         result.keypoint_status = whole_frame_keypoints.status;
         result.keypoint_inliers = whole_frame_keypoints.inlier_count();
+        result.keypoint_detector = whole_frame_detector;
       };
       // The bench's own keypoints (the whole-frame ones may have locked onto the static room); the whole frame's
       // estimate stays when they fail.

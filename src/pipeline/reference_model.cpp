@@ -39,6 +39,12 @@ KeypointFrame restrict_to(const KeypointFrame& all, const std::vector<std::uint8
 
 }  // namespace
 
+KeypointRegistrationOptions default_coarse_keypoints() {
+  KeypointRegistrationOptions options;
+  options.features = parse_feature_config("fast+brief");
+  return options;
+}
+
 DepthImage median_depth(const std::vector<Frame>& frames, const Calibration& calibration) {
   if (frames.empty()) throw Error("reference: no frames given", ErrorKind::kUsage);
   const int w = calibration.camera.width, h = calibration.camera.height;
@@ -119,14 +125,25 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
       keypoint_options.features = parse_feature_config(*calibration_.keypoint_detector);
       keypoint_options.features.num_threads = threads;
     }
-    keypoint_registration_ = std::make_shared<const KeypointRegistration>(keypoint_options);
+    std::vector<FeatureConfig> detectors = {keypoint_options.features};
+    for (FeatureConfig fallback : options.fallback_detectors) {
+      fallback.num_threads = keypoint_options.features.num_threads;
+      const bool repeated = std::any_of(detectors.begin(), detectors.end(),
+                                        [&](const FeatureConfig& d) { return d.spec() == fallback.spec(); });
+      if (!repeated) detectors.push_back(fallback);
+    }
     Frame keypoint_frame = first;
     keypoint_frame.depth = depth_;
-    keypoints_ = std::make_shared<const KeypointFrame>(keypoint_registration_->prepare(keypoint_frame, calibration_));
-    workspace_keypoints_ =
-        has_workspace() ? std::make_shared<const KeypointFrame>(restrict_to(*keypoints_, workspace_mask_,
-                                                                            calibration_.camera.width))
-                        : keypoints_;
+    for (const FeatureConfig& detector : detectors) {
+      ReferenceKeypoints k;
+      keypoint_options.features = detector;
+      k.registration = std::make_shared<const KeypointRegistration>(keypoint_options);
+      k.whole_frame = std::make_shared<const KeypointFrame>(k.registration->prepare(keypoint_frame, calibration_));
+      k.workspace = has_workspace() ? std::make_shared<const KeypointFrame>(
+                                          restrict_to(*k.whole_frame, workspace_mask_, calibration_.camera.width))
+                                    : k.whole_frame;
+      keypoint_detectors_.push_back(std::move(k));
+    }
   }
 }
 

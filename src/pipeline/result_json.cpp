@@ -51,6 +51,7 @@ nlohmann::json to_json(const RecalibrationResult& r) {
        {{"source", to_string(r.coarse_source)},
         {"keypoint_status", to_string(r.keypoint_status)},
         {"keypoint_inliers", r.keypoint_inliers},
+        {"keypoint_detector", r.keypoint_detector},
         {"T_reference_current", pose_to_json(r.T_reference_current_coarse)}}},
       {"fine",
        {{"status", to_string(r.fine.status)},

@@ -175,7 +175,16 @@ TEST(ExperimentCli, UnknownNameListsTheExperiments) {
   EXPECT_NE(r.err.find("bunny-sweep"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("real"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "nonsense"));
-  EXPECT_THROW(run_experiment("nonsense", ExperimentOptions{dir.path(), {}, true, 1, 1, {}, {}}), Error);
+  EXPECT_THROW(run_experiment("nonsense", ExperimentOptions{dir.path(), {}, true, 1, 1, {}, {}, {}}), Error);
+}
+
+TEST(ExperimentCli, AnUnknownSuiteDetectorIsAUsageErrorBeforeAnyScenarioRuns) {
+  testing::TempDir dir;
+  const testing::CliResult r =
+      testing::run_cli("experiment suite --quick --detector nonsense --out '" + dir.path().string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("nonsense"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "suite" / "suite.csv"));
 }
 
 TEST(ExperimentCli, HelpListsTheExperimentsAndOptions) {

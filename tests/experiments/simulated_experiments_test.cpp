@@ -209,12 +209,16 @@ TEST(SelectDetector, QuickRunStoresTheChoiceInTheCalibration) {
   calibration.keypoint_detector = "akaze";
   const std::vector<Frame> frames{s.reference.frames.front().frame};
   const ReferenceModel model(calibration, frames, ReferenceOptions{});
-  EXPECT_EQ(model.keypoint_registration().options().features.detector, "akaze");
+  ASSERT_TRUE(model.has_keypoints());
+  EXPECT_EQ(model.keypoint_detectors().front().registration->options().features.detector, "akaze");
   ReferenceOptions explicit_detector;
   explicit_detector.detector_from_calibration = false;
   explicit_detector.keypoints.features = parse_feature_config("surf");
   const ReferenceModel own(calibration, frames, explicit_detector);
-  EXPECT_EQ(own.keypoint_registration().options().features.detector, "surf");
+  EXPECT_EQ(own.keypoint_detectors().front().registration->options().features.detector, "surf");
+  // ORB, the default fallback, is tried after either.
+  ASSERT_EQ(own.keypoint_detectors().size(), 2u);
+  EXPECT_EQ(own.keypoint_detectors().back().registration->options().features.detector, "orb");
 }
 
 }  // namespace

@@ -39,6 +39,8 @@ struct ExperimentOptions {
   ProgressCallback progress;       ///< may be empty
   /// select-detector: the work cell's reference recording; empty: the simulator's filled bench.
   std::filesystem::path reference;
+  /// suite: the recalibration's keypoint detector spec (feature_config.hpp), e.g. "fast+brief"; empty: the default.
+  std::string detector;
 };
 
 struct ExperimentOutput {

@@ -101,6 +101,8 @@ struct RecalibrationResult {
   CoarseSource coarse_source = CoarseSource::kIdentity;
   KeypointRegistrationStatus keypoint_status = KeypointRegistrationStatus::kTooFewKeypoints;
   int keypoint_inliers = 0;
+  /// Spec of the detector behind keypoint_status (the last one tried when none gave an estimate; empty: none ran).
+  std::string keypoint_detector;
   Eigen::Isometry3d T_reference_current_coarse = Eigen::Isometry3d::Identity();
 
   Eigen::Isometry3d T_reference_current = Eigen::Isometry3d::Identity();

@@ -20,8 +20,17 @@
 
 namespace recal {
 
+/// The coarse stage's first detector by default: FAST corners with recal's BRIEF, about half ORB's cost on a Kinect
+/// v2 frame and as reliable for bumps up to 20 cm / 10 degrees (docs/PIPELINE.md); single-scale and unsteered, so
+/// larger motions fall back to ORB (ReferenceOptions::fallback_detectors).
+KeypointRegistrationOptions default_coarse_keypoints();
+
 struct ReferenceOptions {
-  KeypointRegistrationOptions keypoints;  ///< detector, matching and RANSAC of the coarse stage
+  KeypointRegistrationOptions keypoints = default_coarse_keypoints();  ///< detector, matching and RANSAC
+  /// Detectors tried in order when the first (keypoints.features) gives no estimate, each with keypoints' other
+  /// settings; one equal to a detector before it is skipped. ORB's scale pyramid and orientation match the larger
+  /// motions and scale changes FAST + BRIEF cannot. Its cost is paid only when the detectors before it fail.
+  std::vector<FeatureConfig> fallback_detectors = {FeatureConfig{}};  // orb
   /// When the calibration names a keypoint_detector (chosen by `recal experiment select-detector`), it replaces
   /// keypoints.features (keeping its num_threads); false: keypoints.features as given.
   bool detector_from_calibration = true;
@@ -31,6 +40,14 @@ struct ReferenceOptions {
   /// bench edge is where most of the geometry is.
   double workspace_margin_m = 0.02;
   int num_threads = 1;
+};
+
+/// One detector of the coarse stage with the reference keypoints it found.
+struct ReferenceKeypoints {
+  std::shared_ptr<const KeypointRegistration> registration;  ///< detector, matching and RANSAC
+  std::shared_ptr<const KeypointFrame> whole_frame;          ///< lifted keypoints of the whole reference frame
+  /// The same, restricted to keypoints in the workspace (bench-moved mode); whole_frame without a workspace.
+  std::shared_ptr<const KeypointFrame> workspace;
 };
 
 class ReferenceModel {
@@ -53,12 +70,9 @@ class ReferenceModel {
   bool has_workspace() const { return calibration_.workspace_world.has_value(); }
   std::size_t workspace_pixels() const { return workspace_pixels_; }
 
-  bool has_keypoints() const { return keypoints_ != nullptr; }
-  /// Lifted keypoints of the whole reference frame.
-  const KeypointFrame& keypoints() const { return *keypoints_; }
-  /// The same, restricted to keypoints in the workspace (bench-moved mode).
-  const KeypointFrame& workspace_keypoints() const { return *workspace_keypoints_; }
-  const KeypointRegistration& keypoint_registration() const { return *keypoint_registration_; }
+  bool has_keypoints() const { return !keypoint_detectors_.empty(); }
+  /// The coarse stage's detectors in the order they are tried (empty without keypoints).
+  const std::vector<ReferenceKeypoints>& keypoint_detectors() const { return keypoint_detectors_; }
 
   /// Median depth [m] of the valid reference pixels (scene scale for noise thresholds).
   double median_depth_m() const { return median_depth_m_; }
@@ -80,9 +94,7 @@ class ReferenceModel {
   PointCloud workspace_cloud_;
   std::vector<std::uint8_t> workspace_mask_;
   std::size_t workspace_pixels_ = 0;
-  std::shared_ptr<const KeypointRegistration> keypoint_registration_;
-  std::shared_ptr<const KeypointFrame> keypoints_;
-  std::shared_ptr<const KeypointFrame> workspace_keypoints_;
+  std::vector<ReferenceKeypoints> keypoint_detectors_;
   double median_depth_m_ = 0;
   double measured_noise_scale_ = 0;
 };
