@@ -93,6 +93,28 @@ TEST(Recalibrator, ABareBenchSlidWhileTheRoomStayedIsNotTakenForAStaticCamera) {
   EXPECT_EQ(r.reason, RejectReason::kDegenerate) << r.explanation;
 }
 
+// A 29-degree turn with a 22 cm shift: FAST + BRIEF, the first detector, is neither steered nor multi-scale and
+// finds no consensus; ORB, the fallback, matches the turn and the pose is accepted. Without the fallback the
+// same frame gives no coarse estimate (never a wrong one).
+TEST(Recalibrator, ATurnBeyondTheFirstDetectorIsMatchedByTheFallback) {
+  const char* variant = "tx=-0.073,ty=0.18,tz=0.094,rx_deg=-1,ry_deg=1.9,rz_deg=29.2";
+  const auto s = make_pipeline_scenario("camera-bump", variant, 1);
+  const RecalibrationResult r = Recalibrator(*s.reference).recalibrate(s.current());
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_EQ(r.coarse_source, CoarseSource::kKeypoints);
+  EXPECT_EQ(parse_feature_config(r.keypoint_detector).detector, "orb");
+  EXPECT_LT(translation_error_m(r.T_reference_current, s.truth()), 0.001);
+  EXPECT_LT(rotation_error_deg(r.T_reference_current, s.truth()), 0.05);
+
+  ReferenceOptions first_only;
+  first_only.fallback_detectors.clear();
+  const auto alone = make_pipeline_scenario("camera-bump", variant, 1, first_only);
+  const RecalibrationResult without = Recalibrator(*alone.reference).recalibrate(alone.current());
+  EXPECT_EQ(parse_feature_config(without.keypoint_detector).detector, "fast");
+  EXPECT_NE(without.coarse_source, CoarseSource::kKeypoints);
+  EXPECT_FALSE(without.accepted) << without.explanation;
+}
+
 // A current sensor twice as noisy as the calibration's model: the frame's own measured noise widens the verdict's
 // yardstick, and the pose, accurate thanks to the averaging over tens of thousands of points, is accepted. With
 // the widening switched off (max_noise_scale 1) the same frame fails the residual and depth checks, as before.
