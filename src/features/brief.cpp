@@ -102,23 +102,40 @@ cv::Mat Brief::describe_smoothed(const cv::Mat& smoothed, std::vector<cv::KeyPoi
   cv::Mat descriptors(static_cast<int>(keypoints.size()), bytes, CV_8U, cv::Scalar(0));
   const int n = static_cast<int>(keypoints.size());
   const bool oriented = options_.oriented;
+  // An unsteered test reads two pixels at fixed offsets from the keypoint: in bytes of this image, two per bit.
+  const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(smoothed.step[0]);
+  std::vector<std::ptrdiff_t> offsets;
+  offsets.reserve(2 * pattern_.size());
+  for (const std::array<int, 4>& p : pattern_) {
+    offsets.push_back(p[1] * step + p[0]);
+    offsets.push_back(p[3] * step + p[2]);
+  }
 #pragma omp parallel for num_threads(options_.num_threads) schedule(static) if (options_.num_threads > 1)
   for (int k = 0; k < n; ++k) {
     const cv::KeyPoint& kp = keypoints[static_cast<std::size_t>(k)];
     const int u = static_cast<int>(std::lround(kp.pt.x)), v = static_cast<int>(std::lround(kp.pt.y));
     std::uint8_t* out = descriptors.ptr<std::uint8_t>(k);
     const bool steer = oriented && kp.angle >= 0;
-    const double theta = steer ? deg_to_rad(kp.angle) : 0.0;
+    if (!steer) {
+      // eq. (1), eight tests per byte, bit i of the descriptor from test i.
+      const std::uint8_t* centre = smoothed.ptr<std::uint8_t>(v) + u;
+      const std::ptrdiff_t* o = offsets.data();
+      for (int byte = 0; byte < bytes; ++byte, o += 16) {
+        unsigned value = 0;
+        for (int b = 0; b < 8; ++b) value |= static_cast<unsigned>(centre[o[2 * b]] < centre[o[2 * b + 1]]) << b;
+        out[byte] = static_cast<std::uint8_t>(value);
+      }
+      continue;
+    }
+    const double theta = deg_to_rad(kp.angle);
     const double co = std::cos(theta), si = std::sin(theta);
     for (int i = 0; i < options_.bits; ++i) {
+      // The pattern turned by the keypoint's angle (steered BRIEF, Rublee et al. 2011 sec. 4.1), rounded to pixels.
       const std::array<int, 4>& p = pattern_[static_cast<std::size_t>(i)];
-      int x1 = p[0], y1 = p[1], x2 = p[2], y2 = p[3];
-      if (steer) {
-        x1 = static_cast<int>(std::lround(co * p[0] - si * p[1]));
-        y1 = static_cast<int>(std::lround(si * p[0] + co * p[1]));
-        x2 = static_cast<int>(std::lround(co * p[2] - si * p[3]));
-        y2 = static_cast<int>(std::lround(si * p[2] + co * p[3]));
-      }
+      const int x1 = static_cast<int>(std::lround(co * p[0] - si * p[1]));
+      const int y1 = static_cast<int>(std::lround(si * p[0] + co * p[1]));
+      const int x2 = static_cast<int>(std::lround(co * p[2] - si * p[3]));
+      const int y2 = static_cast<int>(std::lround(si * p[2] + co * p[3]));
       // eq. (1): tau(p; x, y) = 1 if p(x) < p(y)
       const bool bit = smoothed.at<std::uint8_t>(v + y1, u + x1) < smoothed.at<std::uint8_t>(v + y2, u + x2);
       out[i >> 3] = static_cast<std::uint8_t>(out[i >> 3] | (static_cast<unsigned>(bit) << (i & 7)));
