@@ -3,6 +3,8 @@
 // per-frame check. Target (issue: the main job): <= 10 ms median single thread; monitor <= 0.5 ms per frame.
 #include <benchmark/benchmark.h>
 
+#include <opencv2/core/utility.hpp>
+
 #include <map>
 #include <memory>
 #include <string>
@@ -39,6 +41,8 @@ void recalibrate(benchmark::State& state, const char* name, const char* variant,
   const Fixture& f = fixture(name, variant);
   RecalibrationOptions options;
   options.num_threads = static_cast<int>(state.range(0));
+  // OpenCV's own pool (CLAHE, blurs) gets the same number of threads, so "1" is one thread throughout.
+  cv::setNumThreads(options.num_threads);
   options.use_keypoints = keypoints;
   const Recalibrator recalibrator(*f.reference, options);
   RecalibrationResult r;

@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 
 scripts/deps.sh libpcl-dev libopen3d-dev
 build_dir=build-peers
-if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
+if [[ ! -f "$build_dir/CMakeCache.txt" || ! -f "$build_dir/Makefile" ]]; then  # none yet, or a configure failed
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DRECAL_BUILD_PEERS=ON -DRECAL_BUILD_TESTS=OFF >/dev/null
 fi
 cmake --build "$build_dir" --target recal-peers -j "${RECAL_JOBS:-$(nproc)}"

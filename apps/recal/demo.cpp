@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <opencv2/core/utility.hpp>
 #include <sstream>
 
 #include "commands.hpp"
@@ -64,6 +65,7 @@ int run_demo(const DemoOptions& o) {
   // 2. What recal keeps from calibration time.
   std::vector<Frame> reference_frames;
   for (const auto& f : scenario.reference.frames) reference_frames.push_back(f.frame);
+  cv::setNumThreads(o.threads);  // OpenCV's pool (tone map, blurs) within --threads as well
   ReferenceOptions reference_options;
   reference_options.num_threads = o.threads;
   const ReferenceModel reference(calibration, reference_frames, reference_options);

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <opencv2/core/utility.hpp>
 
 #include "commands.hpp"
 #include "recal/core/error.hpp"
@@ -101,6 +102,7 @@ int run_experiment_command(const ExperimentCliOptions& o) {
     }
     names.push_back(o.name);
   }
+  cv::setNumThreads(1);  // each case on one thread, OpenCV's calls included; --threads runs cases side by side
   for (const std::string& name : names) {
     auto printer = std::make_shared<ProgressPrinter>();
     experiments::ExperimentOptions options;

@@ -1,6 +1,7 @@
 #include "pipeline_options.hpp"
 
 #include <chrono>
+#include <opencv2/core/utility.hpp>
 #include <fstream>
 #include <sstream>
 
@@ -76,6 +77,8 @@ PreparedReference prepare_reference(const PipelineOptions& o) {
         calibration ? o.calibration : (prepared.recording->directory() / "calibration.json").string();
     throw Error(file, "--mode bench-moved needs the workspace box of the bench (workspace_world)");
   }
+  // --threads bounds OpenCV's own pool too (the tone map's CLAHE, blurs), not only recal's threads.
+  cv::setNumThreads(o.threads);
   ReferenceOptions options;
   options.num_threads = o.threads;
   options.prepare_keypoints = !o.no_keypoints && o.init.empty();

@@ -48,6 +48,9 @@ TEST(CliRecalibrate, AcceptsABumpAndWritesTheCalibrationWithHistory) {
   }
   EXPECT_NEAR(j["translation_change_m"].get<double>(), 0.10, 0.002);
   EXPECT_LT(j["ground_truth"]["translation_error_m"].get<double>(), 0.001);
+  // The coarse estimate says which detector gave it: the first of the cascade for a 10 cm bump.
+  EXPECT_EQ(j["coarse"]["source"], "keypoints");
+  EXPECT_EQ(j["coarse"]["keypoint_detector"].get<std::string>().rfind("fast+brief", 0), 0u) << j["coarse"];
   // The store wrote the new pose and kept the old calibration.
   const Calibration written = read_calibration(out / "calibration.json");
   EXPECT_LT(translation_distance_m(written.T_world_camera, pose_from_json(j["T_world_camera"], "output")), 1e-9);
