@@ -144,7 +144,8 @@ Command add_experiment_command(CLI::App& parent) {
       ->check(CLI::Range(1, 256));
   command.app->add_option("--seed", options->seed, "Seed of every random choice (RANSAC)");
   command.app->add_option("--detector", options->detector,
-                          "suite: the recalibration's keypoint detector spec, e.g. 'fast+brief' (default: orb)");
+                          "suite: the recalibration's first keypoint detector, e.g. 'orb' or 'akaze:max=800' (default: fast+brief; "
+                          "ORB stays the fallback)");
   command.run = [options] { return run_experiment_command(*options); };
   return command;
 }

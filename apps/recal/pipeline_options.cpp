@@ -59,8 +59,8 @@ void add_pipeline_options(CLI::App& app, PipelineOptions& o) {
   app.add_option("--method", o.method, "Dense registration method")
       ->check(CLI::IsMember({"icp", "nicp", "gicp", "ndt", "symmetric"}));
   app.add_option("--detector", o.detector,
-                 "IR keypoint detector of the coarse stage, e.g. orb, surf, akaze:max_features=800 (default: the "
-                 "calibration's keypoint_detector, else orb)");
+                 "IR keypoint detector of the coarse stage, e.g. orb, surf, akaze:max=800 (default: the calibration's "
+                 "keypoint_detector, else fast+brief); ORB follows as the fallback when it gives no estimate");
   app.add_flag("--no-keypoints", o.no_keypoints, "Skip the keypoint stage (small motions, or --gravity)");
   app.add_option("--threads", o.threads, "Threads")->check(CLI::Range(1, 256));
 }

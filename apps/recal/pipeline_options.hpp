@@ -19,7 +19,7 @@ struct PipelineOptions {
   std::string gravity;      ///< "ax,ay,az"
   std::string mode = "auto";
   std::string method = "nicp";
-  std::string detector;     ///< empty: the calibration's keypoint_detector, else orb
+  std::string detector;     ///< empty: the calibration's keypoint_detector, else fast+brief (then orb)
   bool no_keypoints = false;
   int threads = 1;
 };

@@ -79,6 +79,27 @@ double wall_ms_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The Recalibrator's defaults, but for a first detector asked for (--detector).
+ReferenceOptions reference_options_of(const ExperimentOptions& options) {
+  ReferenceOptions reference;
+  if (!options.detector.empty()) reference.keypoints.features = parse_feature_config(options.detector);
+  return reference;
+}
+
+// "fast+brief, then orb": the coarse stage's detectors in the order they are tried (a repeated one is skipped).
+std::string detectors_text(const ExperimentOptions& options) {
+  const ReferenceOptions reference = reference_options_of(options);
+  auto name = [](const FeatureConfig& f) {
+    const std::string descriptor = f.effective_descriptor();
+    return descriptor == f.detector ? f.detector : f.detector + "+" + descriptor;
+  };
+  std::string text = name(reference.keypoints.features);
+  for (const FeatureConfig& fallback : reference.fallback_detectors) {
+    if (fallback.spec() != reference.keypoints.features.spec()) text += ", then " + name(fallback);
+  }
+  return text;
+}
+
 SuiteRow run_one(const SuiteScenario& s, const ReferenceOptions& reference_options) {
   SuiteRow row;
   row.scenario = s;
@@ -204,7 +225,8 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows, const ExperimentOp
   md += std::to_string(rows.size()) + " scenarios (seed " + std::to_string(options.seed) +
         (options.quick ? ", quick" : "") + "), each: simulate the reference and the current recording (one frame " +
         "each), build the reference model, recalibrate the current frame (Recalibrator defaults: auto mode, IR "
-        "keypoints (" + (options.detector.empty() ? FeatureConfig{}.detector : options.detector) + "), NICP, one thread). Noise xK: the current recording's depth noise K times the simulated Kinect "
+        "keypoints: " + detectors_text(options) + ", NICP, one thread). Noise xK: the current recording's depth "
+        "noise K times the simulated Kinect "
         "v2's; \"in the calibration\": the calibration's depth_noise model scaled by K too, \"calibration x1\": "
         "left at the default. Success: accepted and within " + mm_text(kSuiteMaxTranslationErrorM, 0) +
         " mm and " + fixed_text(kSuiteMaxRotationErrorDeg, 2) + " deg of the truth. " +
@@ -318,14 +340,14 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows, const ExperimentOp
 }  // namespace
 
 ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesystem::path& directory) {
-  ReferenceOptions reference_options;  // the Recalibrator's defaults, but for a detector asked for
-  if (!options.detector.empty()) reference_options.keypoints.features = parse_feature_config(options.detector);
+  const ReferenceOptions reference_options = reference_options_of(options);
   const std::vector<SuiteScenario> scenarios = suite_scenarios(options.seed, options.quick);
   ProgressTracker progress(options.progress, "suite", scenarios.size());
   progress.start_stage("simulate, reference model, recalibrate");
   std::vector<SuiteRow> rows(scenarios.size());
   const auto start = std::chrono::steady_clock::now();
-  run_cases(scenarios.size(), options.num_threads, progress, [&](std::size_t i) { rows[i] = run_one(scenarios[i], reference_options); });
+  run_cases(scenarios.size(), options.num_threads, progress,
+            [&](std::size_t i) { rows[i] = run_one(scenarios[i], reference_options); });
   const double wall_s = wall_ms_since(start) / 1e3;
 
   ExperimentOutput output;
