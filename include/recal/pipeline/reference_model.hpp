@@ -20,9 +20,9 @@
 
 namespace recal {
 
-/// The coarse stage's first detector by default: FAST corners with recal's BRIEF, about half ORB's cost on a Kinect
-/// v2 frame and as reliable for bumps up to 20 cm / 10 degrees (docs/PIPELINE.md); single-scale and unsteered, so
-/// larger motions fall back to ORB (ReferenceOptions::fallback_detectors).
+/// The coarse stage's first detector by default: FAST corners with recal's BRIEF, about half ORB's cost on the
+/// simulated Kinect v2 frame and more often right for bumps up to 20 cm / 10 degrees (docs/RESULTS.md, suite);
+/// single-scale and unsteered, so larger motions fall back to ORB (ReferenceOptions::fallback_detectors).
 KeypointRegistrationOptions default_coarse_keypoints();
 
 struct ReferenceOptions {
