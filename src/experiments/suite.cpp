@@ -86,16 +86,12 @@ ReferenceOptions reference_options_of(const ExperimentOptions& options) {
   return reference;
 }
 
-// "fast+brief, then orb": the coarse stage's detectors in the order they are tried (a repeated one is skipped).
+// "fast+brief, then orb": the coarse stage's detectors in the order they are tried.
 std::string detectors_text(const ExperimentOptions& options) {
-  const ReferenceOptions reference = reference_options_of(options);
-  auto name = [](const FeatureConfig& f) {
+  std::string text;
+  for (const FeatureConfig& f : coarse_detectors(reference_options_of(options))) {
     const std::string descriptor = f.effective_descriptor();
-    return descriptor == f.detector ? f.detector : f.detector + "+" + descriptor;
-  };
-  std::string text = name(reference.keypoints.features);
-  for (const FeatureConfig& fallback : reference.fallback_detectors) {
-    if (fallback.spec() != reference.keypoints.features.spec()) text += ", then " + name(fallback);
+    text += (text.empty() ? "" : ", then ") + (descriptor == f.detector ? f.detector : f.detector + "+" + descriptor);
   }
   return text;
 }

@@ -45,6 +45,17 @@ KeypointRegistrationOptions default_coarse_keypoints() {
   return options;
 }
 
+std::vector<FeatureConfig> coarse_detectors(const ReferenceOptions& options) {
+  std::vector<FeatureConfig> detectors = {options.keypoints.features};
+  for (FeatureConfig fallback : options.fallback_detectors) {
+    fallback.num_threads = options.keypoints.features.num_threads;
+    const bool repeated = std::any_of(detectors.begin(), detectors.end(),
+                                      [&](const FeatureConfig& d) { return d.spec() == fallback.spec(); });
+    if (!repeated) detectors.push_back(fallback);
+  }
+  return detectors;
+}
+
 DepthImage median_depth(const std::vector<Frame>& frames, const Calibration& calibration) {
   if (frames.empty()) throw Error("reference: no frames given", ErrorKind::kUsage);
   const int w = calibration.camera.width, h = calibration.camera.height;
@@ -119,19 +130,14 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
   }
 
   if (options.prepare_keypoints && first.ir.has_value() + first.color.has_value() > 0) {
-    KeypointRegistrationOptions keypoint_options = options.keypoints;
+    ReferenceOptions used = options;
     if (options.detector_from_calibration && calibration_.keypoint_detector) {
-      const int threads = keypoint_options.features.num_threads;
-      keypoint_options.features = parse_feature_config(*calibration_.keypoint_detector);
-      keypoint_options.features.num_threads = threads;
+      const int threads = used.keypoints.features.num_threads;
+      used.keypoints.features = parse_feature_config(*calibration_.keypoint_detector);
+      used.keypoints.features.num_threads = threads;
     }
-    std::vector<FeatureConfig> detectors = {keypoint_options.features};
-    for (FeatureConfig fallback : options.fallback_detectors) {
-      fallback.num_threads = keypoint_options.features.num_threads;
-      const bool repeated = std::any_of(detectors.begin(), detectors.end(),
-                                        [&](const FeatureConfig& d) { return d.spec() == fallback.spec(); });
-      if (!repeated) detectors.push_back(fallback);
-    }
+    KeypointRegistrationOptions keypoint_options = used.keypoints;
+    const std::vector<FeatureConfig> detectors = coarse_detectors(used);
     Frame keypoint_frame = first;
     keypoint_frame.depth = depth_;
     for (const FeatureConfig& detector : detectors) {

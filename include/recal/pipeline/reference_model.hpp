@@ -42,6 +42,10 @@ struct ReferenceOptions {
   int num_threads = 1;
 };
 
+/// The coarse stage's detectors in the order they are tried: keypoints.features, then the fallbacks that do not
+/// repeat an earlier one (each with keypoints.features' num_threads).
+std::vector<FeatureConfig> coarse_detectors(const ReferenceOptions& options);
+
 /// One detector of the coarse stage with the reference keypoints it found.
 struct ReferenceKeypoints {
   std::shared_ptr<const KeypointRegistration> registration;  ///< detector, matching and RANSAC
