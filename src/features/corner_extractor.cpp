@@ -53,12 +53,12 @@ class CornerExtractor final : public FeatureExtractor {
 
   DescriptorKind descriptor_kind() const override { return DescriptorKind::kBinary; }
 
-  Features extract(const cv::Mat& gray8, const cv::Mat& mask) const override {
+  Features extract(const cv::Mat& gray8, const cv::Mat& mask, const DetectionHint& hint) const override {
     check_input(gray8, mask);
     Features features;
     features.kind = DescriptorKind::kBinary;
     Stopwatch watch;
-    features.keypoints = detect(gray8, mask);
+    features.keypoints = detect(gray8, mask, hint);
     features.timings.detect_ms = watch.lap_ms();
     if (use_brief_) {
       if (brief_.options().oriented) assign_intensity_centroid_orientation(gray8, features.keypoints, border_ / 2);
@@ -77,7 +77,7 @@ class CornerExtractor final : public FeatureExtractor {
 
  private:
   // Corners at least border_ from the image edge (so the descriptor keeps them all), strongest first.
-  std::vector<cv::KeyPoint> detect(const cv::Mat& gray8, const cv::Mat& mask) const {
+  std::vector<cv::KeyPoint> detect(const cv::Mat& gray8, const cv::Mat& mask, const DetectionHint& hint) const {
     std::vector<cv::KeyPoint> keypoints;
     const cv::Rect inner(border_, border_, gray8.cols - 2 * border_, gray8.rows - 2 * border_);
     if (inner.width <= 0 || inner.height <= 0) return keypoints;
@@ -99,15 +99,31 @@ class CornerExtractor final : public FeatureExtractor {
       }
       return keypoints;  // goodFeaturesToTrack returns the strongest first, already limited
     }
-    const cv::Ptr<cv::FastFeatureDetector> fast =
-        cv::FastFeatureDetector::create(settings_.fast_threshold, settings_.nms, settings_.fast_type);
-    fast->detect(gray8, keypoints, mask);
-    cv::KeyPointsFilter::runByImageBorder(keypoints, gray8.size(), border_);
+    // FAST's response is the largest threshold at which the pixel is still a corner, and a corner found at a higher
+    // threshold survives non-maximum suppression exactly when it does at the lower one (a neighbour that could
+    // suppress it responds more strongly, so it is found too): a pass at threshold t finds precisely the corners
+    // of response >= t. FAST's time grows with the corners it finds (simulated IR frame: 0.7 ms at 20, 0.3 ms at
+    // 50), so when a frame of the same scene kept its strongest down to response r, a pass at half of r comes
+    // first; it gives the full pass's strongest max_features whenever it finds that many.
+    const int hinted = static_cast<int>(0.5f * hint.weakest_kept_response);
+    if (settings_.nms && config_.max_features > 0 && hinted > settings_.fast_threshold) {
+      keypoints = fast_corners(gray8, mask, hinted);
+      if (keypoints.size() < static_cast<std::size_t>(config_.max_features)) keypoints.clear();
+    }
+    if (keypoints.empty()) keypoints = fast_corners(gray8, mask, settings_.fast_threshold);
     const std::vector<int> order = strongest_indices(keypoints, config_.max_features);
     std::vector<cv::KeyPoint> kept;
     kept.reserve(order.size());
     for (int i : order) kept.push_back(keypoints[static_cast<std::size_t>(i)]);
     return kept;
+  }
+
+  // FAST corners at `threshold`, at least border_ from the image edge.
+  std::vector<cv::KeyPoint> fast_corners(const cv::Mat& gray8, const cv::Mat& mask, int threshold) const {
+    std::vector<cv::KeyPoint> keypoints;
+    cv::FastFeatureDetector::create(threshold, settings_.nms, settings_.fast_type)->detect(gray8, keypoints, mask);
+    cv::KeyPointsFilter::runByImageBorder(keypoints, gray8.size(), border_);
+    return keypoints;
   }
 
   CornerSettings settings_;

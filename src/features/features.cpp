@@ -37,11 +37,13 @@ std::vector<int> strongest_indices(const std::vector<cv::KeyPoint>& keypoints, i
     return a < b;
   };
   if (max_count > 0 && static_cast<std::size_t>(max_count) < order.size()) {
-    std::partial_sort(order.begin(), order.begin() + max_count, order.end(), stronger);
+    // `stronger` is a strict total order (the index breaks every tie), so selecting the max_count strongest in
+    // linear time and sorting only those gives the same list as a partial sort; FAST finds thousands of corners
+    // on an IR frame, of which the first 1000 are kept.
+    std::nth_element(order.begin(), order.begin() + max_count, order.end(), stronger);
     order.resize(static_cast<std::size_t>(max_count));
-  } else {
-    std::sort(order.begin(), order.end(), stronger);
   }
+  std::sort(order.begin(), order.end(), stronger);
   return order;
 }
 

@@ -130,19 +130,26 @@ KeypointFrame KeypointRegistration::prepare(const Frame& frame, const Calibratio
 
 KeypointFrame KeypointRegistration::prepare(const Frame& frame, const Calibration& calibration,
                                             const KeypointFrame& same_camera) const {
-  return prepare_with(frame, calibration, same_camera.lifter);
+  return prepare_with(frame, calibration, &same_camera);
 }
 
 KeypointFrame KeypointRegistration::prepare_with(const Frame& frame, const Calibration& calibration,
-                                                 const std::shared_ptr<const KeypointLifter>& lifter_hint) const {
+                                                 const KeypointFrame* earlier) const {
   check_sizes(frame, calibration);
   KeypointFrame out;
   out.calibration = calibration;
   double tone_map_ms = 0;
   out.image8 = image_of(frame, calibration, tone_map_ms);
-  const Features all = extractor_->extract(out.image8);
+  const Features all = extractor_->extract(out.image8, cv::Mat(), earlier ? earlier->detection_hint : DetectionHint{});
   out.detected = static_cast<int>(all.size());
-  out.lifter = lifter_for(calibration, lifter_hint);
+  const int kept = options_.features.max_features;
+  if (kept > 0 && out.detected >= kept) {
+    out.detection_hint.weakest_kept_response =
+        std::min_element(all.keypoints.begin(), all.keypoints.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+          return a.response < b.response;
+        })->response;
+  }
+  out.lifter = lifter_for(calibration, earlier ? earlier->lifter : nullptr);
   out.lift_report = out.lifter->lift(frame.depth, all.keypoints);
   out.features = all.subset(out.lift_report.source_index);
   for (std::size_t i = 0; i < all.keypoints.size(); ++i) {
@@ -199,7 +206,7 @@ KeypointRegistrationResult KeypointRegistration::estimate(const KeypointFrame& r
                                                           const Calibration& current_calibration) const {
   if (options_.source == CorrespondenceSource::kDescriptorMatches) {
     detail::Stopwatch watch;
-    const KeypointFrame prepared = prepare_with(current, current_calibration, reference.lifter);
+    const KeypointFrame prepared = prepare_with(current, current_calibration, &reference);
     KeypointRegistrationResult result = match_prepared(reference, prepared);
     result.timings.total_ms = watch.lap_ms();
     return result;

@@ -26,7 +26,7 @@ class OpenCvExtractor final : public FeatureExtractor {
 
   DescriptorKind descriptor_kind() const override { return kind_; }
 
-  Features extract(const cv::Mat& gray8, const cv::Mat& mask) const override {
+  Features extract(const cv::Mat& gray8, const cv::Mat& mask, const DetectionHint&) const override {
     check_input(gray8, mask);
     Features features;
     features.kind = kind_;

@@ -12,7 +12,7 @@ class SurfExtractor final : public FeatureExtractor {
 
   DescriptorKind descriptor_kind() const override { return DescriptorKind::kFloat; }
 
-  Features extract(const cv::Mat& gray8, const cv::Mat& mask) const override {
+  Features extract(const cv::Mat& gray8, const cv::Mat& mask, const DetectionHint&) const override {
     check_input(gray8, mask);
     Features features;
     features.kind = DescriptorKind::kFloat;

@@ -59,6 +59,46 @@ TEST(FeatureExtractor, MaxFeaturesKeepsTheStrongest) {
   }
 }
 
+// A hint changes when FAST's corners are found, never which: on a noisier view of each real image (a later frame
+// of the same scene) the keypoints and descriptors are the same with the hint of the first view, without a hint,
+// and with a hint too strong for its first pass to find enough corners.
+TEST(FeatureExtractor, FastFindsTheSameKeypointsWithADetectionHint) {
+  const std::vector<cv::Mat> images = testing::real_test_images();
+  if (images.empty()) GTEST_SKIP() << "no shared images";
+  int first_pass_enough = 0;  // cases where the hinted pass alone found max_features corners
+  for (const std::string spec : {"fast+brief", "fast+orb", "fast+brief:max=300"}) {
+    const auto extractor = make_feature_extractor(spec);
+    const int max_features = extractor->config().max_features;
+    const auto unlimited = make_feature_extractor(spec + (max_features == 300 ? ",max=0" : ":max=0"));
+    for (std::size_t k = 0; k < images.size(); ++k) {
+      SCOPED_TRACE(spec + " image " + std::to_string(k));
+      const Features seen = extractor->extract(images[k]);  // any hint must do, even from fewer than max_features
+      ASSERT_FALSE(seen.empty());
+      float weakest = seen.keypoints.front().response;
+      for (const cv::KeyPoint& p : seen.keypoints) weakest = std::min(weakest, p.response);
+      const cv::Mat later = testing::add_noise(images[k], 4.0, 7 + k);
+      const Features plain = extractor->extract(later);
+      for (const float hint : {weakest, 10 * weakest}) {
+        const Features hinted = extractor->extract(later, cv::Mat(), DetectionHint{hint});
+        ASSERT_EQ(hinted.size(), plain.size());
+        for (std::size_t i = 0; i < plain.size(); ++i) {
+          ASSERT_EQ(hinted.keypoints[i].pt, plain.keypoints[i].pt) << i;
+          ASSERT_EQ(hinted.keypoints[i].response, plain.keypoints[i].response) << i;
+          ASSERT_EQ(hinted.keypoints[i].angle, plain.keypoints[i].angle) << i;
+        }
+        EXPECT_EQ(cv::norm(hinted.descriptors, plain.descriptors, cv::NORM_HAMMING), 0.0);
+      }
+      // The first pass runs at half the hint; it was enough when that many corners respond at least as strongly.
+      int strong = 0;
+      for (const cv::KeyPoint& p : unlimited->extract(later).keypoints) {
+        strong += p.response >= static_cast<float>(static_cast<int>(0.5f * weakest));
+      }
+      first_pass_enough += strong >= max_features;
+    }
+  }
+  EXPECT_GT(first_pass_enough, 0);  // the hinted pass itself is under test, not only the fall-back
+}
+
 TEST(FeatureExtractor, MaskRestrictsDetection) {
   const cv::Mat image = first_real_image();
   if (image.empty()) GTEST_SKIP() << "no shared images";

@@ -20,6 +20,14 @@
 
 namespace recal {
 
+/// What a frame of the same scene, already seen, tells the detector about this one. A detector that keeps the
+/// max_features strongest keypoints may look for strong ones first and look again only when too few are found;
+/// the keypoints are exactly those found without the hint, only found sooner.
+struct DetectionHint {
+  /// The response of the weakest of the max_features keypoints kept in that frame; 0: no hint.
+  float weakest_kept_response = 0;
+};
+
 class FeatureExtractor {
  public:
   virtual ~FeatureExtractor() = default;
@@ -27,8 +35,10 @@ class FeatureExtractor {
   /// Detects keypoints in `gray8` (CV_8UC1) where `mask` (CV_8UC1, same size; empty: everywhere) is non-zero, keeps
   /// the config's max_features strongest, and describes them. Keypoints the descriptor cannot describe (too close
   /// to the border for its patch) are dropped, so keypoints and descriptor rows always correspond.
+  /// `hint` changes the time, never the keypoints (FAST uses it; the other detectors ignore it).
   /// Throws recal::Error (kBadInput) for an empty image or a wrong type or mask size.
-  virtual Features extract(const cv::Mat& gray8, const cv::Mat& mask = cv::Mat()) const = 0;
+  virtual Features extract(const cv::Mat& gray8, const cv::Mat& mask = cv::Mat(),
+                           const DetectionHint& hint = {}) const = 0;
 
   /// Tone-maps a CV_16UC1 IR image, then extract(); timings.tone_map_ms is filled.
   Features extract_ir(const cv::Mat& ir16, const cv::Mat& mask = cv::Mat()) const;

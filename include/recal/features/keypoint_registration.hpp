@@ -31,6 +31,7 @@
 #include "recal/core/calibration.hpp"
 #include "recal/core/frame.hpp"
 #include "recal/features/feature_config.hpp"
+#include "recal/features/feature_extractor.hpp"
 #include "recal/features/features.hpp"
 #include "recal/features/flow.hpp"
 #include "recal/features/lifting.hpp"
@@ -38,8 +39,6 @@
 #include "recal/registration/ransac.hpp"
 
 namespace recal {
-
-class FeatureExtractor;
 
 enum class CorrespondenceSource {
   kDescriptorMatches,  ///< detect in both frames, match descriptors
@@ -87,6 +86,8 @@ struct KeypointFrame {
   Features features;                    ///< the lifted keypoints and their descriptors, row i <-> points[i]
   std::vector<Eigen::Vector3d> points;  ///< camera frame [m]
   int detected = 0;                     ///< keypoints before lifting
+  /// What these keypoints tell the detector about a later frame of the same scene (feature_extractor.hpp).
+  DetectionHint detection_hint;
   LiftedKeypoints lift_report;          ///< per detected keypoint: lifted or why not
   std::vector<cv::KeyPoint> unlifted;   ///< the detected keypoints that could not be lifted
   FeatureTimings timings;
@@ -152,7 +153,8 @@ class KeypointRegistration {
   /// chosen image or its sizes disagree with the calibration.
   KeypointFrame prepare(const Frame& frame, const Calibration& calibration) const;
   /// The same for a frame of the camera `same_camera` was prepared for: reuses its lifter (ray table) when the
-  /// calibrations' camera and depth model agree, so that a current frame costs detection and lifting only.
+  /// calibrations' camera and depth model agree, so that a current frame costs detection and lifting only, and
+  /// gives the detector same_camera's detection_hint (the same keypoints, found sooner where the scene is alike).
   KeypointFrame prepare(const Frame& frame, const Calibration& calibration, const KeypointFrame& same_camera) const;
 
   /// T_reference_current from a prepared reference and a current frame.
@@ -166,9 +168,9 @@ class KeypointRegistration {
 
  private:
   cv::Mat image_of(const Frame& frame, const Calibration& calibration, double& tone_map_ms) const;
-  /// `lifter_hint`: used when it was built for an equivalent calibration, else a new one is built.
-  KeypointFrame prepare_with(const Frame& frame, const Calibration& calibration,
-                             const std::shared_ptr<const KeypointLifter>& lifter_hint) const;
+  /// `earlier` (may be null): a frame of the same camera prepared before; its lifter is used when it was built for
+  /// an equivalent calibration (else a new one is built), and its detection hint.
+  KeypointFrame prepare_with(const Frame& frame, const Calibration& calibration, const KeypointFrame* earlier) const;
   std::shared_ptr<const KeypointLifter> lifter_for(const Calibration& calibration,
                                                    const std::shared_ptr<const KeypointLifter>& hint) const;
   KeypointRegistrationResult match_prepared(const KeypointFrame& reference, const KeypointFrame& current) const;
