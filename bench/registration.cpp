@@ -28,16 +28,23 @@ struct FramePair {
   Eigen::Isometry3d truth;
 };
 
-// A full Kinect v2 sized pair (217k pixels), 1 mm depth noise, the second view moved by 1.5 cm and 1.5 degrees.
+// A full Kinect v2 sized pair (217k pixels), 1 mm depth noise, the second view moved by 1.5 cm and 1.5 degrees:
+// through an ideal pinhole, or (distorted) through the Kinect v2's Brown-Conrady lens model as a real frame pair is.
+FramePair render_pair(bool distorted) {
+  FramePair f;
+  f.K = testing::pinhole_camera(1);
+  if (distorted) f.K.distortion = Intrinsics::kinect_v2().distortion;
+  f.truth = make_pose_rpy(deg_to_rad(1.0), deg_to_rad(-0.8), deg_to_rad(1.5), Eigen::Vector3d(0.015, -0.01, 0.01));
+  f.target = testing::render(testing::work_cell_scene(), f.K, testing::bench_camera(), 0.001, 1);
+  f.source = testing::render(testing::work_cell_scene(), f.K, testing::bench_camera() * f.truth, 0.001, 2);
+  return f;
+}
 const FramePair& frame_pair() {
-  static const FramePair pair = [] {
-    FramePair f;
-    f.K = testing::pinhole_camera(1);
-    f.truth = make_pose_rpy(deg_to_rad(1.0), deg_to_rad(-0.8), deg_to_rad(1.5), Eigen::Vector3d(0.015, -0.01, 0.01));
-    f.target = testing::render(testing::work_cell_scene(), f.K, testing::bench_camera(), 0.001, 1);
-    f.source = testing::render(testing::work_cell_scene(), f.K, testing::bench_camera() * f.truth, 0.001, 2);
-    return f;
-  }();
+  static const FramePair pair = render_pair(false);
+  return pair;
+}
+const FramePair& distorted_frame_pair() {
+  static const FramePair pair = render_pair(true);
   return pair;
 }
 
@@ -69,21 +76,16 @@ void time_iterations(benchmark::State& state, const RegistrationProblem& problem
 }
 
 void BM_ProjectivePointToPlane(benchmark::State& state) {
-  const FramePair& f = frame_pair();
+  const FramePair& f = state.range(1) != 0 ? distorted_frame_pair() : frame_pair();
   const PointToPlaneModel model;
   ProblemAttributes attributes = model.attributes();
   attributes.target_grid = true;
   const RegistrationProblem problem(f.source, f.target, attributes);
   ProjectiveAssociationOptions options;
   options.intrinsics = f.K;
-  if (state.range(1) != 0) {
-    // The Kinect v2's Brown-Conrady coefficients on the same frames: the cost of projecting through distortion
-    // (the pairs shift a little, the work is that of a real Kinect v2 frame pair).
-    options.intrinsics.distortion = Intrinsics::kinect_v2().distortion;
-  }
   options.max_distance_m = 0.05;
   const ProjectiveAssociator associator(problem, options);
-  time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));
+  time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));  // same truth for both pairs
 }
 BENCHMARK(BM_ProjectivePointToPlane)->ArgNames({"threads", "distorted"})->Args({1, 0})->Args({1, 1})
     ->Unit(benchmark::kMillisecond);

@@ -85,53 +85,73 @@ WordMajorBits pack_word_major(const PackedBits& rows) {
 // GCC 12's AVX-512 min/max intrinsics start from _mm512_undefined_epi32() and warn about it (GCC bug 105593).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// One query row against every train row, eight train rows per step (XOR with the broadcast query word, VPOPCNTQ,
-// add): the distances, the query's best and second-best train row, and the train rows' best query (strictly
-// smaller distance wins, so with ascending queries ties keep the lower query index, as in the portable loop).
-// Per lane it keeps the two smallest distances and the first index of the smallest; the lanes are merged at the end.
-__attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_avx512(const std::uint64_t* q,
-                                                                      const WordMajorBits& train, int query,
-                                                                      NearestTwo& forward,
+// kQueries query rows first, first + 1, ... against every train row, eight train rows per step (XOR with the
+// broadcast query word, VPOPCNTQ, add): each query's best and second-best train row, and the train rows' best
+// query. Each train word is loaded once for all the queries, and the queries' distances are merged lane by lane
+// before the one compare with the stored best (strictly smaller wins, and the lower query comes first on a tie, so
+// ties keep the lower query index as in the portable loop). Per lane and query it keeps the two smallest distances
+// and the first index of the smallest; the lanes are merged at the end.
+template <int kQueries>
+__attribute__((target("avx512f,avx512vpopcntdq"))) void nearest_avx512(const PackedBits& queries, int first,
+                                                                      const WordMajorBits& train, NearestTwo* forward,
                                                                       std::int64_t* backward_distance,
                                                                       std::int64_t* backward_query) {
   const __m512i infinite = _mm512_set1_epi64(std::numeric_limits<std::int64_t>::max());
   const __m512i lane = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
-  const __m512i query_index = _mm512_set1_epi64(query);
-  __m512i best = infinite, second = infinite, best_index = _mm512_set1_epi64(-1);
+  __m512i best[kQueries], second[kQueries], best_index[kQueries];
+  const std::uint64_t* q[kQueries];
+  for (int j = 0; j < kQueries; ++j) {
+    best[j] = second[j] = infinite;
+    best_index[j] = _mm512_set1_epi64(-1);
+    q[j] = queries.row(first + j);
+  }
   for (int t = 0; t < train.padded_rows; t += 8) {
-    __m512i d = _mm512_setzero_si512();
+    __m512i d[kQueries];
+    for (int j = 0; j < kQueries; ++j) d[j] = _mm512_setzero_si512();
     for (int k = 0; k < train.words_per_row; ++k) {
       const __m512i w = _mm512_loadu_si512(train.word(k) + t);
-      const __m512i x = _mm512_xor_si512(w, _mm512_set1_epi64(static_cast<long long>(q[k])));
-      d = _mm512_add_epi64(d, _mm512_popcnt_epi64(x));
+      for (int j = 0; j < kQueries; ++j) {
+        const __m512i x = _mm512_xor_si512(w, _mm512_set1_epi64(static_cast<long long>(q[j][k])));
+        d[j] = _mm512_add_epi64(d[j], _mm512_popcnt_epi64(x));
+      }
     }
     const int left = train.rows - t;
-    if (left < 8) d = _mm512_mask_mov_epi64(infinite, static_cast<__mmask8>((1u << left) - 1), d);
-    const __mmask8 closer = _mm512_cmplt_epi64_mask(d, best);
-    second = _mm512_min_epi64(second, _mm512_max_epi64(best, d));
-    best = _mm512_min_epi64(best, d);
-    best_index = _mm512_mask_mov_epi64(best_index, closer, _mm512_add_epi64(lane, _mm512_set1_epi64(t)));
+    const __m512i row_index = _mm512_add_epi64(lane, _mm512_set1_epi64(t));
+    __m512i nearest = infinite, nearest_query = _mm512_setzero_si512();
+    for (int j = 0; j < kQueries; ++j) {
+      if (left < 8) d[j] = _mm512_mask_mov_epi64(infinite, static_cast<__mmask8>((1u << left) - 1), d[j]);
+      const __mmask8 closer = _mm512_cmplt_epi64_mask(d[j], best[j]);
+      second[j] = _mm512_min_epi64(second[j], _mm512_max_epi64(best[j], d[j]));
+      best[j] = _mm512_min_epi64(best[j], d[j]);
+      best_index[j] = _mm512_mask_mov_epi64(best_index[j], closer, row_index);
+      const __mmask8 nearer = _mm512_cmplt_epi64_mask(d[j], nearest);
+      nearest = _mm512_mask_mov_epi64(nearest, nearer, d[j]);
+      nearest_query = _mm512_mask_mov_epi64(nearest_query, nearer, _mm512_set1_epi64(first + j));
+    }
     const __m512i previous = _mm512_loadu_si512(backward_distance + t);
-    const __mmask8 improves = _mm512_cmplt_epi64_mask(d, previous);
-    _mm512_mask_storeu_epi64(backward_distance + t, improves, d);
-    _mm512_mask_storeu_epi64(backward_query + t, improves, query_index);
+    const __mmask8 improves = _mm512_cmplt_epi64_mask(nearest, previous);
+    _mm512_mask_storeu_epi64(backward_distance + t, improves, nearest);
+    _mm512_mask_storeu_epi64(backward_query + t, improves, nearest_query);
   }
-  alignas(64) std::int64_t b[8], s[8], i[8];
-  _mm512_store_si512(b, best);
-  _mm512_store_si512(s, second);
-  _mm512_store_si512(i, best_index);
-  int winner = 0;  // lane 0 always holds a real row (train row 0)
-  for (int l = 1; l < 8; ++l) {
-    if (b[l] < b[winner] || (b[l] == b[winner] && i[l] >= 0 && i[l] < i[winner])) winner = l;
+  for (int j = 0; j < kQueries; ++j) {
+    alignas(64) std::int64_t b[8], s[8], i[8];
+    _mm512_store_si512(b, best[j]);
+    _mm512_store_si512(s, second[j]);
+    _mm512_store_si512(i, best_index[j]);
+    int winner = 0;  // lane 0 always holds a real row (train row 0)
+    for (int l = 1; l < 8; ++l) {
+      if (b[l] < b[winner] || (b[l] == b[winner] && i[l] >= 0 && i[l] < i[winner])) winner = l;
+    }
+    std::int64_t runner_up = s[winner];
+    for (int l = 0; l < 8; ++l) {
+      if (l != winner) runner_up = std::min(runner_up, b[l]);
+    }
+    const std::int64_t none = std::numeric_limits<std::int64_t>::max();
+    NearestTwo& f = forward[first + j];
+    f.best = static_cast<int>(i[winner]);
+    f.best_distance = b[winner] == none ? std::numeric_limits<float>::infinity() : static_cast<float>(b[winner]);
+    f.second_distance = runner_up == none ? std::numeric_limits<float>::infinity() : static_cast<float>(runner_up);
   }
-  std::int64_t runner_up = s[winner];
-  for (int l = 0; l < 8; ++l) {
-    if (l != winner) runner_up = std::min(runner_up, b[l]);
-  }
-  const std::int64_t none = std::numeric_limits<std::int64_t>::max();
-  forward.best = static_cast<int>(i[winner]);
-  forward.best_distance = b[winner] == none ? std::numeric_limits<float>::infinity() : static_cast<float>(b[winner]);
-  forward.second_distance = runner_up == none ? std::numeric_limits<float>::infinity() : static_cast<float>(runner_up);
 }
 
 #pragma GCC diagnostic pop
@@ -207,10 +227,17 @@ void brute_force_nearest(const cv::Mat& query, const cv::Mat& train, bool binary
       std::vector<std::int64_t> distance(static_cast<std::size_t>(word_major.padded_rows),
                                          std::numeric_limits<std::int64_t>::max());
       std::vector<std::int64_t> best_query(distance.size(), -1);
+      // Four queries per pass over the train rows, the last few one at a time.
+      constexpr int kBlock = 4;
+      const int blocks = nq / kBlock;
 #pragma omp for schedule(static)
-      for (int q = 0; q < nq; ++q) {
-        nearest_avx512(packed_query.row(q), word_major, q, forward[static_cast<std::size_t>(q)], distance.data(),
-                       best_query.data());
+      for (int block = 0; block < blocks; ++block) {
+        nearest_avx512<kBlock>(packed_query, block * kBlock, word_major, forward.data(), distance.data(),
+                               best_query.data());
+      }
+#pragma omp for schedule(static)
+      for (int q = blocks * kBlock; q < nq; ++q) {
+        nearest_avx512<1>(packed_query, q, word_major, forward.data(), distance.data(), best_query.data());
       }
       std::vector<Best>& mine = backward[static_cast<std::size_t>(thread)];
       for (int t = 0; t < nt; ++t) {

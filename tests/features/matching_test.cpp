@@ -108,9 +108,10 @@ TEST(Matching, BruteForceAgreesWithOpenCvAndThreadCount) {
 TEST(Matching, VectorisedAndPortableHammingAgreeExactly) {
   for (const auto& [cols, rows] : std::vector<std::pair<int, int>>{{2, 97}, {16, 300}, {32, 1001}, {61, 40}, {64, 9}}) {
     const Features a = random_features(rows, cols, CV_8U, 21), b = random_features(rows + 3, cols, CV_8U, 22);
-    for (const bool mutual : {false, true}) {
+    // The mutual check without a ratio test keeps ties between queries for one train row in play.
+    for (const auto& [ratio, mutual] : std::vector<std::pair<double, bool>>{{0, false}, {0.8, true}, {0, true}}) {
       MatchOptions options;
-      options.ratio = mutual ? 0.8 : 0;
+      options.ratio = ratio;
       options.mutual = mutual;
       const std::vector<cv::DMatch> fast = match_features(a, b, options);
       ASSERT_EQ(setenv("RECAL_PORTABLE_MATCHING", "1", 1), 0);
@@ -122,6 +123,31 @@ TEST(Matching, VectorisedAndPortableHammingAgreeExactly) {
         EXPECT_EQ(fast[i].trainIdx, portable[i].trainIdx) << cols;
         EXPECT_EQ(fast[i].distance, portable[i].distance) << cols;
       }
+    }
+  }
+}
+
+// Six queries equally close to one train row (one block of four and two single queries in the vectorised kernel,
+// one thread or two): the row's best query is the first of them, so the mutual check keeps that query's match alone.
+TEST(Matching, MutualTieGoesToTheFirstQuery) {
+  const Features train = random_features(3, 32, CV_8U, 5);
+  Features query = random_features(6, 32, CV_8U, 6);
+  for (int q = 0; q < 6; ++q) {
+    train.descriptors.row(1).copyTo(query.descriptors.row(q));
+    query.descriptors.at<std::uint8_t>(q, 3) ^= 0x01;  // one bit off, the same bit for all
+  }
+  for (const char* portable : {"0", "1"}) {
+    for (const int threads : {1, 2}) {
+      ASSERT_EQ(setenv("RECAL_PORTABLE_MATCHING", portable, 1), 0);
+      MatchOptions options;
+      options.ratio = 0;
+      options.num_threads = threads;
+      const std::vector<cv::DMatch> matches = match_features(query, train, options);
+      ASSERT_EQ(unsetenv("RECAL_PORTABLE_MATCHING"), 0);
+      ASSERT_EQ(matches.size(), 1u) << portable << threads;
+      EXPECT_EQ(matches[0].queryIdx, 0) << portable << threads;
+      EXPECT_EQ(matches[0].trainIdx, 1) << portable << threads;
+      EXPECT_EQ(matches[0].distance, 1.0f) << portable << threads;
     }
   }
 }
