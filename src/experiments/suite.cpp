@@ -68,6 +68,7 @@ struct SuiteRow {
   RecalibrationResult result;
   double translation_error_m = 0, rotation_error_deg = 0;
   double simulate_ms = 0, reference_ms = 0, recalibrate_cpu_ms = 0;
+  double repeat_total_ms = 0;  ///< the same frame recalibrated again at once (caches warm)
   bool within() const {
     return translation_error_m <= kSuiteMaxTranslationErrorM && rotation_error_deg <= kSuiteMaxRotationErrorDeg;
   }
@@ -116,6 +117,9 @@ SuiteRow run_one(const SuiteScenario& s, const ReferenceOptions& reference_optio
   const double cpu_start = thread_cpu_ms();
   row.result = recalibrator.recalibrate(scenario.current.frames.front().frame);
   row.recalibrate_cpu_ms = thread_cpu_ms() - cpu_start;
+  // The first call on a new reference model finds its data in no cache; a monitor that has watched the cell for a
+  // while, or the next frame, is between the two.
+  row.repeat_total_ms = recalibrator.recalibrate(scenario.current.frames.front().frame).timings.total_ms;
   row.translation_error_m = translation_distance_m(row.result.T_reference_current, row.truth);
   row.rotation_error_deg = rad_to_deg(rotation_distance_rad(row.result.T_reference_current, row.truth));
   return row;
@@ -316,14 +320,17 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows, const ExperimentOp
     table.push_back({name, fixed_text(percentile(values, 50), 2), fixed_text(percentile(values, 95), 2),
                      fixed_text(percentile(values, 100), 2)});
   }
-  std::vector<double> cpu, simulate, reference;
+  std::vector<double> cpu, repeat, simulate, reference;
   for (const SuiteRow& row : rows) {
     cpu.push_back(row.recalibrate_cpu_ms);
+    repeat.push_back(row.repeat_total_ms);
     simulate.push_back(row.simulate_ms);
     reference.push_back(row.reference_ms);
   }
   table.push_back({"total, CPU of the thread", fixed_text(percentile(cpu, 50), 2), fixed_text(percentile(cpu, 95), 2),
                    fixed_text(percentile(cpu, 100), 2)});
+  table.push_back({"total, the same frame again at once", fixed_text(percentile(repeat, 50), 2),
+                   fixed_text(percentile(repeat, 95), 2), fixed_text(percentile(repeat, 100), 2)});
   table.push_back({"(simulation of both recordings)", fixed_text(percentile(simulate, 50), 1),
                    fixed_text(percentile(simulate, 95), 1), fixed_text(percentile(simulate, 100), 1)});
   table.push_back({"(reference model, once per cell)", fixed_text(percentile(reference, 50), 1),
@@ -356,7 +363,7 @@ ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesyst
                 "true_rotation_deg", "accepted", "reason", "mode", "coarse_source", "keypoint_inliers",
                 "keypoint_detector",
                 "translation_error_m", "rotation_error_deg", "success", "accepted_wrong", "prepare_ms", "mode_ms",
-                "coarse_ms", "fine_ms", "verdict_ms", "total_ms", "total_cpu_ms", "simulate_ms", "reference_ms",
+                "coarse_ms", "fine_ms", "verdict_ms", "total_ms", "total_cpu_ms", "repeat_total_ms", "simulate_ms", "reference_ms",
                 "explanation"};
   for (const SuiteRow& row : rows) {
     const sim::Motion& m = moved(row.scenario);
@@ -376,6 +383,7 @@ ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesyst
                  csv_number(row.rotation_error_deg), row.success() ? "1" : "0", row.accepted_wrong() ? "1" : "0",
                  csv_number(t.prepare_ms), csv_number(t.mode_ms), csv_number(t.coarse_ms), csv_number(t.fine_ms),
                  csv_number(t.verdict_ms), csv_number(t.total_ms), csv_number(row.recalibrate_cpu_ms),
+                 csv_number(row.repeat_total_ms),
                  csv_number(row.simulate_ms), csv_number(row.reference_ms), row.result.explanation});
   }
   write_csv(csv, directory / "suite.csv");
