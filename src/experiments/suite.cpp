@@ -363,8 +363,8 @@ ExperimentOutput run_suite(const ExperimentOptions& options, const std::filesyst
                 "true_rotation_deg", "accepted", "reason", "mode", "coarse_source", "keypoint_inliers",
                 "keypoint_detector",
                 "translation_error_m", "rotation_error_deg", "success", "accepted_wrong", "prepare_ms", "mode_ms",
-                "coarse_ms", "fine_ms", "verdict_ms", "total_ms", "total_cpu_ms", "repeat_total_ms", "simulate_ms", "reference_ms",
-                "explanation"};
+                "coarse_ms", "fine_ms", "verdict_ms", "total_ms", "total_cpu_ms", "repeat_total_ms", "simulate_ms",
+                "reference_ms", "explanation"};
   for (const SuiteRow& row : rows) {
     const sim::Motion& m = moved(row.scenario);
     const RecalibrationTimings& t = row.result.timings;

@@ -85,8 +85,9 @@ inline Intrinsics pinhole_camera(int step = 1) {
 }
 
 /// Ray-casts `scene` from T_world_camera through K (with its distortion): an organized cloud in the camera frame
-/// with normals; pixels that see nothing are invalid. `noise_m` adds Gaussian noise along each ray (seeded). Compiled in the support library, so
-/// that the sanitizer build's unoptimised test code does not spend its minutes here.
+/// with normals; pixels that see nothing are invalid. `noise_m` adds Gaussian noise along each ray (seeded).
+/// Compiled in the support library, so that the sanitizer build's unoptimised test code does not spend its minutes
+/// here.
 PointCloud render(const Scene& scene, const Intrinsics& K, const Eigen::Isometry3d& T_world_camera,
                   double noise_m = 0.0, unsigned seed = 1);
 
