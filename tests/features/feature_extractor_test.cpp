@@ -69,7 +69,9 @@ TEST(FeatureExtractor, FastFindsTheSameKeypointsWithADetectionHint) {
   for (const std::string spec : {"fast+brief", "fast+orb", "fast+brief:max=300"}) {
     const auto extractor = make_feature_extractor(spec);
     const int max_features = extractor->config().max_features;
-    const auto unlimited = make_feature_extractor(spec + (max_features == 300 ? ",max=0" : ":max=0"));
+    FeatureConfig all_corners = extractor->config();
+    all_corners.max_features = 0;
+    const auto unlimited = make_feature_extractor(all_corners);
     for (std::size_t k = 0; k < images.size(); ++k) {
       SCOPED_TRACE(spec + " image " + std::to_string(k));
       const Features seen = extractor->extract(images[k]);  // any hint must do, even from fewer than max_features
