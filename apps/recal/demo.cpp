@@ -97,9 +97,11 @@ int run_demo(const DemoOptions& o) {
     return kExitRejected;
   }
 
-  // 4. The table.
+  // 4. The table. The first recalibration of a process also pays for its first touch of memory and code; the same
+  // frame again shows what one costs in a process that has recalibrated before (a monitor's next bump).
   const Eigen::Isometry3d& truth = scenario.T_reference_current;
   const RecalibrationResult& r = *result;
+  const double again_ms = recalibrator.recalibrate(*recalibrated_frame).timings.total_ms;
   const double error_mm = 1e3 * translation_distance_m(r.T_reference_current, truth);
   const double error_deg = rad_to_deg(rotation_distance_rad(r.T_reference_current, truth));
   std::cout << "\n                 translation [mm]   rotation [deg]\n"
@@ -114,7 +116,8 @@ int run_demo(const DemoOptions& o) {
             << " per frame; recalibration " << fixed(r.timings.total_ms, 1) << " = prepare "
             << fixed(r.timings.prepare_ms, 1) << " + coarse " << fixed(r.timings.coarse_ms, 1) << " + mode "
             << fixed(r.timings.mode_ms, 1) << " + fine " << fixed(r.timings.fine_ms, 1) << " + verdict "
-            << fixed(r.timings.verdict_ms, 1) << '\n';
+            << fixed(r.timings.verdict_ms, 1) << "\n                 (the process's first; the same frame again: "
+            << fixed(again_ms, 1) << ")\n";
 
   // 5. The calibration store and the pictures.
   if (r.accepted) CalibrationStore(out / "calibration.json").commit(updated_calibration(calibration, r.T_world_camera));
