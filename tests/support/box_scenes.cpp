@@ -26,9 +26,9 @@ PointCloud render(const Scene& scene, const Intrinsics& K, const Eigen::Isometry
   }
   for (int v = 0; v < K.height; ++v) {
     for (int u = 0; u < K.width; ++u) {
-      // Through the lens model when it has one, so a distorted camera's pixels see what a real one's would.
-      const Eigen::Vector3d ray = K.distortion.is_zero() ? Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0)
-                                                         : K.unproject(Eigen::Vector2d(u, v));
+      // Through the lens model (exactly the pinhole ray without distortion), so a distorted camera's pixels see
+      // what a real one's would.
+      const Eigen::Vector3d ray = K.unproject(Eigen::Vector2d(u, v));
       const Eigen::Vector3d d_world = T_world_camera.linear() * ray;
       double best_t = std::numeric_limits<double>::infinity();
       Eigen::Vector3d best_normal = Eigen::Vector3d::Zero();
