@@ -75,16 +75,29 @@ void time_iterations(benchmark::State& state, const RegistrationProblem& problem
                          benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
-void BM_ProjectivePointToPlane(benchmark::State& state) {
-  const FramePair& f = state.range(1) != 0 ? distorted_frame_pair() : frame_pair();
-  const PointToPlaneModel model;
+// Point-to-plane with projective association on a frame pair: the target's pixel grid, pairs gated at 5 cm.
+ProblemAttributes grid_attributes(const ResidualModel& model) {
   ProblemAttributes attributes = model.attributes();
   attributes.target_grid = true;
-  const RegistrationProblem problem(f.source, f.target, attributes);
+  return attributes;
+}
+ProjectiveAssociationOptions gate_5cm(const Intrinsics& K) {
   ProjectiveAssociationOptions options;
-  options.intrinsics = f.K;
+  options.intrinsics = K;
   options.max_distance_m = 0.05;
-  const ProjectiveAssociator associator(problem, options);
+  return options;
+}
+struct ProjectiveProblem {
+  explicit ProjectiveProblem(const FramePair& f)
+      : problem(f.source, f.target, grid_attributes(model)), associator(problem, gate_5cm(f.K)) {}
+  const PointToPlaneModel model;
+  const RegistrationProblem problem;
+  const ProjectiveAssociator associator;
+};
+
+void BM_ProjectivePointToPlane(benchmark::State& state) {
+  const ProjectiveProblem p(state.range(1) != 0 ? distorted_frame_pair() : frame_pair());
+  const auto& [model, problem, associator] = p;
   time_iterations(state, problem, associator, model, static_cast<int>(state.range(0)));  // same truth for both pairs
 }
 BENCHMARK(BM_ProjectivePointToPlane)->ArgNames({"threads", "distorted"})->Args({1, 0})->Args({1, 1})
@@ -92,18 +105,35 @@ BENCHMARK(BM_ProjectivePointToPlane)->ArgNames({"threads", "distorted"})->Args({
 BENCHMARK(BM_ProjectivePointToPlane)->ArgNames({"threads", "distorted"})->Args({2, 0})->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The two halves of that iteration on their own: the projective association (project, read the pixel, gate) and the
+// point-to-plane linearisation (normal equations over the pairs it found); same pairs, same pose.
+void BM_ProjectiveStage(benchmark::State& state) {
+  const ProjectiveProblem p(state.range(1) != 0 ? distorted_frame_pair() : frame_pair());
+  const auto& [model, problem, associator] = p;
+  const Eigen::Isometry3d T = problem.to_centred(frame_pair().truth);
+  Correspondences pairs;
+  LinearSystem system;
+  const std::vector<double> no_weights;
+  associator.associate(T, 1, pairs);
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      associator.associate(T, 1, pairs);
+      benchmark::DoNotOptimize(pairs.target.data());
+    } else {
+      model.linearise(problem, T, pairs, no_weights, 1, system);
+      benchmark::DoNotOptimize(system.H);
+    }
+  }
+}
+BENCHMARK(BM_ProjectiveStage)->ArgNames({"linearise", "distorted"})->Args({0, 0})->Args({0, 1})->Args({1, 1})
+    ->Unit(benchmark::kMillisecond);
+
 // The whole loop (10 iterations and the final evaluation) on the projective pair, plain and with an adaptive Tukey
 // kernel (residual sizes, scale, weights and the weighted kernel added to each iteration); counters per iteration.
 void BM_ProjectiveLoop(benchmark::State& state) {
   const FramePair& f = frame_pair();
-  const PointToPlaneModel model;
-  ProblemAttributes attributes = model.attributes();
-  attributes.target_grid = true;
-  const RegistrationProblem problem(f.source, f.target, attributes);
-  ProjectiveAssociationOptions options;
-  options.intrinsics = f.K;
-  options.max_distance_m = 0.05;
-  const ProjectiveAssociator associator(problem, options);
+  const ProjectiveProblem p(f);
+  const auto& [model, problem, associator] = p;
   const TukeyKernel tukey;
   RegistrationPieces pieces;
   pieces.associator = &associator;

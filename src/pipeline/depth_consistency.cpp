@@ -28,11 +28,12 @@ DepthClassifier::DepthClassifier(const ConsistencyOptions& options, double fx)
 namespace {
 
 // The points are compared a chunk at a time (a row of the organized cloud at the stride, or up to kChunk points),
-// in three passes over small arrays, one per coordinate: (1) copy the current points out of the cloud, (2) eight
-// at a time in GCC/Clang vector types, transform and project them with no branch, then read their reference
-// pixels, (3) eight at a time again, classify and count, then add the per-tile tallies. Keeping the per-lane reads
-// and the vector arithmetic in separate passes lets each vector load find its data in the cache instead of
-// waiting on eight narrow stores just made. compare_chunk is compiled per ISA (simd_clones.hpp) with everything it
+// in four passes over small arrays, one per coordinate: (1) copy the current points out of the cloud, (2) eight
+// at a time in GCC/Clang vector types, transform and project them with no branch, (3) one at a time, read their
+// reference pixels, (4) eight at a time again, classify and count, then add the per-tile tallies. Keeping the
+// per-lane reads and the vector arithmetic in separate passes lets each vector load find its data in the cache
+// instead of waiting on eight narrow stores just made, and keeps the reads off the end of the projection's
+// dependency chain (see read_reference). compare_chunk is compiled per ISA (simd_clones.hpp) with everything it
 // calls inlined (flatten), so the eight lanes are one AVX register where the CPU has AVX2.
 //
 // Every operation is the one the per-point formulation does, in the same order, and the file is compiled without
@@ -80,6 +81,7 @@ struct Chunk {
   std::int32_t usable[kChunk];   // -1: a measured, finite current point
   std::int32_t inside[kChunk];   // -1: usable, in front of the reference camera and inside its image
   std::int32_t taking_part[kChunk];  // -1: the pixel is valid and in the mask
+  std::uint32_t column[kChunk], row[kChunk];  // the reference pixel (0, 0 when not inside)
   std::uint32_t tile[kChunk];
 };
 
@@ -89,7 +91,7 @@ struct Tally {
   std::vector<std::uint32_t> tile_consistent, tile_near;
 };
 
-// Pass 2 for lanes [k, k + kLanes): into the reference camera and onto its pixel grid, then that pixel's reference.
+// Pass 2 for lanes [k, k + kLanes): into the reference camera and onto its pixel grid.
 inline void project_group(const Comparison& c, Chunk& s, std::size_t k) {
   Float8 x, y, z;
   Int8 usable;
@@ -109,21 +111,24 @@ inline void project_group(const Comparison& c, Chunk& s, std::size_t k) {
   // Positive inside the image, so truncation rounds; lanes outside read pixel (0, 0) and are dropped.
   const Int8 u = __builtin_convertvector(inside ? pu + 0.5f : Float8{}, Int8);
   const Int8 v = __builtin_convertvector(inside ? pv + 0.5f : Float8{}, Int8);
-  const Int8 pixel = v * c.width + u;
   store(px, s.x + k), store(py, s.y + k), store(pz, s.z + k), store(usable, s.usable + k);
-  store(inside, s.inside + k);
-  for (int l = 0; l < kLanes; ++l) {
-    const auto j = static_cast<std::size_t>(pixel[l]);
-    const Eigen::Vector3f& q = c.reference.points[j];
-    const Eigen::Vector3f& n = c.reference.normals[j];
-    s.qx[k + l] = q.x(), s.qy[k + l] = q.y(), s.qz[k + l] = q.z();
-    s.nx[k + l] = n.x(), s.ny[k + l] = n.y(), s.nz[k + l] = n.z();
-    s.taking_part[k + l] = (c.reference.valid[j] != 0) & ((c.mask[j] != 0) != c.invert) ? -1 : 0;
-    s.tile[k + l] = c.tile_of_row[static_cast<std::size_t>(v[l])] + c.tile_of_column[static_cast<std::size_t>(u[l])];
-  }
+  store(inside, s.inside + k), store(u, s.column + k), store(v, s.row + k);
 }
 
-// Pass 3 for lanes [k, k + kLanes).
+// Pass 3 for point k: its reference pixel's point, normal, mask and tile. A pass of its own so that the pixel comes
+// from memory (a scalar load) rather than out of a vector register, and so that these loads do not wait at the end
+// of the projection's long dependency chain: many points' reads are in flight at once.
+inline void read_reference(const Comparison& c, Chunk& s, std::size_t k) {
+  const std::size_t u = s.column[k], v = s.row[k], j = v * static_cast<std::size_t>(c.width) + u;
+  const Eigen::Vector3f& q = c.reference.points[j];
+  const Eigen::Vector3f& n = c.reference.normals[j];
+  s.qx[k] = q.x(), s.qy[k] = q.y(), s.qz[k] = q.z();
+  s.nx[k] = n.x(), s.ny[k] = n.y(), s.nz[k] = n.z();
+  s.taking_part[k] = (c.reference.valid[j] != 0) & ((c.mask[j] != 0) != c.invert) ? -1 : 0;
+  s.tile[k] = c.tile_of_row[v] + c.tile_of_column[u];
+}
+
+// Pass 4 for lanes [k, k + kLanes).
 inline void classify_group(const Comparison& c, const Chunk& s, std::size_t k, Tally& tally) {
   Float8 px, py, pz, qx, qy, qz, nx, ny, nz;
   Int8 usable, compared, taking_part;
@@ -162,6 +167,7 @@ RECAL_SIMD_CLONES __attribute__((flatten)) void compare_chunk(const Comparison& 
     s.usable[k] = real && c.current.is_valid(i) ? -1 : 0;
   }
   for (std::size_t k = 0; k < padded; k += kLanes) project_group(c, s, k);
+  for (std::size_t k = 0; k < padded; ++k) read_reference(c, s, k);
   for (std::size_t k = 0; k < padded; k += kLanes) classify_group(c, s, k, tally);
 }
 
