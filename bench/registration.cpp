@@ -114,19 +114,22 @@ void BM_ProjectiveStage(benchmark::State& state) {
   Correspondences pairs;
   LinearSystem system;
   const std::vector<double> no_weights;
+  const int threads = static_cast<int>(state.range(2));
   associator.associate(T, 1, pairs);
   for (auto _ : state) {
     if (state.range(0) == 0) {
-      associator.associate(T, 1, pairs);
+      associator.associate(T, threads, pairs);
       benchmark::DoNotOptimize(pairs.target.data());
     } else {
-      model.linearise(problem, T, pairs, no_weights, 1, system);
+      model.linearise(problem, T, pairs, no_weights, threads, system);
       benchmark::DoNotOptimize(system.H);
     }
   }
 }
-BENCHMARK(BM_ProjectiveStage)->ArgNames({"linearise", "distorted"})->Args({0, 0})->Args({0, 1})->Args({1, 1})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ProjectiveStage)->ArgNames({"linearise", "distorted", "threads"})->Args({0, 0, 1})->Args({0, 1, 1})
+    ->Args({1, 1, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ProjectiveStage)->ArgNames({"linearise", "distorted", "threads"})->Args({0, 1, 2})->Args({1, 1, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The whole loop (10 iterations and the final evaluation) on the projective pair, plain and with an adaptive Tukey
 // kernel (residual sizes, scale, weights and the weighted kernel added to each iteration); counters per iteration.
