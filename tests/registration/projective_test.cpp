@@ -2,6 +2,7 @@
 // (with and without a pyramid schedule).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "recal/core/error.hpp"
@@ -23,22 +24,24 @@ struct FramePair {
   Intrinsics K;
 };
 
-FramePair frame_pair(int step, double noise_m = 0.0) {
+// Rendered through an ideal pinhole, or (distorted) through the Kinect v2's lens model as a real frame pair is.
+FramePair frame_pair(int step, double noise_m = 0.0, bool distorted = false) {
   FramePair f;
   f.K = pinhole_camera(step);
+  if (distorted) f.K.distortion = Intrinsics::kinect_v2().distortion;
   f.truth = make_pose_rpy(deg_to_rad(1.0), deg_to_rad(-0.8), deg_to_rad(1.5), Eigen::Vector3d(0.015, -0.01, 0.01));
   f.target = render(work_cell_scene(), f.K, bench_camera(), noise_m, 1);
   f.source = render(work_cell_scene(), f.K, bench_camera() * f.truth, noise_m, 2);
   return f;
 }
 
-TEST(ProjectiveAssociator, PairsEachPointWithThePixelItProjectsTo) {
-  const FramePair f = frame_pair(8);
-  const RegistrationProblem problem(f.source, f.target, [] {
-    ProblemAttributes a;
-    a.target_grid = true;
-    return a;
-  }());
+// Every source point against brute force in double precision: transform to the target camera, project (through
+// the lens model when there is one), round. The association computes in float, so a projection within 1e-3 px of
+// a pixel border may round either way; everywhere else the pixel must be exactly the one projected to.
+void expect_pairs_at_projected_pixels(const FramePair& f) {
+  ProblemAttributes a;
+  a.target_grid = true;
+  const RegistrationProblem problem(f.source, f.target, a);
   ProjectiveAssociationOptions options;
   options.intrinsics = f.K;
   options.max_distance_m = 1.0;
@@ -46,11 +49,12 @@ TEST(ProjectiveAssociator, PairsEachPointWithThePixelItProjectsTo) {
   const Eigen::Isometry3d T = problem.to_centred(f.truth);
   Correspondences pairs;
   associator.associate(T, 1, pairs);
+  const auto near_border = [](double x) { return std::abs(x - std::floor(x) - 0.5) < 1e-3; };
   std::size_t checked = 0;
   for (std::size_t i = 0; i < pairs.size(); ++i) {
-    // Brute force: transform to the target camera, project, round.
     const Eigen::Vector3d p = f.truth * f.source.points[problem.source().source_index[i]].cast<double>();
-    const Eigen::Vector2d uv = f.K.project_pinhole(p);
+    const Eigen::Vector2d uv = f.K.project(p);
+    if (near_border(uv.x()) || near_border(uv.y())) continue;
     const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
     if (!f.K.contains(uv.x(), uv.y()) || !f.target.is_valid(f.target.width * v + u)) {
       EXPECT_EQ(pairs.target[i], kNoMatch);
@@ -63,6 +67,16 @@ TEST(ProjectiveAssociator, PairsEachPointWithThePixelItProjectsTo) {
     ++checked;
   }
   EXPECT_GT(checked, pairs.size() / 2);
+}
+
+TEST(ProjectiveAssociator, PairsEachPointWithThePixelItProjectsTo) {
+  expect_pairs_at_projected_pixels(frame_pair(8));
+}
+
+// The same through the Kinect v2's Brown-Conrady model, at full resolution: 217k points, so the kernel's chunks,
+// their tails and the lens polynomial all take part.
+TEST(ProjectiveAssociator, PairsEachPointWithThePixelItProjectsToThroughTheLens) {
+  expect_pairs_at_projected_pixels(frame_pair(1, 0.0, true));
 }
 
 TEST(ProjectiveAssociator, AWindowFindsTheClosestPixel) {
