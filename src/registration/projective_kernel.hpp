@@ -1,6 +1,7 @@
 #pragma once
-// The projective association inner loop (internal): project, round, read the target pixel, gate by distance; eight
-// points per step, vectorised across points, no branch. The window search (radius > 0) stays in the plain loop of
+// The projective association inner loop (internal): project and round, then read the target pixel and gate by
+// distance, in two passes over each chunk of points (projective_kernel.cpp says why); eight points per step,
+// vectorised across points, no branch. The window search (radius > 0) stays in the plain loop of
 // projective_associator.cpp.
 
 #include <cstddef>
