@@ -15,6 +15,7 @@
 #include "recal/geometry/backproject.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/pipeline/bump_monitor.hpp"
+#include "recal/pipeline/calibration_lineage.hpp"
 #include "recal/pipeline/calibration_store.hpp"
 #include "recal/pipeline/recalibrator.hpp"
 #include "recal/pipeline/reference_recording.hpp"
@@ -60,11 +61,11 @@ int run_demo(const DemoOptions& o) {
   simulation.num_threads = o.threads;
   const sim::ScenarioResult scenario = sim::run_scenario(sim::builtin_scene("filled-bench"), spec, simulation);
   sim::write_sequence(scenario, out / "recording");
-  const Calibration& calibration = scenario.reference.calibration;
-
-  // 2. What recal keeps from calibration time.
+  // 2. What recal keeps from calibration time, anchored at the pose the reference frames were captured at.
   std::vector<Frame> reference_frames;
   for (const auto& f : scenario.reference.frames) reference_frames.push_back(f.frame);
+  Calibration calibration = scenario.reference.calibration;
+  calibration.reference = ReferenceAnchor{calibration.T_world_camera, frame_checksum(reference_frames.front())};
   cv::setNumThreads(o.threads);  // OpenCV's pool (tone map, blurs) within --threads as well
   ReferenceOptions reference_options;
   reference_options.num_threads = o.threads;
@@ -120,7 +121,13 @@ int run_demo(const DemoOptions& o) {
             << fixed(again_ms, 1) << ")\n";
 
   // 5. The calibration store and the pictures.
-  if (r.accepted) CalibrationStore(out / "calibration.json").commit(updated_calibration(calibration, r.T_world_camera));
+  if (r.accepted) {
+    RecalibrationRecord record;
+    record.reference_recording = record.current_recording = (out / "recording").string();
+    record.current_frame = recalibrated_frame->index;
+    record.current_frame_checksum = frame_checksum(*recalibrated_frame);
+    CalibrationStore(out / "calibration.json").commit(updated_calibration(calibration, r.T_world_camera, record));
+  }
   const PointCloud reference_world = backproject(reference_frames.front(), calibration, calibration.T_world_camera);
   const PointCloud before = backproject(*recalibrated_frame, calibration, calibration.T_world_camera);
   const PointCloud after = backproject(*recalibrated_frame, calibration, r.T_world_camera);

@@ -12,6 +12,7 @@
 #include "recal/core/error.hpp"
 #include "recal/pipeline/bump_monitor.hpp"
 #include "recal/pipeline/calibration_store.hpp"
+#include "recal/pipeline/calibration_lineage.hpp"
 #include "recal/pipeline/reference_recording.hpp"
 #include "recal/pipeline/result_json.hpp"
 
@@ -49,6 +50,7 @@ int run_monitor(const MonitorCliOptions& o) {
 
   // The model the monitor compares with; replaced by the recalibrated frame after an accepted recalibration.
   std::unique_ptr<ReferenceModel> model = std::move(reference.model);
+  const Calibration anchored = model->calibration();  // anchored at the reference recording's capture pose
   auto monitor = std::make_unique<BumpMonitor>(*model);
   std::size_t next = 0, frames = 0, events = 0, recalibrations = 0, rejected = 0;
   auto last_new_frame = std::chrono::steady_clock::now();
@@ -82,13 +84,19 @@ int run_monitor(const MonitorCliOptions& o) {
         monitor->reset();
         continue;
       }
-      const Calibration updated = updated_calibration(model->calibration(), result.T_world_camera);
+      // The written calibration keeps the reference recording's anchor, so that it stays the one to compose from
+      // in a later run against that recording.
+      const Calibration updated =
+          updated_calibration(anchored, result.T_world_camera, recalibration_record(o.pipeline, o.stream, frame));
       if (!o.out.empty()) CalibrationStore(o.out).commit(updated);
-      // Watch for the next bump against the scene as it is now.
+      // Watch for the next bump against the scene as it is now: this frame becomes the monitor's reference,
+      // anchored at the pose just found.
+      Calibration scene_now = updated;
+      scene_now.reference = ReferenceAnchor{updated.T_world_camera, frame_checksum(frame)};
       ReferenceOptions options;
       options.num_threads = o.pipeline.threads;
       options.prepare_keypoints = !o.pipeline.no_keypoints;
-      model = std::make_unique<ReferenceModel>(updated, std::vector<Frame>{frame}, options);
+      model = std::make_unique<ReferenceModel>(scene_now, std::vector<Frame>{frame}, options);
       monitor = std::make_unique<BumpMonitor>(*model);
     }
     std::cout.flush();

@@ -47,7 +47,12 @@ Eigen::Vector3d parse_gravity(const std::string& text) {
 void add_pipeline_options(CLI::App& app, PipelineOptions& o) {
   app.add_option("--reference", o.reference, "Recording taken at calibration time")->required();
   app.add_option("--calibration", o.calibration,
-                 "Calibration to recalibrate (default: the reference recording's calibration.json)");
+                 "Calibration to recalibrate (default: the reference recording's calibration.json). Every "
+                 "recalibration composes from the pose the reference was captured at, which this file and the "
+                 "reference must agree on");
+  app.add_flag("--reference-recaptured", o.reference_recaptured,
+               "State that the reference frames were captured at the calibration's T_world_camera (after the "
+               "reference recording was replaced): the calibration's anchor moves to them");
   app.add_option("--reference-frames", o.reference_frames,
                  "Reference frames to combine (per-pixel median; drops people who walked through)")
       ->check(CLI::Range(1, 100));
@@ -68,9 +73,9 @@ void add_pipeline_options(CLI::App& app, PipelineOptions& o) {
 PreparedReference prepare_reference(const PipelineOptions& o) {
   PreparedReference prepared;
   prepared.recording = std::make_unique<RecordingReader>(o.reference);
-  std::optional<Calibration> calibration;
-  if (!o.calibration.empty()) calibration = read_calibration(o.calibration);
-  const Calibration& used = calibration ? *calibration : prepared.recording->calibration();
+  std::optional<GivenCalibration> calibration;
+  if (!o.calibration.empty()) calibration = GivenCalibration{read_calibration(o.calibration), o.calibration};
+  const Calibration& used = calibration ? calibration->calibration : prepared.recording->calibration();
   if (o.mode == "bench-moved" && !used.workspace_world) {
     // Checked here, before the reference is built, so that the message names the file to fix.
     const std::string file =
@@ -86,7 +91,9 @@ PreparedReference prepare_reference(const PipelineOptions& o) {
   if (!detector.empty()) options.keypoints.features = parse_feature_config(detector);
   options.detector_from_calibration = o.detector.empty();
   const auto start = std::chrono::steady_clock::now();
-  prepared.model = load_reference_model(*prepared.recording, calibration, options, o.reference_frames);
+  prepared.model = load_reference_model(*prepared.recording, calibration, options, o.reference_frames,
+                                        o.reference_recaptured ? ReferenceCapture::kRecaptured
+                                                               : ReferenceCapture::kRecorded);
   prepared.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return prepared;
 }
@@ -100,6 +107,17 @@ RecalibrationOptions recalibration_options(const PipelineOptions& o) {
   if (!o.init.empty()) options.initial_T_reference_current = read_initial_guess(o.init);
   if (!o.gravity.empty()) options.gravity_current = parse_gravity(o.gravity);
   return options;
+}
+
+RecalibrationRecord recalibration_record(const PipelineOptions& options, const std::string& current_recording,
+                                         const Frame& frame) {
+  RecalibrationRecord record;
+  record.reference_recording = options.reference;
+  record.current_recording = current_recording;
+  record.current_frame = frame.index;
+  record.current_frame_checksum = frame_checksum(frame);
+  record.reference_recaptured = options.reference_recaptured;
+  return record;
 }
 
 }  // namespace recal::cli

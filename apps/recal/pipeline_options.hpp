@@ -21,6 +21,7 @@ struct PipelineOptions {
   std::string method = "nicp";
   std::string detector;     ///< empty: the calibration's keypoint_detector, else fast+brief (then orb)
   bool no_keypoints = false;
+  bool reference_recaptured = false;  ///< the reference frames were captured at the calibration's T_world_camera
   int threads = 1;
 };
 
@@ -36,5 +37,8 @@ struct PreparedReference {
 PreparedReference prepare_reference(const PipelineOptions& options);
 /// The recalibration settings the flags describe. Throws recal::Error for bad flags.
 RecalibrationOptions recalibration_options(const PipelineOptions& options);
+/// What a calibration written after recalibrating `frame` of `current_recording` records about its origin.
+RecalibrationRecord recalibration_record(const PipelineOptions& options, const std::string& current_recording,
+                                         const Frame& frame);
 
 }  // namespace recal::cli

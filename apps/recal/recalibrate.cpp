@@ -10,6 +10,7 @@
 #include "recal/core/error.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/pipeline/calibration_store.hpp"
+#include "recal/pipeline/calibration_lineage.hpp"
 #include "recal/pipeline/reference_recording.hpp"
 #include "recal/pipeline/result_json.hpp"
 
@@ -70,7 +71,8 @@ int run_recalibrate(const RecalibrateOptions& o) {
   std::string written;
   if (result.accepted && !o.out.empty()) {
     const CalibrationStore store(o.out);
-    store.commit(updated_calibration(reference.model->calibration(), result.T_world_camera));
+    store.commit(updated_calibration(reference.model->calibration(), result.T_world_camera,
+                                     recalibration_record(o.pipeline, o.current, frame)));
     written = o.out;
   }
   if (o.json) {

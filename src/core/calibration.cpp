@@ -34,6 +34,14 @@ void Calibration::validate(const std::string& context) const {
   if (!is_rigid(T_world_camera.matrix())) {
     throw Error(context, "T_world_camera is not a rigid transform (orthonormal rotation within 1e-6, last row 0 0 0 1)");
   }
+  if (reference && !is_rigid(reference->T_world_camera.matrix())) {
+    throw Error(context, "reference.T_world_camera is not a rigid transform (orthonormal rotation within 1e-6, last "
+                         "row 0 0 0 1)");
+  }
+  if (reference && reference->frame_checksum.empty()) throw Error(context, "reference.frame_checksum is empty");
+  if (recalibration && !is_rigid(recalibration->T_reference_current.matrix())) {
+    throw Error(context, "recalibration.T_reference_current is not a rigid transform");
+  }
   if (workspace_world && !workspace_world->valid()) {
     throw Error(context, "workspace_world must have finite min <= max on every axis");
   }

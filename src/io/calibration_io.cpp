@@ -101,6 +101,44 @@ json distortion_to_json(const Distortion& d) {
 
 json vector_to_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+ReferenceAnchor parse_reference(const json& j, const std::string& context) {
+  require_object(j, "reference", context);
+  ReferenceAnchor anchor;
+  anchor.T_world_camera = parse_pose(require_field(j, "T_world_camera", "reference.T_world_camera", context),
+                                     "reference.T_world_camera", context);
+  anchor.frame_checksum =
+      string_value(require_field(j, "frame_checksum", "reference.frame_checksum", context), "reference.frame_checksum",
+                   context);
+  warn_unknown_fields(j, {"T_world_camera", "frame_checksum"}, "reference.", context);
+  return anchor;
+}
+
+RecalibrationRecord parse_recalibration(const json& j, const std::string& context) {
+  require_object(j, "recalibration", context);
+  RecalibrationRecord r;
+  auto text = [&](const char* key) {
+    const std::string field = std::string("recalibration.") + key;
+    return string_value(require_field(j, key, field, context), field, context);
+  };
+  r.reference_recording = text("reference_recording");
+  r.current_recording = text("current_recording");
+  r.current_frame = static_cast<int>(integer(require_field(j, "current_frame", "recalibration.current_frame", context),
+                                             "recalibration.current_frame", context, 0, 1 << 30));
+  r.current_frame_checksum = text("current_frame_checksum");
+  r.T_reference_current =
+      parse_pose(require_field(j, "T_reference_current", "recalibration.T_reference_current", context),
+                 "recalibration.T_reference_current", context);
+  if (const auto it = j.find("reference_recaptured"); it != j.end()) {
+    if (!it->is_boolean()) throw Error(context, "recalibration.reference_recaptured must be true or false");
+    r.reference_recaptured = it->get<bool>();
+  }
+  warn_unknown_fields(j,
+                      {"reference_recording", "current_recording", "current_frame", "current_frame_checksum",
+                       "T_reference_current", "reference_recaptured"},
+                      "recalibration.", context);
+  return r;
+}
+
 }  // namespace
 
 namespace io_detail {
@@ -143,6 +181,7 @@ Eigen::Vector3d parse_vector3(const json& j, const std::string& field, const std
 }
 
 }  // namespace io_detail
+
 
 Eigen::Isometry3d pose_from_json(const json& j, const std::string& context) {
   return parse_pose(j, "pose", context);
@@ -198,9 +237,11 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
     c.keypoint_detector = string_value(*it, "keypoint_detector", context);
     if (c.keypoint_detector->empty()) throw Error(context, "keypoint_detector must not be empty");
   }
+  if (const auto it = j.find("reference"); it != j.end()) c.reference = parse_reference(*it, context);
+  if (const auto it = j.find("recalibration"); it != j.end()) c.recalibration = parse_recalibration(*it, context);
   warn_unknown_fields(j,
                       {"format", "camera", "depth_scale_m", "invalid_depth_values", "depth_range_m", "depth_noise_mm",
-                       "T_world_camera", "workspace_world", "keypoint_detector"},
+                       "T_world_camera", "workspace_world", "keypoint_detector", "reference", "recalibration"},
                       "", context);
   c.validate(context);
   return c;
@@ -238,6 +279,19 @@ json calibration_to_json(const Calibration& c) {
                             {"max", vector_to_json(c.workspace_world->max)}};
   }
   if (c.keypoint_detector) j["keypoint_detector"] = *c.keypoint_detector;
+  if (c.reference) {
+    j["reference"] = {{"T_world_camera", pose_to_json(c.reference->T_world_camera)},
+                      {"frame_checksum", c.reference->frame_checksum}};
+  }
+  if (c.recalibration) {
+    const RecalibrationRecord& r = *c.recalibration;
+    j["recalibration"] = {{"reference_recording", r.reference_recording},
+                          {"current_recording", r.current_recording},
+                          {"current_frame", r.current_frame},
+                          {"current_frame_checksum", r.current_frame_checksum},
+                          {"T_reference_current", pose_to_json(r.T_reference_current)},
+                          {"reference_recaptured", r.reference_recaptured}};
+  }
   return j;
 }
 

@@ -1,22 +1,35 @@
 #include "recal/pipeline/reference_recording.hpp"
 
 #include "recal/core/error.hpp"
-#include "recal/core/pose.hpp"
+#include "recal/pipeline/calibration_store.hpp"
 
 namespace recal {
 
+namespace {
+
+bool recommitted(const std::filesystem::path& calibration_file) {
+  return !CalibrationStore(calibration_file).history().empty();
+}
+
+}  // namespace
+
 std::unique_ptr<ReferenceModel> load_reference_model(const RecordingReader& recording,
-                                                     const std::optional<Calibration>& calibration,
-                                                     const ReferenceOptions& options, std::size_t max_frames) {
+                                                     const std::optional<GivenCalibration>& given,
+                                                     const ReferenceOptions& options, std::size_t max_frames,
+                                                     ReferenceCapture capture) {
   if (recording.frame_count() == 0) throw Error(recording.directory().string(), "the recording has no frames");
-  const Calibration& used = calibration ? *calibration : recording.calibration();
-  if (calibration) check_same_camera(*calibration, recording.calibration(), recording.directory().string());
+  if (given) check_same_camera(given->calibration, recording.calibration(), recording.directory().string());
   std::vector<Frame> frames;
   for (int index : recording.frame_indices()) {
     if (frames.size() >= std::max<std::size_t>(1, max_frames)) break;
     frames.push_back(recording.read_frame(index));
   }
-  return std::make_unique<ReferenceModel>(used, frames, options);
+  const std::filesystem::path own_file = recording.directory() / "calibration.json";
+  const CalibrationSource own{&recording.calibration(), own_file.string(), recommitted(own_file)};
+  std::optional<CalibrationSource> other;
+  if (given) other = CalibrationSource{&given->calibration, given->file.string(), recommitted(given->file)};
+  const Calibration anchored = anchored_calibration(own, other, frame_checksum(frames.front()), capture);
+  return std::make_unique<ReferenceModel>(anchored, frames, options);
 }
 
 void check_same_camera(const Calibration& reference, const Calibration& current, const std::string& current_name) {
@@ -27,15 +40,6 @@ void check_same_camera(const Calibration& reference, const Calibration& current,
   if (reference.depth_scale_m != current.depth_scale_m) {
     throw Error(current_name, "its depth_scale_m differs from the reference's");
   }
-}
-
-Calibration updated_calibration(const Calibration& reference, const Eigen::Isometry3d& T_world_camera) {
-  Calibration updated = reference;
-  updated.T_world_camera = T_world_camera;
-  // Re-orthonormalise: a pose composed in double stays rigid to ~1e-15, far inside the 1e-6 the file requires,
-  // but a long chain of recalibrations must never drift out of it.
-  updated.T_world_camera.linear() = nearest_rotation(T_world_camera.linear());
-  return updated;
 }
 
 }  // namespace recal

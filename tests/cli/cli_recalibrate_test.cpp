@@ -101,5 +101,73 @@ TEST(CliRecalibrate, BadInputsExitTwoNamingTheProblem) {
                    "other", "differs from the reference");
 }
 
+// The reference recording's own calibration.json as the store: run after run, the calibration is composed from the
+// pose the reference was captured at, so the same pair gives the same file, byte for byte, and the motion is counted
+// once (not once per run).
+TEST(CliRecalibrate, RepeatingARecalibrationGivesTheSameCalibrationBitForBit) {
+  const fs::path& cell = bumped_cell();
+  testing::TempDir dir;
+  const fs::path reference = dir / "reference";
+  fs::copy(cell / "reference", reference, fs::copy_options::recursive);
+  const Calibration captured = read_calibration(reference / "calibration.json");
+  const std::string command = "recalibrate --reference " + q(reference) + " --current " + q(cell / "current") +
+                              " --out " + q(reference / "calibration.json") + " --json";
+  std::vector<std::string> files;
+  for (int run = 0; run < 3; ++run) {
+    const auto r = run_cli(command);
+    ASSERT_EQ(r.exit_code, 0) << "run " << run << ": " << r.err << r.out;
+    files.push_back(testing::read_file(reference / "calibration.json"));
+  }
+  EXPECT_EQ(files[1], files[0]);
+  EXPECT_EQ(files[2], files[0]);
+  const Calibration written = read_calibration(reference / "calibration.json");
+  ASSERT_TRUE(written.reference.has_value());
+  EXPECT_EQ(written.reference->T_world_camera.matrix(), captured.T_world_camera.matrix());
+  // The camera moved 10 cm once; three runs do not make it 30.
+  EXPECT_NEAR(translation_distance_m(written.T_world_camera, captured.T_world_camera), 0.10, 0.002);
+  // The history names what produced each calibration.
+  ASSERT_TRUE(written.recalibration.has_value());
+  EXPECT_EQ(written.recalibration->current_recording, (cell / "current").string());
+  EXPECT_EQ(written.recalibration->current_frame, 0);
+  EXPECT_EQ(written.recalibration->current_frame_checksum.rfind("fnv1a64:", 0), 0u);
+  EXPECT_EQ(std::distance(fs::directory_iterator(reference / "calibration_history"), fs::directory_iterator{}), 3);
+}
+
+TEST(CliRecalibrate, RefusesACalibrationWhosePoseDisagreesWithTheReference) {
+  const fs::path& cell = bumped_cell();
+  testing::TempDir dir;
+  // A calibration that already holds another pose (for instance one recalibrated by hand) and no anchor.
+  json calibration = json::parse(testing::read_file(cell / "reference" / "calibration.json"));
+  calibration["T_world_camera"][0][3] = calibration["T_world_camera"][0][3].get<double>() + 0.0097;
+  testing::write_file(dir / "moved.json", calibration.dump());
+  const std::string base = "recalibrate --reference " + q(cell / "reference") + " --current " + q(cell / "current") +
+                           " --calibration " + q(dir / "moved.json");
+  expect_bad_input(run_cli(base + " --out " + q(dir / "out.json")), "moved.json",
+                   "9.700 mm and 0.0000 deg away from the one in");
+  EXPECT_FALSE(fs::exists(dir / "out.json"));
+
+  // Stated as re-captured, its pose becomes the anchor, and the written calibration says so.
+  const auto r = run_cli(base + " --reference-recaptured --out " + q(dir / "out.json") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const Calibration written = read_calibration(dir / "out.json");
+  ASSERT_TRUE(written.reference && written.recalibration);
+  EXPECT_LT(translation_distance_m(written.reference->T_world_camera,
+                                   pose_from_json(calibration["T_world_camera"], "moved.json")),
+            1e-12);
+  EXPECT_TRUE(written.recalibration->reference_recaptured);
+}
+
+TEST(CliRecalibrate, RefusesACalibrationARecalibrationReplacedWithoutAnAnchor) {
+  const fs::path& cell = bumped_cell();
+  testing::TempDir dir;
+  const fs::path reference = dir / "reference";
+  fs::copy(cell / "reference", reference, fs::copy_options::recursive);
+  // What an older recal left behind: calibration.json replaced in place, the previous one in the history.
+  fs::create_directories(reference / "calibration_history");
+  fs::copy_file(reference / "calibration.json", reference / "calibration_history" / "20260101T000000.000000Z-1-0.json");
+  expect_bad_input(run_cli("recalibrate --reference " + q(reference) + " --current " + q(cell / "current")),
+                   "calibration.json", "without recording the pose the reference was captured at");
+}
+
 }  // namespace
 }  // namespace recal

@@ -14,6 +14,26 @@
 
 namespace recal {
 
+/// The pose the reference frames were captured at, and which frames those are (calibration.json "reference").
+/// Every recalibration composes from this pose, never from Calibration::T_world_camera: once a recalibration has
+/// been written the two differ, and composing the same motion onto an already recalibrated pose counts it twice.
+struct ReferenceAnchor {
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();  ///< the reference camera's pose at capture
+  std::string frame_checksum;  ///< frame_checksum() of the reference recording's first frame (core/frame.hpp)
+};
+
+/// What produced a recalibrated T_world_camera (calibration.json "recalibration"); absent for a calibration that
+/// was set by hand or imported.
+struct RecalibrationRecord {
+  std::string reference_recording;      ///< the reference recording's directory, as it was given
+  std::string current_recording;        ///< the recording that held the current frame, as it was given
+  int current_frame = 0;                ///< the current frame's index in it
+  std::string current_frame_checksum;   ///< frame_checksum() of the current frame
+  /// The motion found, from the anchor's camera to the current one: T_world_camera = anchor * T_reference_current.
+  Eigen::Isometry3d T_reference_current = Eigen::Isometry3d::Identity();
+  bool reference_recaptured = false;    ///< the user stated the reference was re-captured: the anchor was replaced
+};
+
 struct Calibration {
   Intrinsics camera;
   double depth_scale_m = 0.001;                              ///< metres per raw depth unit
@@ -25,6 +45,9 @@ struct Calibration {
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   std::optional<AlignedBox> workspace_world;  ///< the bench region in the world frame [m]
   std::optional<std::string> keypoint_detector;  ///< chosen by `recal experiment select-detector`, used by recalibrate
+  /// Absent: T_world_camera is the pose the reference frames were captured at (a calibration never recalibrated).
+  std::optional<ReferenceAnchor> reference;
+  std::optional<RecalibrationRecord> recalibration;
 
   /// True when `raw` (a depth pixel) is a measurement: not an invalid code and inside depth_range_m.
   bool is_valid_depth(std::uint16_t raw) const;
