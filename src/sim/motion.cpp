@@ -43,6 +43,22 @@ Motion random_motion(double distance_m, double angle_rad, std::uint64_t seed) {
   return m;
 }
 
+Motion random_bump(const BumpRange& range, std::uint64_t seed) {
+  const bool ordered = range.min_distance_m >= 0.0 && range.min_distance_m <= range.max_distance_m &&
+                       range.min_angle_rad >= 0.0 && range.min_angle_rad <= range.max_angle_rad;
+  if (!ordered || !std::isfinite(range.max_distance_m) || !std::isfinite(range.max_angle_rad)) {
+    throw Error("bump range must have 0 <= min <= max for distance and angle (got " +
+                    std::to_string(range.min_distance_m) + "-" + std::to_string(range.max_distance_m) + " m, " +
+                    std::to_string(range.min_angle_rad) + "-" + std::to_string(range.max_angle_rad) + " rad)",
+                ErrorKind::kUsage);
+  }
+  // Magnitudes from a stream of their own: the directions are random_motion's for the same seed.
+  RandomStream r(hash_keys(seed, 0xb0e4bULL));
+  const double distance = r.uniform(range.min_distance_m, range.max_distance_m);
+  const double angle = r.uniform(range.min_angle_rad, range.max_angle_rad);
+  return random_motion(distance, angle, seed);
+}
+
 Motion parse_motion(const std::string& text, std::uint64_t seed, const std::string& context) {
   auto fail = [&](const std::string& what) {
     throw Error(context, "motion '" + text + "' " + what +

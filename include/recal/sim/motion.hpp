@@ -33,4 +33,17 @@ Motion parse_motion(const std::string& text, std::uint64_t seed, const std::stri
 /// the sphere), from `seed`.
 Motion random_motion(double distance_m, double angle_rad, std::uint64_t seed);
 
+/// Magnitude ranges of a knock to a body (a bumped camera mount): translation [m], rotation [rad].
+struct BumpRange {
+  double min_distance_m = 0.0;
+  double max_distance_m = 0.05;
+  double min_angle_rad = 0.0;
+  double max_angle_rad = 0.05235987755982989;  ///< 3 degrees
+};
+
+/// A random bump from `seed`: a translation whose length is uniform in [min_distance_m, max_distance_m] and a
+/// rotation about the body's origin by an angle uniform in [min_angle_rad, max_angle_rad], directions uniform on the
+/// sphere (random_motion with drawn magnitudes). Throws recal::Error (kUsage) for a negative or reversed range.
+Motion random_bump(const BumpRange& range, std::uint64_t seed);
+
 }  // namespace recal::sim
