@@ -284,6 +284,11 @@ GroundTruth SimulatedRecording::ground_truth(const nlohmann::json& scenario) con
 }
 
 ScenarioResult run_scenario(const Scene& scene, const ScenarioSpec& spec, const SimulationOptions& options) {
+  return run_scenario(scene, scene, spec, options);
+}
+
+ScenarioResult run_scenario(const Scene& scene, const Scene& current_scene, const ScenarioSpec& spec,
+                            const SimulationOptions& options) {
   if (spec.frames < 1 || spec.frames > 100000) throw Error("scenario frames must be in [1, 100000]", ErrorKind::kUsage);
   const Renderer renderer(Intrinsics::kinect_v2(), scene.sensor);
   ScenarioResult result;
@@ -299,9 +304,9 @@ ScenarioResult run_scenario(const Scene& scene, const ScenarioSpec& spec, const 
   std::vector<std::pair<std::size_t, Eigen::Isometry3d>> moved;
   for (const ObjectMove& move : spec.moved_objects) {
     std::optional<Eigen::Vector3d> pivot;
-    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-      if (!name_matches(move.names, scene.objects[i].name)) continue;
-      const Eigen::Isometry3d& T = scene.objects[i].T_parent_object;
+    for (std::size_t i = 0; i < current_scene.objects.size(); ++i) {
+      if (!name_matches(move.names, current_scene.objects[i].name)) continue;
+      const Eigen::Isometry3d& T = current_scene.objects[i].T_parent_object;
       if (!pivot) pivot = T.translation();
       const Eigen::Matrix3d R = so3_exp(move.motion.rotation_rad);
       Eigen::Isometry3d T_new = T;
@@ -310,12 +315,14 @@ ScenarioResult run_scenario(const Scene& scene, const ScenarioSpec& spec, const 
       moved.emplace_back(i, T_new);
     }
     if (!pivot) {
-      throw Error("scenario " + spec.name, "no object in scene '" + scene.name + "' matches '" + move.names + "'");
+      throw Error("scenario " + spec.name,
+                  "no object in scene '" + current_scene.name + "' matches '" + move.names + "'");
     }
   }
 
   const bool labels = options.labels || spec.crop == StudyCrop::kTableOnly;
   auto render_recording = [&](bool current, SimulatedRecording& out) {
+    const Scene& seen = current ? current_scene : scene;
     for (int k = 0; k < spec.frames; ++k) {
       SceneState state;
       state.T_room_bench = current ? T_room_bench_current : Eigen::Isometry3d::Identity();
@@ -323,8 +330,8 @@ ScenarioResult run_scenario(const Scene& scene, const ScenarioSpec& spec, const 
       const bool people = current ? spec.people_current : spec.people_reference;
       const std::uint64_t key = (current ? kCurrentFrameKey : 0) + static_cast<std::uint64_t>(k);
       if (people) {
-        for (std::size_t p = 0; p < scene.people.size(); ++p) {
-          state.people.push_back(pose_person(scene.people[p], scene.bench, state.T_room_bench, spec.seed,
+        for (std::size_t p = 0; p < seen.people.size(); ++p) {
+          state.people.push_back(pose_person(seen.people[p], seen.bench, state.T_room_bench, spec.seed,
                                              static_cast<int>(p), static_cast<int>(key)));
         }
       }
@@ -338,7 +345,7 @@ ScenarioResult run_scenario(const Scene& scene, const ScenarioSpec& spec, const 
         render_options.noise_scale = spec.noise_scale_current;
       }
       const Eigen::Isometry3d& T_room_camera = current ? T_room_camera_current : T_room_camera_reference;
-      RenderResult render = renderer.render(snapshot(scene, state), T_room_camera, render_options);
+      RenderResult render = renderer.render(snapshot(seen, state), T_room_camera, render_options);
 
       SimulatedFrame frame;
       frame.frame = std::move(render.frame);
@@ -364,6 +371,7 @@ ScenarioResult run_scenario(const Scene& scene, const ScenarioSpec& spec, const 
       result.reference.frames[0].truth.T_world_camera.inverse() * result.current.frames[0].truth.T_world_camera;
   result.settings = spec.to_json();
   result.settings["scene"] = scene.name;
+  if (current_scene.name != scene.name) result.settings["current_scene"] = current_scene.name;
   result.settings["simulator"] = "recal-sim/1";
   result.settings["T_reference_current"] = pose_json(result.T_reference_current);
   result.settings["T_room_bench_current"] = pose_json(T_room_bench_current);

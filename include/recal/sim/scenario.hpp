@@ -103,6 +103,12 @@ struct SimulationOptions {
 };
 
 ScenarioResult run_scenario(const Scene& scene, const ScenarioSpec& spec, const SimulationOptions& options = {});
+/// A scenario whose current recording shows `current_scene` (e.g. the same cell with its bench rearranged): objects,
+/// bench, room and people of each recording come from its own scene; the camera, its calibration and the sensor
+/// are the reference scene's (current_scene.T_world_camera and .sensor are not used), and spec.moved_objects name
+/// objects of the current scene. With current_scene == reference_scene this is run_scenario(scene, spec).
+ScenarioResult run_scenario(const Scene& reference_scene, const Scene& current_scene, const ScenarioSpec& spec,
+                            const SimulationOptions& options = {});
 /// run_scenario on the spec's own built-in scene (canonical layout).
 ScenarioResult make_scenario(const std::string& name, const std::string& variant = "", std::uint64_t seed = 1,
                              const SimulationOptions& options = {});
