@@ -53,6 +53,8 @@ struct CellTriangles {
   bool diagonal_ad = false;
   bool first = false, second = false;  ///< which of the two triangles lie on one surface
 };
+// The corners (a, b, c, d = 0..3) of each triangle: [diagonal_ad][first or second].
+constexpr int kTriangle[2][2][3] = {{{0, 1, 2}, {1, 3, 2}}, {{0, 1, 3}, {0, 3, 2}}};
 
 class Raster {
  public:
@@ -122,9 +124,10 @@ void check_options(const ReseenOptions& o) {
   if (!finite_non_negative(o.noise_scale) || !finite_non_negative(o.edge_noise_sigmas) ||
       !finite_non_negative(o.edge_step_per_px) || !(o.max_triangle_side_px > 0.0) ||
       !std::isfinite(o.max_triangle_side_px) || o.num_threads < 0) {
-    throw Error("reseen frame options: noise_scale, edge_noise_sigmas and edge_step_per_px must be finite and >= 0, "
-                "max_triangle_side_px finite and > 0, num_threads >= 0",
-                ErrorKind::kUsage);
+    throw Error(
+        "reseen frame options: noise_scale, edge_noise_sigmas and edge_step_per_px must be finite and >= 0, "
+        "max_triangle_side_px finite and > 0, num_threads >= 0",
+        ErrorKind::kUsage);
   }
 }
 
@@ -141,8 +144,9 @@ ReseenFrameWarper::ReseenFrameWarper(const Calibration& calibration) : calibrati
   }
   if (!std::isnan(depth_m_[0])) {
     if (calibration_.invalid_depth_values.empty()) {
-      throw Error("reseen frame calibration", "has no raw code for a pixel without depth (0 is a valid depth and "
-                                              "invalid_depth_values is empty)");
+      throw Error("reseen frame calibration",
+                  "has no raw code for a pixel without depth (0 is a valid depth and "
+                  "invalid_depth_values is empty)");
     }
     invalid_ = calibration_.invalid_depth_values.front();
   }
@@ -202,7 +206,8 @@ Frame ReseenFrameWarper::warp(const Frame& frame, const Eigen::Isometry3d& T_ref
   const double sigmas = options.edge_noise_sigmas * kSqrt2;
   auto same_surface = [&](std::size_t i, std::size_t j, double distance_px) {
     const double zi = source_z[i], zj = source_z[j], z = 0.5 * (zi + zj);
-    return std::abs(zi - zj) <= sigmas * calibration_.depth_noise.sigma_m(z) + options.edge_step_per_px * z * distance_px;
+    return std::abs(zi - zj) <=
+           sigmas * calibration_.depth_noise.sigma_m(z) + options.edge_step_per_px * z * distance_px;
   };
   auto usable = [&](std::size_t i) { return !std::isnan(projected[i].inv_z); };
   const int cells_x = std::max(0, width - 1), cells_y = std::max(0, height - 1);
@@ -213,7 +218,8 @@ Frame ReseenFrameWarper::warp(const Frame& frame, const Eigen::Isometry3d& T_ref
       const std::size_t a = static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
       const std::size_t b = a + 1, c = a + static_cast<std::size_t>(width), d = c + 1;
       const bool ok_a = usable(a), ok_b = usable(b), ok_c = usable(c), ok_d = usable(d);
-      CellTriangles& cell = cells[static_cast<std::size_t>(v) * static_cast<std::size_t>(cells_x) + static_cast<std::size_t>(u)];
+      CellTriangles& cell =
+          cells[static_cast<std::size_t>(v) * static_cast<std::size_t>(cells_x) + static_cast<std::size_t>(u)];
       // Split along the diagonal with the smaller depth step (it follows a crease instead of cutting it), or the one
       // that leaves a triangle when a corner is missing.
       if (ok_a && ok_b && ok_c && ok_d) {
@@ -221,13 +227,19 @@ Frame ReseenFrameWarper::warp(const Frame& frame, const Eigen::Isometry3d& T_ref
       } else {
         cell.diagonal_ad = !ok_b || !ok_c;
       }
-      if (cell.diagonal_ad) {
-        cell.first = ok_a && ok_b && ok_d && same_surface(a, b, 1) && same_surface(b, d, 1) && same_surface(a, d, kSqrt2);
-        cell.second = ok_a && ok_d && ok_c && same_surface(a, d, kSqrt2) && same_surface(d, c, 1) && same_surface(a, c, 1);
-      } else {
-        cell.first = ok_a && ok_b && ok_c && same_surface(a, b, 1) && same_surface(a, c, 1) && same_surface(b, c, kSqrt2);
-        cell.second = ok_b && ok_d && ok_c && same_surface(b, d, 1) && same_surface(d, c, 1) && same_surface(b, c, kSqrt2);
-      }
+      const std::size_t corner[4] = {a, b, c, d};
+      auto on_one_surface = [&](const int* triangle) {
+        for (int k = 0; k < 3; ++k) {
+          if (!usable(corner[triangle[k]])) return false;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const int i = triangle[k], j = triangle[(k + 1) % 3];
+          if (!same_surface(corner[i], corner[j], i + j == 3 ? kSqrt2 : 1.0)) return false;  // a-d, b-c: diagonals
+        }
+        return true;
+      };
+      cell.first = on_one_surface(kTriangle[cell.diagonal_ad][0]);
+      cell.second = on_one_surface(kTriangle[cell.diagonal_ad][1]);
     }
   }
 
@@ -235,8 +247,6 @@ Frame ReseenFrameWarper::warp(const Frame& frame, const Eigen::Isometry3d& T_ref
   std::vector<std::atomic<std::uint64_t>> zbuffer(pixels);
   for (std::atomic<std::uint64_t>& slot : zbuffer) slot.store(kEmpty, std::memory_order_relaxed);
   const Raster raster(width, height, options.max_triangle_side_px, zbuffer);
-  // Corner roles: which cell corners (a, b, c, d = 0..3) each triangle uses.
-  constexpr int kTriangle[2][2][3] = {{{0, 1, 2}, {1, 3, 2}}, {{0, 1, 3}, {0, 3, 2}}};
   auto cell_at = [&](int cu, int cv) -> const CellTriangles* {
     if (cu < 0 || cv < 0 || cu >= cells_x || cv >= cells_y) return nullptr;
     return &cells[static_cast<std::size_t>(cv) * static_cast<std::size_t>(cells_x) + static_cast<std::size_t>(cu)];
@@ -249,7 +259,7 @@ Frame ReseenFrameWarper::warp(const Frame& frame, const Eigen::Isometry3d& T_ref
       if (!cell) continue;
       for (int k = 0; k < 2; ++k) {
         if (!(k == 0 ? cell->first : cell->second)) continue;
-        const int* corners = kTriangle[cell->diagonal_ad ? 1 : 0][k];
+        const int* corners = kTriangle[cell->diagonal_ad][k];
         if (corners[0] == o[2] || corners[1] == o[2] || corners[2] == o[2]) return true;
       }
     }
@@ -262,10 +272,11 @@ Frame ReseenFrameWarper::warp(const Frame& frame, const Eigen::Isometry3d& T_ref
       if (usable(i) && !in_a_triangle(u, v)) raster.point(projected[i], static_cast<std::uint32_t>(i));
       const CellTriangles* cell = cell_at(u, v);
       if (!cell) continue;
-      const std::size_t corner[4] = {i, i + 1, i + static_cast<std::size_t>(width), i + static_cast<std::size_t>(width) + 1};
+      const std::size_t corner[4] = {i, i + 1, i + static_cast<std::size_t>(width),
+                                     i + static_cast<std::size_t>(width) + 1};
       for (int k = 0; k < 2; ++k) {
         if (!(k == 0 ? cell->first : cell->second)) continue;
-        const int* corners = kTriangle[cell->diagonal_ad ? 1 : 0][k];
+        const int* corners = kTriangle[cell->diagonal_ad][k];
         const Projected p[3] = {projected[corner[corners[0]]], projected[corner[corners[1]]],
                                 projected[corner[corners[2]]]};
         const std::uint32_t source[3] = {static_cast<std::uint32_t>(corner[corners[0]]),

@@ -64,9 +64,8 @@ const Rendered& filled_bench() {
 }
 
 std::size_t valid_count(const DepthImage& depth) {
-  return static_cast<std::size_t>(std::count_if(depth.pixels.begin(), depth.pixels.end(), [](std::uint16_t d) {
-    return d != 0;
-  }));
+  return static_cast<std::size_t>(
+      std::count_if(depth.pixels.begin(), depth.pixels.end(), [](std::uint16_t d) { return d != 0; }));
 }
 
 double quantile(std::vector<double> values, double q) {
@@ -188,8 +187,8 @@ TEST(ReseenFrame, OcclusionShadowStaysInvalid) {
   // wall that the box hid: a strip of 366 px * 0.03 m * (1/0.8 - 1/1.5) m^-1 = 6.4 px, narrower than the longest
   // triangle side, so only the depth-edge test keeps it open.
   const Renderer renderer(pinhole_kinect(), SensorModel::ideal());
-  const SceneSnapshot snap = scene_of({plane({0, 0, 1.5}, {0, 0, -1}),
-                                       box(make_pose_rpy(0, 0, 0, {0, 0, 0.9}), {0.15, 0.2, 0.1})});
+  const SceneSnapshot snap =
+      scene_of({plane({0, 0, 1.5}, {0, 0, -1}), box(make_pose_rpy(0, 0, 0, {0, 0, 0.9}), {0.15, 0.2, 0.1})});
   Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();
   T_a_b.translation() = Eigen::Vector3d(0.03, 0, 0);
   RenderOptions labels;
@@ -229,7 +228,8 @@ TEST(ReseenFrame, SlantedPlaneSeenMoreSquarelyHasNoPinholes) {
   const SceneSnapshot snap = scene_of({plane({0, 0.6, 1.5}, Eigen::Vector3d(0, -1, -0.35))});
   const Frame a = renderer.render(snap, Eigen::Isometry3d::Identity()).frame;
   const Eigen::Isometry3d T_a_b = make_pose({1, 0, 0}, deg_to_rad(-8.0), {0, 0.05, 0});
-  const Frame warped = reseen_frame(a, calibration_of(renderer.intrinsics(), SensorModel::ideal()), T_a_b, noise_free());
+  const Frame warped =
+      reseen_frame(a, calibration_of(renderer.intrinsics(), SensorModel::ideal()), T_a_b, noise_free());
   std::size_t valid = 0, pinholes = 0;
   for (int v = 1; v < 423; ++v) {
     for (int u = 1; u < 511; ++u) {

@@ -78,7 +78,7 @@ class ReseenFrameWarper {
   RayTable rays_;
   std::vector<float> depth_m_;  ///< raw code -> z [m], NaN for invalid codes and depths outside the range
   double x_min_ = 0, x_max_ = 0, y_min_ = 0, y_max_ = 0;  ///< normalised image plane the lens model covers
-  std::uint16_t invalid_ = 0;  ///< the code written where nothing is seen
+  std::uint16_t invalid_ = 0;                             ///< the code written where nothing is seen
 };
 
 /// One-off convenience: ReseenFrameWarper(calibration).warp(frame, T_reference_current, options).
