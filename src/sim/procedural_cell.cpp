@@ -805,6 +805,11 @@ BenchRearrangement rearrange_bench(const ProceduralCell& cell, std::uint64_t see
 }
 
 ScenarioResult cell_scenario(const ProceduralCell& cell, const CellEvents& events, const SimulationOptions& options) {
+  if (events.rearrangement && events.rearrangement->scene.name.rfind(cell.scene.name + "-rearranged-", 0) != 0) {
+    throw Error("cell_scenario: the rearrangement '" + events.rearrangement->scene.name + "' is not one of cell '" +
+                    cell.scene.name + "'",
+                ErrorKind::kUsage);
+  }
   ScenarioSpec spec;
   spec.name = "procedural-cell";
   spec.variant = cell.label;

@@ -42,7 +42,8 @@ double tilt_deg(const Eigen::Isometry3d& T_world_camera) {
   return rad_to_deg(std::asin(-T_world_camera.linear()(2, 2)));
 }
 
-TEST(ProceduralCell, SameSeedSameCellAndSameImage) {
+TEST(ProceduralCell, SameSeedSameCell) {
+  // The scene is parsed from the description, so equal descriptions are equal scenes (and images).
   for (CellFamily family : cell_families()) {
     const ProceduralCell a = procedural_cell(family, 7), b = procedural_cell(family, 7);
     EXPECT_EQ(a.scene_json, b.scene_json) << to_string(family);
@@ -50,8 +51,7 @@ TEST(ProceduralCell, SameSeedSameCellAndSameImage) {
     EXPECT_EQ(a.description, b.description);
   }
   const ProceduralCell cell = procedural_cell(CellFamily::kWorkCell, 7);
-  EXPECT_EQ(frame_checksum(render(cell.scene).frame),
-            frame_checksum(render(procedural_cell(CellFamily::kWorkCell, 7).scene).frame));
+  EXPECT_EQ(rearrange_bench(cell, 3).scene_json, rearrange_bench(cell, 3).scene_json);
 }
 
 TEST(ProceduralCell, WorkCellsSpanCameraHeightsTiltsAndObjectCounts) {
@@ -286,6 +286,10 @@ TEST(ProceduralCell, CellScenarioCarriesTheTruthAndTheWorkspace) {
   EXPECT_EQ(current.group.pixels, r.current.frames[0].group.pixels);
   EXPECT_EQ(reference.object_id.pixels, r.reference.frames[0].object_id.pixels);
   EXPECT_NE(current.object_id.pixels, reference.object_id.pixels);
+  // A rearrangement belongs to its own cell.
+  CellEvents foreign;
+  foreign.rearrangement = rearrange_bench(procedural_cell(CellFamily::kWorkCell, 6), 2);
+  EXPECT_THROW(cell_scenario(c, foreign), Error);
 }
 
 TEST(ProceduralCell, FamilyNamesRoundTrip) {

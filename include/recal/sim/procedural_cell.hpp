@@ -5,7 +5,7 @@
 //               bins, trays, balls, sheets; flat, medium and tall), a shelf and a pegboard at the back or not, a
 //               back wall, a side wall and a cabinet or not, 0-2 people at the bench, and a camera 0.6-2.5 m above
 //               the floor tilted from 20 degrees below horizontal to straight down, looking at the bench from the
-//               front or the side.
+//               front or up to 40 degrees to a side.
 //   degenerate cells, whose geometry leaves directions free by construction (listed in the cell), with every
 //   surface plain (uniform IR albedo) so that no texture pins them either:
 //     flat-table  a bare table top larger than the view fills every pixel: no edge in sight (free: translation in
