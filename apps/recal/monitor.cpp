@@ -44,7 +44,7 @@ std::string describe(const MonitorObservation& o) {
 int run_monitor(const MonitorCliOptions& o) {
   if (!o.out.empty() && !o.recalibrate) throw Error("monitor: --out needs --recalibrate", ErrorKind::kUsage);
   PreparedReference reference = prepare_reference(o.pipeline);
-  const RecalibrationOptions recalibration = recalibration_options(o.pipeline);
+  const RecalibrationOptions recalibration = recalibration_options(o.pipeline, reference.model->calibration());
   RecordingReader stream(o.stream);
   check_same_camera(reference.model->calibration(), stream.calibration(), (stream.directory() / "calibration.json").string());
 

@@ -67,6 +67,13 @@ void add_pipeline_options(CLI::App& app, PipelineOptions& o) {
                  "IR keypoint detector of the coarse stage, e.g. orb, surf, akaze:max=800 (default: the calibration's "
                  "keypoint_detector, else fast+brief); ORB follows as the fallback when it gives no estimate");
   app.add_flag("--no-keypoints", o.no_keypoints, "Skip the keypoint stage (small motions, or --gravity)");
+  app.add_option("--tolerance-mm", o.tolerance_mm,
+                 "Accuracy the cell needs: the 95 % bound of the workspace's displacement must be within it [mm] "
+                 "(default: the calibration's tolerance, else 1)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--tolerance-deg", o.tolerance_deg,
+                 "Accuracy the cell needs in rotation [deg] (default: the calibration's tolerance, else 0.05)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--threads", o.threads, "Threads")->check(CLI::Range(1, 256));
 }
 
@@ -98,8 +105,14 @@ PreparedReference prepare_reference(const PipelineOptions& o) {
   return prepared;
 }
 
-RecalibrationOptions recalibration_options(const PipelineOptions& o) {
+RecalibrationOptions recalibration_options(const PipelineOptions& o, const Calibration& calibration) {
   RecalibrationOptions options;
+  if (o.tolerance_mm || o.tolerance_deg) {
+    PoseTolerance tolerance = calibration.tolerance.value_or(PoseTolerance{});
+    if (o.tolerance_mm) tolerance.translation_m = 1e-3 * *o.tolerance_mm;
+    if (o.tolerance_deg) tolerance.rotation_deg = *o.tolerance_deg;
+    options.verdict.tolerance = tolerance;
+  }
   options.mode = parse_motion_mode(o.mode);
   options.method = parse_registration_method(o.method);
   options.use_keypoints = !o.no_keypoints;

@@ -22,6 +22,8 @@ struct PipelineOptions {
   std::string detector;     ///< empty: the calibration's keypoint_detector, else fast+brief (then orb)
   bool no_keypoints = false;
   bool reference_recaptured = false;  ///< the reference frames were captured at the calibration's T_world_camera
+  std::optional<double> tolerance_mm;   ///< unset: the calibration's tolerance, else 1 mm
+  std::optional<double> tolerance_deg;  ///< unset: the calibration's tolerance, else 0.05 deg
   int threads = 1;
 };
 
@@ -35,8 +37,9 @@ struct PreparedReference {
 
 /// Opens the reference recording and builds its model. Throws recal::Error for bad input.
 PreparedReference prepare_reference(const PipelineOptions& options);
-/// The recalibration settings the flags describe. Throws recal::Error for bad flags.
-RecalibrationOptions recalibration_options(const PipelineOptions& options);
+/// The recalibration settings the flags describe, for a reference with `calibration` (its tolerance where the
+/// flags give none). Throws recal::Error for bad flags.
+RecalibrationOptions recalibration_options(const PipelineOptions& options, const Calibration& calibration);
 /// What a calibration written after recalibrating `frame` of `current_recording` records about its origin.
 RecalibrationRecord recalibration_record(const PipelineOptions& options, const std::string& current_recording,
                                          const Frame& frame);

@@ -34,6 +34,10 @@ void Calibration::validate(const std::string& context) const {
   if (!is_rigid(T_world_camera.matrix())) {
     throw Error(context, "T_world_camera is not a rigid transform (orthonormal rotation within 1e-6, last row 0 0 0 1)");
   }
+  if (tolerance && !(std::isfinite(tolerance->translation_m) && tolerance->translation_m > 0 &&
+                    std::isfinite(tolerance->rotation_deg) && tolerance->rotation_deg > 0)) {
+    throw Error(context, "tolerance.translation_m and tolerance.rotation_deg must be positive and finite");
+  }
   if (reference && !is_rigid(reference->T_world_camera.matrix())) {
     throw Error(context, "reference.T_world_camera is not a rigid transform (orthonormal rotation within 1e-6, last "
                          "row 0 0 0 1)");

@@ -4,6 +4,7 @@
 
 #include "recal/core/error.hpp"
 #include "recal/experiments/bunny_sweep.hpp"
+#include "recal/experiments/generalization.hpp"
 #include "recal/experiments/keypoints.hpp"
 #include "recal/experiments/monitor_soak.hpp"
 #include "recal/experiments/real_data.hpp"
@@ -31,6 +32,10 @@ const std::vector<ExperimentDefinition>& experiment_list() {
        "500 seeded simulated scenarios (bumps, bench shifts, people, noise, large motions) through the "
        "Recalibrator: success, accepted-and-wrong, rejections by reason, error and time percentiles",
        &run_suite},
+      {"generalization",
+       "the verdict on data the built-in scenes did not make, per family: real frames re-seen from bumped cameras, "
+       "procedural, unmoved, degenerate and rearranged cells, real pairs with their truth; with and without IR",
+       &run_generalization},
       {"real", "real scans with ground truth (bunny bun0 -> bun4): pose error of every method and of global+fine",
        &run_real},
       {"select-detector",

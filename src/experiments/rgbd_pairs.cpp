@@ -1,12 +1,10 @@
 #include "rgbd_pairs.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
 #include <memory>
 
 #include "error_figure.hpp"
+#include "scratch_directory.hpp"
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
 #include "recal/experiments/csv.hpp"
@@ -20,31 +18,6 @@ namespace recal::experiments {
 namespace {
 
 namespace fs = std::filesystem;
-
-// A directory under the system's temporary directory, removed with everything in it when the object goes.
-class ScratchDirectory {
- public:
-  ScratchDirectory() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() /
-            ("recal-experiment-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-    if (!fs::create_directories(path_, ec) || ec) {
-      throw Error(path_.string(), "cannot create a scratch directory: " + ec.message(), ErrorKind::kRuntime);
-    }
-  }
-  ~ScratchDirectory() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  ScratchDirectory(const ScratchDirectory&) = delete;
-  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 // One dataset imported as a recording, and the frame pairs (recording indices) to recalibrate.
 struct RgbdDataset {
@@ -78,15 +51,6 @@ std::vector<int> seven_scenes_currents(bool quick) {
   std::vector<int> v;
   for (int i = 1; i <= 24; ++i) v.push_back(i);
   return v;
-}
-
-fs::path dataset_folder(const ExperimentOptions& options, const std::string& relative) {
-  const fs::path path = options.data_dir / relative;
-  std::error_code ec;
-  if (!fs::is_directory(path, ec)) {
-    throw Error(path.string(), "dataset not found (pass the shared data directory with --data)");
-  }
-  return path;
 }
 
 RgbdDataset import_pairs(const fs::path& input, const fs::path& output, DatasetFormat format, std::string name,

@@ -237,11 +237,21 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
     c.keypoint_detector = string_value(*it, "keypoint_detector", context);
     if (c.keypoint_detector->empty()) throw Error(context, "keypoint_detector must not be empty");
   }
+  if (const auto it = j.find("tolerance"); it != j.end()) {
+    require_object(*it, "tolerance", context);
+    PoseTolerance tolerance;
+    tolerance.translation_m = finite_number(require_field(*it, "translation_m", "tolerance.translation_m", context),
+                                            "tolerance.translation_m", context);
+    tolerance.rotation_deg = finite_number(require_field(*it, "rotation_deg", "tolerance.rotation_deg", context),
+                                           "tolerance.rotation_deg", context);
+    warn_unknown_fields(*it, {"translation_m", "rotation_deg"}, "tolerance.", context);
+    c.tolerance = tolerance;
+  }
   if (const auto it = j.find("reference"); it != j.end()) c.reference = parse_reference(*it, context);
   if (const auto it = j.find("recalibration"); it != j.end()) c.recalibration = parse_recalibration(*it, context);
   warn_unknown_fields(j,
                       {"format", "camera", "depth_scale_m", "invalid_depth_values", "depth_range_m", "depth_noise_mm",
-                       "T_world_camera", "workspace_world", "keypoint_detector", "reference", "recalibration"},
+                       "T_world_camera", "workspace_world", "keypoint_detector", "tolerance", "reference", "recalibration"},
                       "", context);
   c.validate(context);
   return c;
@@ -279,6 +289,9 @@ json calibration_to_json(const Calibration& c) {
                             {"max", vector_to_json(c.workspace_world->max)}};
   }
   if (c.keypoint_detector) j["keypoint_detector"] = *c.keypoint_detector;
+  if (c.tolerance) {
+    j["tolerance"] = {{"translation_m", c.tolerance->translation_m}, {"rotation_deg", c.tolerance->rotation_deg}};
+  }
   if (c.reference) {
     j["reference"] = {{"T_world_camera", pose_to_json(c.reference->T_world_camera)},
                       {"frame_checksum", c.reference->frame_checksum}};

@@ -89,6 +89,7 @@ struct Tally {
   Int8 outside{}, consistent{}, near_miss{}, unrelated{};  // per lane; a true lane is -1, so subtracting counts
   double sum_sq_residual_m2 = 0;
   std::vector<std::uint32_t> tile_consistent, tile_near;
+  std::vector<PosedSample>* samples = nullptr;  // ConsistencyOptions::samples
 };
 
 // Pass 2 for lanes [k, k + kLanes): into the reference camera and onto its pixel grid.
@@ -145,6 +146,17 @@ inline void classify_group(const Comparison& c, const Chunk& s, std::size_t k, T
   tally.consistent -= consistent;
   tally.near_miss -= near_miss;
   tally.unrelated -= compared & ~(consistent | near_miss);
+  if (tally.samples != nullptr) {
+    for (int l = 0; l < kLanes; ++l) {
+      if ((consistent[l] | near_miss[l]) == 0) continue;
+      PosedSample sample;
+      sample.pixel = s.row[k + l] * static_cast<std::uint32_t>(c.width) + s.column[k + l];
+      sample.consistent = consistent[l] != 0;
+      sample.point = Eigen::Vector3f(px[l], py[l], pz[l]);
+      sample.reference_point = Eigen::Vector3f(qx[l], qy[l], qz[l]);
+      tally.samples->push_back(sample);
+    }
+  }
   for (int l = 0; l < kLanes; ++l) {
     tally.tile_consistent[s.tile[k + l]] += static_cast<std::uint32_t>(consistent[l] & 1);
     tally.tile_near[s.tile[k + l]] += static_cast<std::uint32_t>(near_miss[l] & 1);
@@ -218,6 +230,8 @@ ConsistencyCounts compare_with_reference(const PointCloud& current, const Eigen:
                tile_of_column.data(),
                tile_of_row.data()};
   Tally tally;
+  tally.samples = options.samples;
+  if (tally.samples != nullptr) tally.samples->clear();
   tally.tile_consistent.assign(static_cast<std::size_t>(tiles_x * tiles_y), 0);
   tally.tile_near.assign(tally.tile_consistent.size(), 0);
 

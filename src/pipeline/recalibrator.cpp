@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "recal/core/depth_noise_estimate.hpp"
@@ -27,12 +28,18 @@ std::string format(double value, int precision) {
   return s.str();
 }
 
-// sqrt of the largest eigenvalue of a 3x3 block of the pose covariance.
-double block_sigma(const Matrix6d& covariance, int first) {
-  const Eigen::Matrix3d block = covariance.block<3, 3>(first, first);
-  if (!block.allFinite()) return std::numeric_limits<double>::infinity();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(block, Eigen::EigenvaluesOnly);
-  return std::sqrt(std::max(0.0, solver.eigenvalues().maxCoeff()));
+// "(0.99, 0.05, 0.00)": a unit direction for messages.
+std::string format_direction(const Eigen::Vector3d& v) {
+  Eigen::Index largest = 0;
+  v.cwiseAbs().maxCoeff(&largest);
+  const Eigen::Vector3d u = v(largest) < 0 ? Eigen::Vector3d(-v) : v;  // an axis's sign is arbitrary
+  return "(" + format(u.x() + 0.0, 2) + ", " + format(u.y() + 0.0, 2) + ", " + format(u.z() + 0.0, 2) +
+         ") (world axes)";
+}
+
+// A bound for messages; a direction nothing pins has none.
+std::string format_bound(double value, const char* unit) {
+  return !(value < 1e5) ? std::string("infinity") : format(value, 3) + " " + unit;
 }
 
 // The rotation that turns the measured down direction of the current camera into the reference camera's, whose
@@ -62,28 +69,35 @@ bool indistinguishable(const KeypointRegistrationResult& keypoints, const Eigen:
 
 // Dense stage: projective point-to-plane (or the chosen method), coarse to fine. The gates shrink with the pyramid
 // so that the first level absorbs a coarse guess that is a few centimetres off and the last one sees only the
-// same surface (but never less than 4 noise sigmas of this sensor); the Tukey kernel's scale follows the residuals
-// (3 robust sigmas, at least one noise sigma) so people and moved objects that pass the gate get no weight.
+// same surface (but never less than 4 noise sigmas of this sensor); the Tukey kernel's scale (at least one noise
+// sigma) keeps people and moved objects that pass the gate from weighing.
 // Convergence: an update below 0.05 mm and 0.002 deg, far inside the accuracy the verdict asks for.
-RegistrationSettings fine_settings(const RecalibrationOptions& options, const Intrinsics& camera, double noise_m) {
+// What both searches share: the Tukey kernel with an adaptive scale (3 robust sigmas, at least min_scale_m), the
+// convergence epsilons and the thread count. Whether the scene pins every direction is the verdict's question,
+// asked in millimetres and degrees on the surfaces that agree with the reference (refine_on_patches); a ratio of
+// eigenvalues depends on the scene's shape, so the engine's degeneracy threshold is off.
+RegistrationSettings robust_settings(const RecalibrationOptions& options, RegistrationMethod method,
+                                     double min_scale_m, double translation_epsilon_m, double rotation_epsilon_deg,
+                                     std::size_t min_correspondences) {
   RegistrationSettings s;
-  s.method = options.method;
-  s.association = options.method == RegistrationMethod::kNdt ? AssociationKind::kKdTree : AssociationKind::kProjective;
-  s.target_intrinsics = camera;
+  s.method = method;
   s.kernel = "tukey";
   s.kernel_scale.adaptive = true;
   s.kernel_scale.mad_factor = 3.0;
-  s.kernel_scale.min_value = std::max(0.002, noise_m);
+  s.kernel_scale.min_value = min_scale_m;
   s.criteria.max_iterations = 30;
-  s.criteria.translation_epsilon_m = 5e-5;
-  s.criteria.rotation_epsilon_deg = 2e-3;
-  s.min_correspondences = 500;
-  // A direction counts as unconstrained below 3 % of the best-constrained one (the engine's default is 1 %): noisy
-  // normals of a bare plane seen from 0.6 m lend its three free directions 2 % each, enough to pass 1 % and accept
-  // a slide along the table as "no motion"; work cells with objects measure 4 % and more (bench mode, workspace
-  // only) and 5-14 % (whole frame).
-  s.degeneracy_threshold = 0.03;
+  s.criteria.translation_epsilon_m = translation_epsilon_m;
+  s.criteria.rotation_epsilon_deg = rotation_epsilon_deg;
+  s.min_correspondences = min_correspondences;
+  s.degeneracy_threshold = 0.0;
   s.num_threads = options.num_threads;
+  return s;
+}
+
+RegistrationSettings fine_settings(const RecalibrationOptions& options, const Intrinsics& camera, double noise_m) {
+  RegistrationSettings s = robust_settings(options, options.method, std::max(0.002, noise_m), 5e-5, 2e-3, 500);
+  s.association = options.method == RegistrationMethod::kNdt ? AssociationKind::kKdTree : AssociationKind::kProjective;
+  s.target_intrinsics = camera;
   const double final_gate = std::max(0.01, 4 * noise_m);
   s.max_correspondence_distance_m = final_gate;
   // Named fields: ScheduleLevel gains members over time, and positional initialisation would shift silently.
@@ -100,6 +114,19 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
   // hundredths of a millimetre), at a quarter to a sixteenth of the cost.
   s.schedule = {level(2, 3, std::max(0.10, 4 * final_gate), 30), level(1, 2, std::max(0.03, 2 * final_gate), 15),
                 level(0, 1, final_gate, 10)};
+  return s;
+}
+
+// The wider basin before the dense stage when nothing estimated the motion (no keypoints, no guess): point-to-plane
+// with nearest-neighbour association on voxel-downsampled clouds, 5 then 2.5 cm, gates of 30 and 8 cm. Unlike the
+// projective association, whose pairs are the pixels the current points land on, nearest neighbours find the
+// surface a few centimetres and degrees away (a bumped camera's view slides over the whole image): on real
+// 7-Scenes frames bumped 9-19 cm and 1.5-9.6 deg, multi-scale point-to-plane from the identity converges where the
+// projective stage alone does not.
+RegistrationSettings wide_settings(const RecalibrationOptions& options, double noise_m) {
+  RegistrationSettings s = robust_settings(options, RegistrationMethod::kNicp, std::max(0.01, 4 * noise_m), 2e-4, 1e-2, 100);
+  s.association = AssociationKind::kKdTree;
+  s.schedule = {ScheduleLevel(0, 0.30, 30, std::nullopt, 0.05), ScheduleLevel(0, 0.08, 20, std::nullopt, 0.025)};
   return s;
 }
 
@@ -143,15 +170,31 @@ std::string to_string(RejectReason reason) {
     case RejectReason::kHighResidual: return "high_residual";
     case RejectReason::kUncertain: return "uncertain";
     case RejectReason::kMotionTooLarge: return "motion_too_large";
+    case RejectReason::kAmbiguous: return "ambiguous";
   }
   return "?";
+}
+
+struct Recalibrator::WideTargets {
+  PreparedTarget whole;
+  std::optional<PreparedTarget> workspace;
+};
+
+const Recalibrator::WideTargets& Recalibrator::wide_targets() const {
+  std::call_once(wide_once_, [this] {
+    auto targets = std::make_shared<WideTargets>(WideTargets{PreparedTarget(reference_.cloud(), wide_), std::nullopt});
+    if (reference_.has_workspace()) targets->workspace.emplace(reference_.workspace_cloud(), wide_);
+    wide_targets_ = std::move(targets);
+  });
+  return *wide_targets_;
 }
 
 Recalibrator::Recalibrator(const ReferenceModel& reference, RecalibrationOptions options)
     : reference_(reference),
       options_(std::move(options)),
       fine_(fine_settings(options_, reference.calibration().camera, reference.difference_noise_m())),
-      whole_target_(reference.cloud(), fine_) {
+      whole_target_(reference.cloud(), fine_),
+      wide_(wide_settings(options_, reference.difference_noise_m())) {
   options_.consistency.noise = reference.calibration().depth_noise;
   if (reference.has_workspace()) {
     workspace_target_.emplace(reference.workspace_cloud(), fine_);
@@ -161,248 +204,442 @@ Recalibrator::Recalibrator(const ReferenceModel& reference, RecalibrationOptions
   }
 }
 
-RecalibrationResult Recalibrator::recalibrate(const Frame& current) const {
-  const auto start = Clock::now();
-  const Calibration& calibration = reference_.calibration();
-  const Intrinsics& camera = calibration.camera;
-  RecalibrationResult result;
-  auto reject = [&](RejectReason reason, const std::string& explanation) {
-    result.accepted = false;
-    result.reason = reason;
-    result.explanation = explanation;
-    result.timings.total_ms = ms_since(start);
-    return result;
-  };
+// One recalibrate() call: the stages in order, each reading what the ones before it left in the result.
+class Recalibrator::Attempt {
+ public:
+  Attempt(const Recalibrator& recalibrator, const Frame& current)
+      : r_(recalibrator), reference_(recalibrator.reference_), current_(current), start_(Clock::now()) {}
 
-  // Prepare.
-  auto stage = Clock::now();
-  PointCloud cloud;
-  reference_.backprojector().backproject(current.depth, cloud);
-  const std::size_t valid = cloud.count_valid();
-  result.measured_noise_scale = measured_noise_scale(current.depth, calibration);
-  result.timings.prepare_ms = ms_since(stage);
-  const std::size_t min_valid = std::max<std::size_t>(options_.verdict.min_compared_points, cloud.size() / 50);
-  if (valid < min_valid) {
-    return reject(RejectReason::kTooFewPoints, "the current frame has " + std::to_string(valid) +
-                                                   " valid depth pixels, at least " + std::to_string(min_valid) +
-                                                   " are needed");
+  RecalibrationResult run() {
+    if (!prepare()) return result_;
+    coarse();
+    set_noise_yardstick();
+    choose_mode();
+    fine();
+    if (result_.fine.status != RegistrationStatus::kTooFewCorrespondences) refine_on_patches();
+    if (settled(result_.fine.status) && result_.coarse_source != CoarseSource::kKeypoints) search_again();
+    judge();
+    return result_;
   }
 
-  // Coarse, over the whole frame first (a bench-moved mode asked for uses the workspace's keypoints only).
-  stage = Clock::now();
-  Eigen::Isometry3d initial = Eigen::Isometry3d::Identity();
-  result.coarse_source = CoarseSource::kIdentity;
+ private:
+  const Calibration& calibration() const { return reference_.calibration(); }
+  const Intrinsics& camera() const { return calibration().camera; }
+  const VerdictThresholds& limits() const { return r_.options_.verdict; }
+  bool bench() const { return result_.mode == MotionMode::kBenchMoved; }
+
+  void reject(RejectReason reason, const std::string& explanation) {
+    result_.accepted = false;
+    result_.reason = reason;
+    result_.explanation = explanation;
+    result_.timings.total_ms = ms_since(start_);
+  }
+
+  void set_pose(const Eigen::Isometry3d& T_reference_current) {
+    result_.T_reference_current = T_reference_current;
+    result_.T_world_camera = calibration().T_world_camera * T_reference_current;
+    result_.translation_change_m = T_reference_current.translation().norm();
+    result_.rotation_change_deg = rad_to_deg(rotation_angle_rad(T_reference_current));
+  }
+
+  // Backprojects the current frame; false (rejected) when it has too little valid depth.
+  bool prepare() {
+    const auto stage = Clock::now();
+    reference_.backprojector().backproject(current_.depth, cloud_);
+    valid_ = cloud_.count_valid();
+    result_.measured_noise_scale = measured_noise_scale(current_.depth, calibration());
+    result_.timings.prepare_ms = ms_since(stage);
+    const std::size_t min_valid = std::max<std::size_t>(limits().min_compared_points, cloud_.size() / 50);
+    if (valid_ >= min_valid) return true;
+    reject(RejectReason::kTooFewPoints, "the current frame has " + std::to_string(valid_) +
+                                            " valid depth pixels, at least " + std::to_string(min_valid) +
+                                            " are needed");
+    return false;
+  }
+
   // The detectors in order until one gives an estimate. With descriptor matches each detector's current keypoints
-  // are found once, whichever reference set they meet.
-  const std::vector<ReferenceKeypoints>& detectors = reference_.keypoint_detectors();
-  std::vector<std::optional<KeypointFrame>> current_keypoints(detectors.size());
-  auto coarse_from_keypoints = [&](bool workspace_only) {  // only when the reference has keypoints
+  // are found once, whichever reference set (whole frame or workspace) they meet.
+  KeypointRegistrationResult coarse_from_keypoints(bool workspace_only) {
+    const std::vector<ReferenceKeypoints>& detectors = reference_.keypoint_detectors();
+    current_keypoints_.resize(detectors.size());
     KeypointRegistrationResult keypoints;
     for (std::size_t d = 0; d < detectors.size() && !keypoints.ok(); ++d) {
       const KeypointRegistration& registration = *detectors[d].registration;
-      const KeypointFrame& reference_keypoints =
-          workspace_only ? *detectors[d].workspace : *detectors[d].whole_frame;
+      const KeypointFrame& reference_keypoints = workspace_only ? *detectors[d].workspace : *detectors[d].whole_frame;
       if (registration.options().source == CorrespondenceSource::kDescriptorMatches) {
-        if (!current_keypoints[d]) {
-          current_keypoints[d] = registration.prepare(current, calibration, *detectors[d].whole_frame);
+        if (!current_keypoints_[d]) {
+          current_keypoints_[d] = registration.prepare(current_, calibration(), *detectors[d].whole_frame);
         }
-        keypoints = registration.estimate(reference_keypoints, *current_keypoints[d]);
+        keypoints = registration.estimate(reference_keypoints, *current_keypoints_[d]);
       } else {
-        keypoints = registration.estimate(reference_keypoints, current, calibration);
+        keypoints = registration.estimate(reference_keypoints, current_, calibration());
       }
-      result.keypoint_detector = registration.options().features.spec();
+      result_.keypoint_detector = registration.options().features.spec();
     }
-    result.keypoint_status = keypoints.status;
-    result.keypoint_inliers = keypoints.inlier_count();
+    result_.keypoint_status = keypoints.status;
+    result_.keypoint_inliers = keypoints.inlier_count();
     if (keypoints.ok()) {
-      initial = keypoints.T_reference_current;
-      result.coarse_source = CoarseSource::kKeypoints;
+      initial_ = keypoints.T_reference_current;
+      result_.coarse_source = CoarseSource::kKeypoints;
     }
     return keypoints;
-  };
-  KeypointRegistrationResult whole_frame_keypoints;
-  std::string whole_frame_detector;
-  if (options_.initial_T_reference_current) {
-    initial = *options_.initial_T_reference_current;
-    result.coarse_source = CoarseSource::kInitialGuess;
-  } else {
-    if (options_.use_keypoints && reference_.has_keypoints()) {
-      whole_frame_keypoints = coarse_from_keypoints(options_.mode == MotionMode::kBenchMoved);
-      whole_frame_detector = result.keypoint_detector;
-    }
-    if (result.coarse_source == CoarseSource::kIdentity && options_.gravity_current) {
-      initial = gravity_guess(*options_.gravity_current, calibration.T_world_camera);
-      result.coarse_source = CoarseSource::kGravity;
-    }
   }
-  result.timings.coarse_ms = ms_since(stage);
+
+  // Coarse, over the whole frame first (a bench-moved mode asked for uses the workspace's keypoints only).
+  void coarse() {
+    const auto stage = Clock::now();
+    result_.coarse_source = CoarseSource::kIdentity;
+    const RecalibrationOptions& options = r_.options_;
+    if (options.initial_T_reference_current) {
+      initial_ = *options.initial_T_reference_current;
+      result_.coarse_source = CoarseSource::kInitialGuess;
+    } else {
+      if (options.use_keypoints && reference_.has_keypoints()) {
+        whole_frame_keypoints_ = coarse_from_keypoints(options.mode == MotionMode::kBenchMoved);
+        whole_frame_detector_ = result_.keypoint_detector;
+      }
+      if (result_.coarse_source == CoarseSource::kIdentity && options.gravity_current) {
+        initial_ = gravity_guess(*options.gravity_current, calibration().T_world_camera);
+        result_.coarse_source = CoarseSource::kGravity;
+      }
+    }
+    result_.timings.coarse_ms = ms_since(stage);
+  }
 
   // The yardstick of every depth check below: the calibration's noise model, widened where the frames measure
   // noisier (RMS of both frames' factors, each at least 1 and at most max_noise_scale), never narrowed; and only
   // when a coarse estimate confirms the motion. From the identity alone the depth checks are the only evidence
   // against a neighbouring minimum, and a wider yardstick let one through on real Kinect v1 data (7-Scenes
   // 150 -> 153 accepted 13 mm off).
-  double widening = 1.0;
-  if (result.coarse_source != CoarseSource::kIdentity) {
-    const double cap = std::max(1.0, options_.verdict.max_noise_scale);
-    const double k_reference = std::clamp(reference_.measured_noise_scale(), 1.0, cap);
-    const double k_current = std::clamp(result.measured_noise_scale, 1.0, cap);
-    widening = std::sqrt((k_reference * k_reference + k_current * k_current) / 2);
+  void set_noise_yardstick() {
+    double widening = 1.0;
+    if (result_.coarse_source != CoarseSource::kIdentity) {
+      const double cap = std::max(1.0, limits().max_noise_scale);
+      const double k_reference = std::clamp(reference_.measured_noise_scale(), 1.0, cap);
+      const double k_current = std::clamp(result_.measured_noise_scale, 1.0, cap);
+      widening = std::sqrt((k_reference * k_reference + k_current * k_current) / 2);
+    }
+    consistency_ = r_.options_.consistency;
+    consistency_.noise = consistency_.noise.scaled(widening);
+    result_.expected_noise_m = widening * reference_.difference_noise_m();
   }
-  ConsistencyOptions consistency = options_.consistency;
-  consistency.noise = consistency.noise.scaled(widening);
-  result.expected_noise_m = widening * reference_.difference_noise_m();
 
-  // Mode. The bench moved (and the room did not) when the room outside the workspace agrees with the reference as
-  // it is and, if a motion was estimated, better than it does under that motion: a floor alone agrees with both
-  // when the camera slid parallel to it.
-  stage = Clock::now();
-  result.mode = options_.mode;
-  if (result.mode == MotionMode::kAuto) {
-    result.mode = MotionMode::kCameraMoved;
-    if (reference_.has_workspace()) {
-      ConsistencyOptions room = consistency;
-      room.stride = 4;
-      room.reference_mask = &reference_.workspace_mask();
-      room.invert_mask = true;
-      result.room_at_identity =
-          compare_with_reference(cloud, Eigen::Isometry3d::Identity(), reference_.cloud(), camera, room);
-      const ConsistencyCounts& still = result.room_at_identity;
-      bool bench_moved = still.compared >= 500 && still.agreement() >= options_.verdict.min_agreement &&
-                         still.tile_agreement() >= options_.verdict.min_tile_agreement;
-      const bool estimated = result.coarse_source != CoarseSource::kIdentity;
-      const bool from_keypoints = result.coarse_source == CoarseSource::kKeypoints;
-      auto keep_whole_frame = [&] {  // the whole frame's keypoint estimate as the coarse pose
-        initial = whole_frame_keypoints.T_reference_current;
-        result.keypoint_status = whole_frame_keypoints.status;
-        result.keypoint_inliers = whole_frame_keypoints.inlier_count();
-        result.keypoint_detector = whole_frame_detector;
-      };
-      // The bench's own keypoints (the whole-frame ones may have locked onto the static room); the whole frame's
-      // estimate stays when they fail.
-      std::optional<KeypointRegistrationResult> bench_keypoints;
-      auto from_bench_keypoints = [&] {
-        const auto again = Clock::now();
-        bench_keypoints = coarse_from_keypoints(true);
-        if (!bench_keypoints->ok()) keep_whole_frame();
-        result.timings.coarse_ms += ms_since(again);
-      };
-      if (bench_moved && estimated) {
-        const ConsistencyCounts moved = compare_with_reference(cloud, initial, reference_.cloud(), camera, room);
-        bench_moved = static_cast<double>(still.consistent) > 1.2 * static_cast<double>(moved.consistent);
-        if (!bench_moved && from_keypoints) {
-          // The room agrees as it is and under the estimate alike (a room that is mostly floor cannot tell a
-          // slide along it). The bench may have slid along its own plane, which leaves a bare top's depth
-          // unchanged: its own keypoints decide, moved unless the whole frame's estimate explains them as well.
-          // When they give no estimate and the whole frame's keypoints cannot tell the camera from unmoved, the
-          // bench is all that can have moved: it is registered on its own, which is right whether or not it did
-          // (the calibration is the camera's pose relative to the bench) and rejected as degenerate where its
-          // shape cannot tell.
-          from_bench_keypoints();
-          bench_moved = bench_keypoints->ok()
-                            ? !indistinguishable(*bench_keypoints, whole_frame_keypoints.T_reference_current)
-                            : indistinguishable(whole_frame_keypoints, Eigen::Isometry3d::Identity());
-          if (!bench_moved) keep_whole_frame();
-        }
-      }
-      if (bench_moved) {
-        result.mode = MotionMode::kBenchMoved;
-        if (from_keypoints && !bench_keypoints) from_bench_keypoints();
+  // The whole frame's keypoint estimate as the coarse pose again.
+  void keep_whole_frame() {
+    initial_ = whole_frame_keypoints_.T_reference_current;
+    result_.keypoint_status = whole_frame_keypoints_.status;
+    result_.keypoint_inliers = whole_frame_keypoints_.inlier_count();
+    result_.keypoint_detector = whole_frame_detector_;
+  }
+
+  // The bench's own keypoints (the whole-frame ones may have locked onto the static room); the whole frame's
+  // estimate stays when they fail.
+  const KeypointRegistrationResult& bench_keypoints() {
+    if (!bench_keypoints_) {
+      const auto again = Clock::now();
+      bench_keypoints_ = coarse_from_keypoints(true);
+      if (!bench_keypoints_->ok()) keep_whole_frame();
+      result_.timings.coarse_ms += ms_since(again);
+    }
+    return *bench_keypoints_;
+  }
+
+  // Auto mode: the bench moved (and the room did not) when the room outside the workspace agrees with the
+  // reference as it is and, if a motion was estimated, better than it does under that motion: a floor alone agrees
+  // with both when the camera slid parallel to it.
+  bool bench_moved() {
+    if (!reference_.has_workspace()) return false;
+    ConsistencyOptions room = consistency_;
+    room.stride = 4;
+    room.reference_mask = &reference_.workspace_mask();
+    room.invert_mask = true;
+    result_.room_at_identity =
+        compare_with_reference(cloud_, Eigen::Isometry3d::Identity(), reference_.cloud(), camera(), room);
+    const ConsistencyCounts& still = result_.room_at_identity;
+    if (still.compared < 500 || still.agreement() < limits().min_agreement ||
+        still.tile_agreement() < limits().min_tile_agreement) {
+      return false;
+    }
+    if (result_.coarse_source == CoarseSource::kIdentity) return true;
+    const ConsistencyCounts moved = compare_with_reference(cloud_, initial_, reference_.cloud(), camera(), room);
+    if (static_cast<double>(still.consistent) > 1.2 * static_cast<double>(moved.consistent)) return true;
+    if (result_.coarse_source != CoarseSource::kKeypoints) return false;
+    // The room agrees as it is and under the estimate alike (a room that is mostly floor cannot tell a slide along
+    // it). The bench may have slid along its own plane, which leaves a bare top's depth unchanged: its own keypoints
+    // decide, moved unless the whole frame's estimate explains them as well. When they give no estimate and the
+    // whole frame's keypoints cannot tell the camera from unmoved, the bench is all that can have moved: it is
+    // registered on its own, which is right whether or not it did (the calibration is the camera's pose relative
+    // to the bench) and rejected where its shape cannot tell.
+    const KeypointRegistrationResult& on_bench = bench_keypoints();
+    const bool slid = on_bench.ok() ? !indistinguishable(on_bench, whole_frame_keypoints_.T_reference_current)
+                                    : indistinguishable(whole_frame_keypoints_, Eigen::Isometry3d::Identity());
+    if (!slid) keep_whole_frame();
+    return slid;
+  }
+
+  void choose_mode() {
+    const auto stage = Clock::now();
+    result_.mode = r_.options_.mode;
+    if (result_.mode == MotionMode::kAuto) {
+      const bool from_keypoints = result_.coarse_source == CoarseSource::kKeypoints;
+      result_.mode = bench_moved() ? MotionMode::kBenchMoved : MotionMode::kCameraMoved;
+      if (bench() && from_keypoints) bench_keypoints();
+    }
+    result_.T_reference_current_coarse = initial_;
+    result_.timings.mode_ms = ms_since(stage);
+  }
+
+  // Nothing but the identity or gravity says where the camera went.
+  bool unestimated() const {
+    return result_.coarse_source == CoarseSource::kIdentity || result_.coarse_source == CoarseSource::kGravity;
+  }
+  const PreparedTarget& fine_target() const { return bench() ? *r_.workspace_target_ : r_.whole_target_; }
+
+  void fine() {
+    const auto stage = Clock::now();
+    initial_start_ = initial_;
+    if (result_.coarse_source != CoarseSource::kKeypoints) {
+      const Recalibrator::WideTargets& wide = r_.wide_targets();
+      const RegistrationResult basin =
+          register_clouds(cloud_, bench() ? *wide.workspace : wide.whole, r_.wide_, initial_);
+      result_.wide_stage = true;
+      result_.wide_status = basin.status;
+      if (basin.status == RegistrationStatus::kConverged || basin.status == RegistrationStatus::kMaxIterations) {
+        initial_ = basin.T_target_source;
       }
     }
+    result_.fine = register_clouds(cloud_, fine_target(), r_.fine_, initial_);
+    set_pose(result_.fine.T_target_source);
+    result_.timings.fine_ms = ms_since(stage);
   }
-  const bool bench = result.mode == MotionMode::kBenchMoved;
-  result.T_reference_current_coarse = initial;
-  result.timings.mode_ms = ms_since(stage);
 
-  // Fine.
-  stage = Clock::now();
-  result.fine = register_clouds(cloud, bench ? *workspace_target_ : whole_target_, fine_, initial);
-  result.T_reference_current = result.fine.T_target_source;
-  result.T_world_camera = calibration.T_world_camera * result.T_reference_current;
-  result.translation_change_m = result.T_reference_current.translation().norm();
-  result.rotation_change_deg = rad_to_deg(rotation_angle_rad(result.T_reference_current));
-  result.timings.fine_ms = ms_since(stage);
-
-  // Verdict.
-  stage = Clock::now();
-  ConsistencyOptions check = consistency;
-  check.stride = 2;
-  check.reference_mask = bench ? &reference_.workspace_mask() : nullptr;
-  check.invert_mask = false;
-  result.consistency = compare_with_reference(cloud, result.T_reference_current, reference_.cloud(), camera, check);
-  result.translation_sigma_m = block_sigma(result.fine.covariance, 3);
-  result.rotation_sigma_deg = rad_to_deg(block_sigma(result.fine.covariance, 0));
-  result.timings.verdict_ms = ms_since(stage);
-
-  const VerdictThresholds& limits = options_.verdict;
-  const ConsistencyCounts& c = result.consistency;
-  const std::size_t valid_at_stride = std::max<std::size_t>(1, valid / 4);
-  const double overlap = static_cast<double>(c.compared) / static_cast<double>(valid_at_stride);
-  if (result.fine.status == RegistrationStatus::kDegenerate || result.fine.degeneracy.degenerate_dofs > 0) {
-    std::string directions;
-    for (const DegenerateDirection& d : result.fine.degeneracy.directions) {
-      directions += (directions.empty() ? "" : "; ") + d.description;
+  // The dense stage alone from the same start as the pose's search: where it ends, and how well the reference
+  // agrees there.
+  void search_again() {
+    const auto stage = Clock::now();
+    const RegistrationResult again = register_clouds(cloud_, fine_target(), r_.fine_, initial_start_);
+    result_.second_search = true;
+    const Eigen::Isometry3d difference = again.T_target_source * result_.T_reference_current.inverse();
+    const Eigen::Vector3d& c = result_.uncertainty.point;
+    result_.second_search_distance_m = (difference * c - c).norm();
+    result_.second_search_distance_deg = rad_to_deg(rotation_angle_rad(difference));
+    if (again.status == RegistrationStatus::kConverged || again.status == RegistrationStatus::kMaxIterations) {
+      ConsistencyOptions check = consistency_;
+      check.stride = 2;
+      check.reference_mask = bench() ? &reference_.workspace_mask() : nullptr;
+      const ConsistencyCounts there =
+          compare_with_reference(cloud_, again.T_target_source, reference_.cloud(), camera(), check);
+      result_.second_search_consistent_share =
+          static_cast<double>(there.consistent) / std::max<double>(1.0, static_cast<double>(result_.consistency.consistent));
     }
-    return reject(RejectReason::kDegenerate,
-                  "the scene leaves " + std::to_string(result.fine.degeneracy.degenerate_dofs) +
-                      " direction(s) unconstrained: " + directions);
+    result_.timings.verdict_ms += ms_since(stage);
   }
-  if (!result.fine.ok()) {
-    return reject(result.coarse_source == CoarseSource::kIdentity ? RejectReason::kCoarseFailed
-                                                                  : RejectReason::kNotConverged,
-                  "the dense registration ended with status " + to_string(result.fine.status) + " (" +
-                      to_string(result.fine.criterion) + ") starting from " + to_string(result.coarse_source));
+
+  // The verdict's depth comparison at pose T, with the compared points handed over for the patch analysis.
+  PatchAnalysis compare_and_count(const Eigen::Isometry3d& T) {
+    ConsistencyOptions check = consistency_;
+    check.stride = 2;
+    check.reference_mask = bench() ? &reference_.workspace_mask() : nullptr;
+    check.invert_mask = false;
+    check.samples = &samples_;
+    result_.consistency = compare_with_reference(cloud_, T, reference_.cloud(), camera(), check);
+    return analyse_patches(bench() ? reference_.workspace_patches() : reference_.patches(), samples_,
+                           reference_.patch_options());
   }
-  if (c.compared < limits.min_compared_points || overlap < limits.min_overlap_fraction) {
-    return reject(RejectReason::kLowOverlap, "only " + std::to_string(c.compared) + " current points (" +
-                                                 format(100 * overlap, 1) + "%) land on the reference");
+
+  // Gauss-Newton on the agreeing patches until the step is small against the pose's own uncertainty (a third of a
+  // sigma in the Mahalanobis sense, so along a weakly pinned direction the pose moves until it has settled there,
+  // not merely until a step is below a fixed length). A refinement, not a search: a step beyond a centimetre or a
+  // degree is not taken.
+  void refine_on_patches() {
+    const auto stage = Clock::now();
+    constexpr int kMaxSteps = 3;
+    Eigen::Isometry3d T = result_.T_reference_current;
+    PatchAnalysis analysis = compare_and_count(T);
+    // The directions pinned to within the tolerance; the others are for the verdict to refuse, not to move along.
+    const double pinned_sigma_m = tolerance_used().translation_m / kBound95;
+    for (int step = 0;; ++step) {
+      const Vector6d xi = analysis.step(pinned_sigma_m);
+      if (xi.dot(analysis.information * xi) < 1.0 / 9.0) {
+        result_.refinement_converged = true;
+        break;
+      }
+      if (!settled(result_.fine.status) || step == kMaxSteps || xi.tail<3>().norm() > 0.01 ||
+          xi.head<3>().norm() > deg_to_rad(1.0)) {
+        break;
+      }
+      T = se3_exp(xi) * T;
+      ++result_.refinement_steps;
+      analysis = compare_and_count(T);
+    }
+    set_pose(T);
+
+    result_.planar_patches = analysis.planar_patches;
+    result_.agreeing_patches = analysis.agreeing_patches;
+    result_.systematic_sigma_m = analysis.systematic_sigma_m;
+    // Translation is what the workspace's centre does (the projector's image on the bench); without a workspace,
+    // the centre of the surfaces that carry the pose.
+    const Eigen::Vector3d point = calibration().workspace_world
+                                      ? Eigen::Vector3d(calibration().T_world_camera.inverse() *
+                                                        calibration().workspace_world->center())
+                                      : analysis.centroid;
+    result_.uncertainty = pose_uncertainty(analysis.information, point, std::max(0.1, point.norm()));
+    result_.translation_sigma_m = result_.uncertainty.translation_sigma_m;
+    result_.rotation_sigma_deg = rad_to_deg(result_.uncertainty.rotation_sigma_rad);
+    result_.translation_bound_m = kBound95 * result_.translation_sigma_m;
+    result_.rotation_bound_deg = kBound95 * result_.rotation_sigma_deg;
+    const Eigen::Matrix3d R_world_reference = calibration().T_world_camera.linear();
+    result_.weakest_translation_world = R_world_reference * result_.uncertainty.weakest_translation;
+    result_.weakest_rotation_axis_world = R_world_reference * result_.uncertainty.weakest_rotation_axis;
+    leave_each_surface_out(analysis, point);
+    result_.timings.verdict_ms += ms_since(stage);
   }
-  if (c.agreement() < limits.min_agreement || c.tile_agreement() < limits.min_tile_agreement) {
-    return reject(RejectReason::kDisagreement,
-                  format(100 * c.agreement(), 1) + "% of the comparable depth and " +
-                      format(100 * c.tile_agreement(), 0) + "% of the image tiles agree with the reference (" +
-                      std::to_string(c.near_miss) + " near misses); at least " +
-                      format(100 * limits.min_agreement, 0) + "% and " + format(100 * limits.min_tile_agreement, 0) +
-                      "% are needed");
+
+  // The bounds with each agreeing surface left out in turn; the worst, relative to the tolerance, is kept.
+  void leave_each_surface_out(const PatchAnalysis& analysis, const Eigen::Vector3d& point) {
+    const PoseTolerance tolerance = tolerance_used();
+    double worst = -1;
+    for (std::size_t k = 0; k < analysis.surface_information.size(); ++k) {
+      const PoseUncertainty without = pose_uncertainty(analysis.information - analysis.surface_information[k], point,
+                                                       std::max(0.1, point.norm()));
+      const double t = kBound95 * without.translation_sigma_m, r = kBound95 * rad_to_deg(without.rotation_sigma_rad);
+      const double ratio = std::max(t / tolerance.translation_m, r / tolerance.rotation_deg);
+      if (ratio <= worst) continue;
+      worst = ratio;
+      result_.without_one_surface_bound_m = t;
+      result_.without_one_surface_bound_deg = r;
+      result_.hinge_surface_world = calibration().T_world_camera * analysis.surface_centroid[k];
+    }
   }
-  if (result.fine.inlier_rmse_m > limits.max_rmse_noise_ratio * result.expected_noise_m) {
-    return reject(RejectReason::kHighResidual, "inlier RMSE " + format(1e3 * result.fine.inlier_rmse_m, 2) +
-                                                   " mm exceeds " + format(limits.max_rmse_noise_ratio, 1) +
-                                                   " x the expected noise " +
-                                                   format(1e3 * result.expected_noise_m, 2) +
-                                                   " mm (the current depth measures " +
-                                                   format(result.measured_noise_scale, 1) +
-                                                   " x the calibration's noise model)");
+
+  PoseTolerance tolerance_used() const {
+    return limits().tolerance ? *limits().tolerance : calibration().tolerance.value_or(PoseTolerance{});
   }
-  if (result.translation_sigma_m > limits.max_translation_sigma_m ||
-      result.rotation_sigma_deg > limits.max_rotation_sigma_deg) {
-    return reject(RejectReason::kUncertain, "pose uncertainty " + format(1e3 * result.translation_sigma_m, 3) +
-                                                " mm / " + format(result.rotation_sigma_deg, 4) +
-                                                " deg (1 sigma) exceeds the limits");
+
+  // `uncertain`, or `degenerate` beyond unconstrained_factor tolerances: the weaker of translation and rotation,
+  // relative to the tolerance, named with its direction.
+  void reject_uncertain(double t_ratio, double r_ratio) {
+    const PoseTolerance& tolerance = result_.tolerance;
+    const bool translation = t_ratio >= r_ratio;
+    const std::string what =
+        translation ? "translation along " + format_direction(result_.weakest_translation_world) + " only to +-" +
+                          format_bound(1e3 * result_.translation_bound_m, "mm") + " (95 %), the tolerance is " +
+                          format(1e3 * tolerance.translation_m, 2) + " mm"
+                    : "rotation about " + format_direction(result_.weakest_rotation_axis_world) + " only to +-" +
+                          format_bound(result_.rotation_bound_deg, "deg") + " (95 %), the tolerance is " +
+                          format(tolerance.rotation_deg, 3) + " deg";
+    const bool unconstrained = std::max(t_ratio, r_ratio) > limits().unconstrained_factor;
+    reject(unconstrained ? RejectReason::kDegenerate : RejectReason::kUncertain,
+           "the surfaces that agree with the reference (" + std::to_string(result_.agreeing_patches) +
+               " patches) pin the " + what);
   }
-  if (result.translation_change_m > limits.max_translation_m || result.rotation_change_deg > limits.max_rotation_deg) {
-    return reject(RejectReason::kMotionTooLarge, "the estimated motion " + format(result.translation_change_m, 3) +
-                                                     " m / " + format(result.rotation_change_deg, 2) +
-                                                     " deg is beyond the supported range");
+
+  // The first limit the result breaks, in the order that explains it best; accepted when none.
+  void judge() {
+    const VerdictThresholds& limits = this->limits();
+    const RegistrationResult& fine = result_.fine;
+    result_.tolerance = tolerance_used();
+    const PoseTolerance& tolerance = result_.tolerance;
+    const ConsistencyCounts& c = result_.consistency;
+    const bool depth_agrees =
+        c.agreement() >= limits.min_agreement && c.tile_agreement() >= limits.min_tile_agreement;
+    const double t_ratio = result_.translation_bound_m / tolerance.translation_m;
+    const double r_ratio = result_.rotation_bound_deg / tolerance.rotation_deg;
+    // The depth agrees and yet a direction is free: the scene cannot tell, whether or not the registration
+    // settled (it may well have slid along the free direction until its budget ran out).
+    if (depth_agrees && std::max(t_ratio, r_ratio) > limits.unconstrained_factor) return reject_uncertain(t_ratio, r_ratio);
+    // A dense stage that ran out of iterations near the optimum is finished by the patch refinement: the pose is
+    // converged when that refinement's last step was small against the pose's own uncertainty.
+    if (!settled(fine.status) || !result_.refinement_converged) {
+      return reject(unestimated() ? RejectReason::kCoarseFailed : RejectReason::kNotConverged,
+                    "the dense registration ended with status " + to_string(fine.status) + " (" +
+                        to_string(fine.criterion) + ") starting from " + to_string(result_.coarse_source) +
+                        (settled(fine.status) ? ", and refining it on the agreeing surfaces did not settle" : ""));
+    }
+    const std::size_t valid_at_stride = std::max<std::size_t>(1, valid_ / 4);
+    const double overlap = static_cast<double>(c.compared) / static_cast<double>(valid_at_stride);
+    if (c.compared < limits.min_compared_points || overlap < limits.min_overlap_fraction) {
+      return reject(RejectReason::kLowOverlap, "only " + std::to_string(c.compared) + " current points (" +
+                                                   format(100 * overlap, 1) + "%) land on the reference");
+    }
+    if (c.agreement() < limits.min_agreement || c.tile_agreement() < limits.min_tile_agreement) {
+      return reject(RejectReason::kDisagreement,
+                    format(100 * c.agreement(), 1) + "% of the comparable depth and " +
+                        format(100 * c.tile_agreement(), 0) + "% of the image tiles agree with the reference (" +
+                        std::to_string(c.near_miss) + " near misses); at least " +
+                        format(100 * limits.min_agreement, 0) + "% and " + format(100 * limits.min_tile_agreement, 0) +
+                        "% are needed");
+    }
+    if (fine.inlier_rmse_m > limits.max_rmse_noise_ratio * result_.expected_noise_m) {
+      return reject(RejectReason::kHighResidual,
+                    "inlier RMSE " + format(1e3 * fine.inlier_rmse_m, 2) + " mm exceeds " +
+                        format(limits.max_rmse_noise_ratio, 1) + " x the expected noise " +
+                        format(1e3 * result_.expected_noise_m, 2) + " mm (the current depth measures " +
+                        format(result_.measured_noise_scale, 1) + " x the calibration's noise model)");
+    }
+    if (t_ratio > 1 || r_ratio > 1) return reject_uncertain(t_ratio, r_ratio);
+    const double hinge_t = result_.without_one_surface_bound_m / tolerance.translation_m;
+    const double hinge_r = result_.without_one_surface_bound_deg / tolerance.rotation_deg;
+    if (std::max(hinge_t, hinge_r) > limits.single_surface_factor) {
+      const Eigen::Vector3d& at = result_.hinge_surface_world;
+      return reject(RejectReason::kDegenerate,
+                    "the pose hinges on one surface (around (" + format(at.x(), 2) + ", " + format(at.y(), 2) + ", " +
+                        format(at.z(), 2) + ") m in the world): without it the " +
+                        (hinge_t >= hinge_r ? "translation is pinned only to +-" +
+                                                  format_bound(1e3 * result_.without_one_surface_bound_m, "mm")
+                                            : "rotation is pinned only to +-" +
+                                                  format_bound(result_.without_one_surface_bound_deg, "deg")) +
+                        " (95 %), more than " + format(limits.single_surface_factor, 0) + " x the tolerance");
+    }
+    if (result_.translation_change_m > limits.max_translation_m ||
+        result_.rotation_change_deg > limits.max_rotation_deg) {
+      return reject(RejectReason::kMotionTooLarge,
+                    "the estimated motion " + format(result_.translation_change_m, 3) + " m / " +
+                        format(result_.rotation_change_deg, 2) + " deg is beyond the supported range");
+    }
+    if (result_.second_search &&
+        (result_.second_search_distance_m > tolerance.translation_m ||
+         result_.second_search_distance_deg > tolerance.rotation_deg) &&
+        result_.second_search_consistent_share >= limits.rival_consistent_share) {
+      return reject(RejectReason::kAmbiguous,
+                    "no keypoints estimated the motion, and a second search from the same start ended " +
+                        format(1e3 * result_.second_search_distance_m, 1) + " mm and " +
+                        format(result_.second_search_distance_deg, 2) + " deg away where " +
+                        format(100 * result_.second_search_consistent_share, 0) +
+                        "% as much of the depth agrees: two poses explain the frames");
+    }
+    result_.accepted = true;
+    result_.reason = RejectReason::kNone;
+    result_.explanation = format(100 * c.agreement(), 1) + "% of the depth and " +
+                          format(100 * c.tile_agreement(), 0) + "% of the tiles agree, inlier RMSE " +
+                          format(1e3 * fine.inlier_rmse_m, 2) + " mm, pose within +-" +
+                          format(1e3 * result_.translation_bound_m, 3) + " mm / +-" +
+                          format(result_.rotation_bound_deg, 4) + " deg at the workspace (95 %)";
+    result_.timings.total_ms = ms_since(start_);
   }
-  if (result.coarse_source == CoarseSource::kIdentity &&
-      (result.translation_change_m > limits.max_unconfirmed_translation_m ||
-       result.rotation_change_deg > limits.max_unconfirmed_rotation_deg)) {
-    return reject(RejectReason::kCoarseFailed,
-                  "the dense registration moved " + format(result.translation_change_m, 3) + " m / " +
-                      format(result.rotation_change_deg, 2) +
-                      " deg from the identity and no coarse estimate confirms it");
+
+  // Converged, or out of iterations (then the patch refinement decides whether it settled).
+  static bool settled(RegistrationStatus status) {
+    return status == RegistrationStatus::kConverged || status == RegistrationStatus::kMaxIterations;
   }
-  result.accepted = true;
-  result.reason = RejectReason::kNone;
-  result.explanation = format(100 * c.agreement(), 1) + "% of the depth and " +
-                       format(100 * c.tile_agreement(), 0) + "% of the tiles agree, inlier RMSE " +
-                       format(1e3 * result.fine.inlier_rmse_m, 2) + " mm, uncertainty " +
-                       format(1e3 * result.translation_sigma_m, 3) + " mm / " +
-                       format(result.rotation_sigma_deg, 4) + " deg";
-  result.timings.total_ms = ms_since(start);
-  return result;
-}
+
+  const Recalibrator& r_;
+  const ReferenceModel& reference_;
+  const Frame& current_;
+  const Clock::time_point start_;
+  RecalibrationResult result_;
+  PointCloud cloud_;
+  std::size_t valid_ = 0;
+  Eigen::Isometry3d initial_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d initial_start_ = Eigen::Isometry3d::Identity();  // where the searches started
+  std::vector<std::optional<KeypointFrame>> current_keypoints_;
+  KeypointRegistrationResult whole_frame_keypoints_;
+  std::string whole_frame_detector_;
+  std::optional<KeypointRegistrationResult> bench_keypoints_;
+  ConsistencyOptions consistency_;
+  std::vector<PosedSample> samples_;
+};
+
+RecalibrationResult Recalibrator::recalibrate(const Frame& current) const { return Attempt(*this, current).run(); }
 
 }  // namespace recal

@@ -86,7 +86,7 @@ DepthImage median_depth(const std::vector<Frame>& frames, const Calibration& cal
 
 ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector<Frame>& frames,
                                const ReferenceOptions& options)
-    : calibration_(calibration) {
+    : calibration_(calibration), patch_options_(options.patches) {
   calibration_.validate("reference calibration");
   backprojector_ = std::make_shared<const Backprojector>(calibration_);
   depth_ = median_depth(frames, calibration_);
@@ -128,6 +128,10 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
       }
     }
   }
+
+  patches_ = fit_reference_patches(cloud_, calibration_.depth_noise, options.patches);
+  workspace_patches_ = has_workspace() ? fit_reference_patches(workspace_cloud_, calibration_.depth_noise, options.patches)
+                                       : patches_;
 
   if (options.prepare_keypoints && first.ir.has_value() + first.color.has_value() > 0) {
     ReferenceOptions used = options;

@@ -16,6 +16,8 @@ nlohmann::json matrix6_to_json(const Matrix6d& M) {
   return rows;
 }
 
+nlohmann::json vector_to_json(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
 }  // namespace
 
 nlohmann::json to_json(const RecalibrationResult& r) {
@@ -36,9 +38,18 @@ nlohmann::json to_json(const RecalibrationResult& r) {
         {"inlier_rmse_m", r.fine.inlier_rmse_m},
         {"expected_noise_m", r.expected_noise_m},
         {"measured_noise_scale", r.measured_noise_scale},
-        {"covariance_6x6", matrix6_to_json(r.fine.covariance)},
+        {"covariance_6x6", matrix6_to_json(r.uncertainty.covariance)},
         {"translation_sigma_m", r.translation_sigma_m},
         {"rotation_sigma_deg", r.rotation_sigma_deg},
+        {"translation_bound_m", r.translation_bound_m},
+        {"rotation_bound_deg", r.rotation_bound_deg},
+        {"weakest_translation_world", vector_to_json(r.weakest_translation_world)},
+        {"weakest_rotation_axis_world", vector_to_json(r.weakest_rotation_axis_world)},
+        {"tolerance", {{"translation_m", r.tolerance.translation_m}, {"rotation_deg", r.tolerance.rotation_deg}}},
+        {"planar_patches", r.planar_patches},
+        {"agreeing_patches", r.agreeing_patches},
+        {"systematic_sigma_m", r.systematic_sigma_m},
+        {"refinement_steps", r.refinement_steps},
         {"degenerate_dofs", r.fine.degeneracy.degenerate_dofs},
         {"degenerate_directions", directions},
         {"depth_agreement", c.agreement()},

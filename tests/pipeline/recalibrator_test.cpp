@@ -151,17 +151,20 @@ TEST(Recalibrator, FrameOfAnotherSizeIsBadInput) {
   EXPECT_THROW(Recalibrator(*s.reference).recalibrate(small), Error);
 }
 
-// Without keypoints or a guess, a motion found from the identity beyond 1 cm / 1 deg is not trusted, however well it
-// agrees: a neighbouring minimum would agree as well.
-TEST(Recalibrator, ALargeMotionFromTheIdentityAloneIsCoarseFailed) {
+// Without keypoints or a guess, the wider basin finds a 3 cm / 1 deg bump from the identity, and the dense stage
+// alone from the identity, a second search, ends at the same pose: accepted.
+TEST(Recalibrator, ABumpWithoutKeypointsIsFoundThroughTheWiderBasinAndConfirmedByASecondSearch) {
   const auto s = make_pipeline_scenario("camera-bump", "tx=0.03,rz_deg=1", 6);
   RecalibrationOptions no_keypoints;
   no_keypoints.use_keypoints = false;
   const RecalibrationResult r = Recalibrator(*s.reference, no_keypoints).recalibrate(s.current());
-  EXPECT_FALSE(r.accepted);
-  EXPECT_EQ(r.reason, RejectReason::kCoarseFailed) << r.explanation;
   EXPECT_EQ(r.coarse_source, CoarseSource::kIdentity);
-  EXPECT_TRUE(r.fine.ok()) << "the dense stage itself converged; the verdict is what refuses it";
+  EXPECT_TRUE(r.wide_stage);
+  EXPECT_TRUE(r.second_search);
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_LT(translation_error_m(r.T_reference_current, s.truth()), 0.001);
+  EXPECT_LT(rotation_error_deg(r.T_reference_current, s.truth()), 0.05);
+  EXPECT_LT(r.second_search_distance_m, r.tolerance.translation_m);
 }
 
 TEST(Recalibrator, BenchMovedModeNeedsAWorkspace) {

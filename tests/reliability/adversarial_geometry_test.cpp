@@ -138,8 +138,8 @@ TEST(AdversarialGeometry, OnlyTheFloorIsRejectedAsDegenerate) {
 // The empty table top alone, the camera slid 1 cm along it.
 //
 // Seen 0.6 m above the bare top, noisy normals lend the plane's three free directions 2 % of the information of the
-// best-constrained one; with the engine's 1 % threshold recal accepted the unmoved pose (error = the whole slide).
-// The recalibrator's 3 % threshold rejects it as degenerate.
+// best-constrained one; counted per pixel, recal accepted the unmoved pose (error = the whole slide). Counted per
+// patch with the normals' noise taken out (registration/patch_information.hpp), nothing pins them.
 TEST(AdversarialGeometry, FlatEmptyTableSlideIsRejectedAsDegenerate) {
   for (const char* motion : {"tx=0.01", "ty=0.01", "tx=0.003", "rz_deg=1", "tx=0.01,rz_deg=0.5"}) {
     for (std::uint64_t seed : {1u, 3u}) {
@@ -162,9 +162,11 @@ TEST(AdversarialGeometry, IdenticalBoxesMovedByOnePeriodAreNeverAcceptedWrong) {
 }
 
 // A small bump among identical boxes: nothing ambiguous about it, the repetition must not confuse the coarse stage.
+// kUncertain: the repetition can hold the dense stage a fraction of a degree off, and the surfaces that then agree
+// pin the pose less well than the tolerance asks.
 TEST(AdversarialGeometry, IdenticalBoxesSmallBumpIsNeverAcceptedWrong) {
   const Outcome o = recalibrate(identical_boxes(), "camera-bump", "tx=0.005,rz_deg=0.3", 3);
-  expect_never_wrong(o, {RejectReason::kDegenerate, RejectReason::kDisagreement});
+  expect_never_wrong(o, {RejectReason::kDegenerate, RejectReason::kDisagreement, RejectReason::kUncertain});
 }
 
 // People under the camera hide most of the scene in the current frame (the reference is clear) after a small bump.

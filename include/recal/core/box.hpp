@@ -15,6 +15,7 @@ struct AlignedBox {
     return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
   }
   bool valid() const { return min.allFinite() && max.allFinite() && (min.array() <= max.array()).all(); }
+  Eigen::Vector3d center() const { return 0.5 * (min + max); }
 };
 
 /// Box of half extents `half_size_m` centred at the origin of frame `box`, placed by T_frame_box.

@@ -34,6 +34,13 @@ struct RecalibrationRecord {
   bool reference_recaptured = false;    ///< the user stated the reference was re-captured: the anchor was replaced
 };
 
+/// The accuracy a work cell needs of its calibration (calibration.json "tolerance"): a recalibration is accepted
+/// only when the 95 % bound of its pose uncertainty at the workspace is within it in every direction.
+struct PoseTolerance {
+  double translation_m = 0.001;  ///< [m] of the workspace's displacement
+  double rotation_deg = 0.05;    ///< [deg]
+};
+
 struct Calibration {
   Intrinsics camera;
   double depth_scale_m = 0.001;                              ///< metres per raw depth unit
@@ -45,6 +52,7 @@ struct Calibration {
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   std::optional<AlignedBox> workspace_world;  ///< the bench region in the world frame [m]
   std::optional<std::string> keypoint_detector;  ///< chosen by `recal experiment select-detector`, used by recalibrate
+  std::optional<PoseTolerance> tolerance;        ///< absent: PoseTolerance's defaults
   /// Absent: T_world_camera is the pose the reference frames were captured at (a calibration never recalibrated).
   std::optional<ReferenceAnchor> reference;
   std::optional<RecalibrationRecord> recalibration;

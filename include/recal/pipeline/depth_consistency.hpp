@@ -27,6 +27,7 @@
 #include "recal/core/depth_noise.hpp"
 #include "recal/core/intrinsics.hpp"
 #include "recal/core/point_cloud.hpp"
+#include "recal/registration/patch_information.hpp"
 
 namespace recal {
 
@@ -43,6 +44,10 @@ struct ConsistencyOptions {
   int tile_size_px = 64;      ///< tiles of the reference image for the per-tile agreement
   std::size_t min_tile_points = 20;  ///< tiles with fewer judged (consistent + near miss) points are skipped
   double tile_agreement = 0.85;      ///< a tile agrees when its agreement reaches this
+  /// When set, receives every point judged consistent or a near miss, posed into the reference camera, with its
+  /// reference pixel and point (the verdict counts the pose's information per patch from them,
+  /// registration/patch_information.hpp). Cleared first; the counts do not depend on it.
+  std::vector<PosedSample>* samples = nullptr;
 };
 
 enum class DepthRelation { kConsistent, kNearMiss, kUnrelated };

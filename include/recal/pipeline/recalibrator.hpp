@@ -9,8 +9,12 @@
 //             an accelerometer), or the identity
 //   fine      dense point-to-plane registration with projective association, coarse to fine, robust kernel;
 //             occluders (people, moved objects) fall out through the distance gate and the kernel
+//   refine    the pose counted per surface patch (registration/patch_information.hpp): patches whose mean
+//             differs from the reference beyond their own noise (moved objects, hands) are left out, and
+//             Gauss-Newton steps on the agreeing patches alone finish the pose
 //   verdict   accepted only when the fine stage converged, the depth images agree (depth_consistency.hpp), the
-//             inliers fit within the sensor noise, no direction is unconstrained and the pose covariance is small
+//             inliers fit within the sensor noise, and the 95 % bound of the pose's uncertainty at the workspace,
+//             counted on the agreeing patches, is within the cell's tolerance in every direction
 //
 // Frames: T_reference_current maps current camera coordinates into the reference camera frame and is the motion
 // of the camera relative to the bench; T_world_current = T_world_reference * T_reference_current in both modes
@@ -19,6 +23,8 @@
 // whose size differs from the calibration) is recal::Error. Thread-safety: recalibrate() is const and reentrant.
 
 #include <Eigen/Geometry>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -44,16 +50,24 @@ struct VerdictThresholds {
   double min_overlap_fraction = 0.25;      ///< compared points / valid current points
   std::size_t min_compared_points = 3000;  ///< compared points (at the verdict's stride)
   double max_rmse_noise_ratio = 2.0;       ///< inlier RMSE / expected sensor noise at the median depth
-  double max_translation_sigma_m = 0.0005; ///< 1-sigma translation uncertainty from the pose covariance [m]
-  double max_rotation_sigma_deg = 0.02;    ///< 1-sigma rotation uncertainty [deg]
+  /// The accuracy the cell needs; unset: the calibration's `tolerance`, else PoseTolerance's defaults (1 mm,
+  /// 0.05 deg). The 95 % bound of the pose's uncertainty (translation of the workspace's centre, rotation) must be
+  /// within it in every direction (`uncertain` otherwise).
+  std::optional<PoseTolerance> tolerance;
+  /// A direction whose 95 % bound exceeds this many tolerances is one the scene does not pin at all: `degenerate`.
+  double unconstrained_factor = 10.0;
+  /// Without any one of the surfaces that agree (a box face, a person, the bench top), every direction must stay
+  /// pinned to within this many tolerances: a pose that hinges on one surface is as wrong as that surface is (a
+  /// person who swayed, an object moved along the one direction only it pins) and is `degenerate`.
+  double single_surface_factor = 3.0;
   double max_translation_m = 0.6;          ///< larger motions are outside what recal claims to handle [m]
   double max_rotation_deg = 50.0;          ///< [deg]
-  /// Without a coarse estimate the dense stage starts at the identity, and a larger motion than this may be a
-  /// neighbouring minimum that agrees with the reference just as well (measured on 7-Scenes: 7 deg of motion
-  /// converged 1.8 cm off; 2.2 deg, estimated just inside an earlier 2 deg bound, 1.3 cm and 0.38 deg off):
-  /// reject it as coarse_failed rather than trust it.
-  double max_unconfirmed_translation_m = 0.01;  ///< [m]
-  double max_unconfirmed_rotation_deg = 1.0;    ///< [deg]
+  /// Without an independent estimate of the motion (keypoints), the pose comes from the wider basin followed by the
+  /// dense stage, and the dense stage alone from the same start is a second search: when the two end further apart
+  /// than the tolerance and the second agrees with the reference nearly as well (at least this share of the
+  /// first's consistent depth), two poses explain the frames and neither is trusted (`ambiguous`). On 7-Scenes a
+  /// 7 deg motion converged 1.8 cm off from the identity and agreed with the reference as well as the truth.
+  double rival_consistent_share = 0.9;
   /// The frames' measured noise (core/depth_noise_estimate.hpp) widens the noise yardstick of the depth and
   /// residual checks when it exceeds the calibration's model and a coarse estimate confirms the motion, by at most
   /// this factor (a noisier sensor is judged as if it were this noisy). 1: the calibration's model only.
@@ -79,12 +93,14 @@ enum class RejectReason {
   kTooFewPoints,        ///< the current frame has too little valid depth
   kCoarseFailed,        ///< no initial guess and the motion is too large for the fine stage alone
   kNotConverged,        ///< the fine stage did not converge
-  kDegenerate,          ///< the scene does not pin down every direction (e.g. only a flat table)
+  kDegenerate,          ///< the scene does not pin down every direction (e.g. only a flat table): a 95 % bound
+                        ///< beyond VerdictThresholds::unconstrained_factor tolerances
   kLowOverlap,          ///< too little of the current frame lands on the reference
   kDisagreement,        ///< the posed current frame does not agree with the reference depth
   kHighResidual,        ///< the inliers fit worse than the sensor noise allows
-  kUncertain,           ///< the pose covariance is too large
+  kUncertain,           ///< pinned, but not to the tolerance in some direction
   kMotionTooLarge,      ///< beyond the range recal claims
+  kAmbiguous,           ///< without keypoints, a second search found another pose that explains the frames
 };
 std::string to_string(RejectReason reason);
 
@@ -114,11 +130,41 @@ struct RecalibrationResult {
   ConsistencyCounts consistency;     ///< at the final pose
   double expected_noise_m = 0;       ///< sigma of a depth difference at the reference's median depth [m]
   double measured_noise_scale = 0;   ///< the current frame's noise in units of the calibration's model
-  double translation_sigma_m = 0;    ///< sqrt of the largest eigenvalue of the translation covariance [m]
-  double rotation_sigma_deg = 0;     ///< same for the rotation block [deg]
+  /// The pose's uncertainty counted on the agreeing patches (PoseUncertainty::covariance is the one reported),
+  /// translation at the workspace's centre (without a workspace: the centre of the agreeing patches).
+  PoseUncertainty uncertainty;
+  double translation_sigma_m = 0;    ///< 1 sigma of the workspace's displacement along its weakest direction [m]
+  double rotation_sigma_deg = 0;     ///< 1 sigma of the rotation about its weakest axis [deg]
+  double translation_bound_m = 0;    ///< 95 % bound of the workspace's displacement (kBound95 x sigma) [m]
+  double rotation_bound_deg = 0;     ///< 95 % bound of the rotation [deg]
+  Eigen::Vector3d weakest_translation_world = Eigen::Vector3d::UnitX();  ///< its direction, world axes (unit)
+  Eigen::Vector3d weakest_rotation_axis_world = Eigen::Vector3d::UnitZ();
+  PoseTolerance tolerance;           ///< what the bounds were held against
+  std::size_t planar_patches = 0;    ///< reference patches that received current points
+  std::size_t agreeing_patches = 0;  ///< of those, the ones that agree with the reference (they carry the pose)
+  double systematic_sigma_m = 0;     ///< error a patch's pixels share [m] (patch_information.hpp)
+  int refinement_steps = 0;          ///< Gauss-Newton steps on the agreeing patches
+  /// The largest 95 % bounds with any one agreeing surface left out, and where that surface is (world frame [m]).
+  double without_one_surface_bound_m = 0;
+  double without_one_surface_bound_deg = 0;
+  Eigen::Vector3d hinge_surface_world = Eigen::Vector3d::Zero();
+  /// The wider-basin stage ran (no estimate of the motion: identity or gravity) and how it ended.
+  bool wide_stage = false;
+  RegistrationStatus wide_status = RegistrationStatus::kTooFewCorrespondences;
+  /// The second search (the dense stage alone from the same start) ran, where it ended relative to the pose (at
+  /// the workspace's centre) and its consistent depth as a share of the pose's.
+  bool second_search = false;
+  double second_search_distance_m = 0;
+  double second_search_distance_deg = 0;
+  double second_search_consistent_share = 0;
+  bool refinement_converged = false;  ///< the last refinement step was below a third of a sigma
   ConsistencyCounts room_at_identity;  ///< auto mode: the room outside the workspace before any motion
   RecalibrationTimings timings;
 };
+
+/// The radius holding 95 % of a three-dimensional Gaussian error of standard deviation sigma in every direction:
+/// sqrt(chi-square_3 at 0.95) = 2.80. Applied to the weakest direction's sigma it bounds any 3-D error shape.
+constexpr double kBound95 = 2.7955;
 
 class Recalibrator {
  public:
@@ -132,11 +178,21 @@ class Recalibrator {
   const RecalibrationOptions& options() const { return options_; }
 
  private:
+  class Attempt;  // one recalibrate() call, stage by stage (recalibrator.cpp)
+
   const ReferenceModel& reference_;
   RecalibrationOptions options_;
   RegistrationSettings fine_;                      ///< the dense stage's settings for this sensor
   PreparedTarget whole_target_;                    ///< the reference cloud, for a camera that moved
   std::optional<PreparedTarget> workspace_target_; ///< the workspace alone, for a bench that moved
+
+  /// The wider basin before the dense stage when nothing estimated the motion, and its targets, prepared on first
+  /// use (std::call_once: recalibrate() stays safe to call from several threads at once).
+  struct WideTargets;
+  const WideTargets& wide_targets() const;
+  RegistrationSettings wide_;
+  mutable std::once_flag wide_once_;
+  mutable std::shared_ptr<const WideTargets> wide_targets_;
 };
 
 }  // namespace recal

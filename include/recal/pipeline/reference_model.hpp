@@ -17,6 +17,7 @@
 #include "recal/features/keypoint_registration.hpp"
 #include "recal/geometry/backproject.hpp"
 #include "recal/geometry/normals.hpp"
+#include "recal/registration/patch_information.hpp"
 
 namespace recal {
 
@@ -36,6 +37,7 @@ struct ReferenceOptions {
   bool detector_from_calibration = true;
   bool prepare_keypoints = true;          ///< false: coarse stage from keypoints unavailable (guess/identity only)
   NormalOptions normals;                  ///< organized-window normals of the reference cloud
+  PatchOptions patches;                   ///< the patches the verdict counts the pose's information on
   /// Pixels whose world point lies within this distance outside workspace_world still count as workspace [m]: the
   /// bench edge is where most of the geometry is.
   double workspace_margin_m = 0.02;
@@ -89,6 +91,11 @@ class ReferenceModel {
   /// The reference depth's measured noise in units of the calibration's model (core/depth_noise_estimate.hpp; 0
   /// when too little of it could be measured).
   double measured_noise_scale() const { return measured_noise_scale_; }
+  /// cloud() cut into planar patches (registration/patch_information.hpp), and the options they were fitted with.
+  const ReferencePatches& patches() const { return patches_; }
+  /// The same for workspace_cloud(): planes fitted to the workspace's pixels only.
+  const ReferencePatches& workspace_patches() const { return workspace_patches_; }
+  const PatchOptions& patch_options() const { return patch_options_; }
 
  private:
   Calibration calibration_;
@@ -101,6 +108,9 @@ class ReferenceModel {
   std::vector<ReferenceKeypoints> keypoint_detectors_;
   double median_depth_m_ = 0;
   double measured_noise_scale_ = 0;
+  ReferencePatches patches_;
+  ReferencePatches workspace_patches_;
+  PatchOptions patch_options_;
 };
 
 /// Per-pixel median of the valid depths of several frames (raw units); a pixel valid in fewer than half of the
