@@ -1,6 +1,5 @@
 #include "recal/io/calibration_io.hpp"
 
-#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -9,7 +8,6 @@
 #include "json_fields.hpp"
 #include "pose_json.hpp"
 #include "recal/core/error.hpp"
-#include "recal/core/log.hpp"
 #include "recal/core/pose.hpp"
 #include "recal/io/atomic_file.hpp"
 
@@ -21,19 +19,9 @@ using namespace io_detail;
 
 constexpr const char* kFormat = "recal-calibration/1";
 
-void warn_unknown_fields(const json& object, std::initializer_list<const char*> known, const std::string& prefix,
-                         const std::string& context) {
-  for (const auto& item : object.items()) {
-    // Not a structured binding: C++17 lambdas cannot capture those (clang rejects it).
-    const std::string& key = item.key();
-    if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
-      log(LogLevel::kWarning, context + ": ignoring unknown field " + prefix + key);
-    }
-  }
-}
-
 Distortion parse_distortion(const json& j, const std::string& context) {
   require_object(j, "camera.distortion", context);
+  refuse_unknown_fields(j, {"model", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"}, "camera.distortion.", context);
   if (const auto model = j.find("model"); model != j.end()) {
     const std::string name = string_value(*model, "camera.distortion.model", context);
     if (name != "brown_conrady") {
@@ -57,12 +45,12 @@ Distortion parse_distortion(const json& j, const std::string& context) {
   d.k4 = optional("k4");
   d.k5 = optional("k5");
   d.k6 = optional("k6");
-  warn_unknown_fields(j, {"model", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"}, "camera.distortion.", context);
   return d;
 }
 
 Intrinsics parse_camera(const json& j, const std::string& context) {
   require_object(j, "camera", context);
+  refuse_unknown_fields(j, {"model", "width", "height", "fx", "fy", "cx", "cy", "distortion"}, "camera.", context);
   if (const auto model = j.find("model"); model != j.end()) {
     const std::string name = string_value(*model, "camera.model", context);
     if (name != "pinhole") throw Error(context, "camera.model must be \"pinhole\", got \"" + name + "\"");
@@ -83,7 +71,6 @@ Intrinsics parse_camera(const json& j, const std::string& context) {
   k.cx = number("cx");
   k.cy = number("cy");
   if (const auto d = j.find("distortion"); d != j.end()) k.distortion = parse_distortion(*d, context);
-  warn_unknown_fields(j, {"model", "width", "height", "fx", "fy", "cx", "cy", "distortion"}, "camera.", context);
   k.validate(context);
   return k;
 }
@@ -103,18 +90,22 @@ json vector_to_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y()
 
 ReferenceAnchor parse_reference(const json& j, const std::string& context) {
   require_object(j, "reference", context);
+  refuse_unknown_fields(j, {"T_world_camera", "frame_checksum"}, "reference.", context);
   ReferenceAnchor anchor;
   anchor.T_world_camera = parse_pose(require_field(j, "T_world_camera", "reference.T_world_camera", context),
                                      "reference.T_world_camera", context);
   anchor.frame_checksum =
       string_value(require_field(j, "frame_checksum", "reference.frame_checksum", context), "reference.frame_checksum",
                    context);
-  warn_unknown_fields(j, {"T_world_camera", "frame_checksum"}, "reference.", context);
   return anchor;
 }
 
 RecalibrationRecord parse_recalibration(const json& j, const std::string& context) {
   require_object(j, "recalibration", context);
+  refuse_unknown_fields(j,
+                        {"reference_recording", "current_recording", "current_frame", "current_frame_checksum",
+                         "T_reference_current", "reference_recaptured"},
+                        "recalibration.", context);
   RecalibrationRecord r;
   auto text = [&](const char* key) {
     const std::string field = std::string("recalibration.") + key;
@@ -132,10 +123,6 @@ RecalibrationRecord parse_recalibration(const json& j, const std::string& contex
     if (!it->is_boolean()) throw Error(context, "recalibration.reference_recaptured must be true or false");
     r.reference_recaptured = it->get<bool>();
   }
-  warn_unknown_fields(j,
-                      {"reference_recording", "current_recording", "current_frame", "current_frame_checksum",
-                       "T_reference_current", "reference_recaptured"},
-                      "recalibration.", context);
   return r;
 }
 
@@ -200,6 +187,10 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
   if (format != kFormat) {
     throw Error(context, "unknown format \"" + format + "\" (this version of recal reads \"" + kFormat + "\")");
   }
+  refuse_unknown_fields(j,
+                        {"format", "camera", "depth_scale_m", "invalid_depth_values", "depth_range_m", "depth_noise_mm",
+                         "T_world_camera", "workspace_world", "keypoint_detector", "reference", "recalibration"},
+                        "", context);
   Calibration c;
   c.camera = parse_camera(require_field(j, "camera", "camera", context), context);
   c.depth_scale_m = finite_number(require_field(j, "depth_scale_m", "depth_scale_m", context), "depth_scale_m", context);
@@ -228,6 +219,7 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
   c.T_world_camera = parse_pose(require_field(j, "T_world_camera", "T_world_camera", context), "T_world_camera", context);
   if (const auto it = j.find("workspace_world"); it != j.end()) {
     require_object(*it, "workspace_world", context);
+    refuse_unknown_fields(*it, {"min", "max"}, "workspace_world.", context);
     AlignedBox box;
     box.min = parse_vector3(require_field(*it, "min", "workspace_world.min", context), "workspace_world.min", context);
     box.max = parse_vector3(require_field(*it, "max", "workspace_world.max", context), "workspace_world.max", context);
@@ -239,10 +231,6 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
   }
   if (const auto it = j.find("reference"); it != j.end()) c.reference = parse_reference(*it, context);
   if (const auto it = j.find("recalibration"); it != j.end()) c.recalibration = parse_recalibration(*it, context);
-  warn_unknown_fields(j,
-                      {"format", "camera", "depth_scale_m", "invalid_depth_values", "depth_range_m", "depth_noise_mm",
-                       "T_world_camera", "workspace_world", "keypoint_detector", "reference", "recalibration"},
-                      "", context);
   c.validate(context);
   return c;
 }

@@ -1,7 +1,9 @@
 #include "json_fields.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <vector>
 
 #include "file_bytes.hpp"
 #include "recal/core/error.hpp"
@@ -12,6 +14,26 @@ namespace {
 std::string type_name(const nlohmann::json& json) {
   if (json.is_null()) return "null (JSON has no NaN or infinity; null often stands for one)";
   return json.type_name();
+}
+
+// Optimal string alignment distance: insertions, deletions, substitutions and swaps of neighbours, ignoring case,
+// which covers the slips of typing a field name by hand ("worksapce", "T_World_camera", "depth_scale").
+std::size_t typing_distance(const std::string& a, const std::string& b) {
+  const auto lower = [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); };
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) && lower(a[i - 2]) == lower(b[j - 1])) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[n][m];
 }
 
 }  // namespace
@@ -98,6 +120,29 @@ long long integer(const nlohmann::json& json, const std::string& field, const st
 std::string string_value(const nlohmann::json& json, const std::string& field, const std::string& context) {
   if (!json.is_string()) throw Error(context, field + " must be a string, got " + type_name(json));
   return json.get<std::string>();
+}
+
+void refuse_unknown_fields(const nlohmann::json& object, std::initializer_list<const char*> known,
+                           const std::string& prefix, const std::string& context) {
+  for (const auto& item : object.items()) {
+    // Not a structured binding: C++17 lambdas cannot capture those (clang rejects it).
+    const std::string& key = item.key();
+    if (std::any_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) continue;
+    // A suggestion only when the slip is small against the name's length: "colour_camera" is no "camera".
+    const char* nearest = nullptr;
+    std::size_t best = std::max<std::size_t>(2, key.size() / 3) + 1;
+    for (const char* k : known) {
+      const std::size_t distance = typing_distance(key, k);
+      if (distance < best) {
+        best = distance;
+        nearest = k;
+      }
+    }
+    std::string names;
+    for (const char* k : known) names += (names.empty() ? "" : ", ") + prefix + k;
+    throw Error(context, "unknown field " + prefix + key +
+                             (nearest ? " (did you mean " + prefix + nearest + "?)" : " (known fields: " + names + ")"));
+  }
 }
 
 namespace {

@@ -33,4 +33,11 @@ std::string pretty_json(const nlohmann::json& json);
 
 std::string string_value(const nlohmann::json& json, const std::string& field, const std::string& context);
 
+/// Throws for the first member of `object` whose key is not in `known`, naming it with `prefix` (its path) and the
+/// nearest known key when one is a typing slip away: "unknown field worksapce_world (did you mean
+/// workspace_world?)". A field recal does not read is refused rather than ignored, because a misspelt optional
+/// field (the workspace, the sensor range) would otherwise change what recal does without a word.
+void refuse_unknown_fields(const nlohmann::json& object, std::initializer_list<const char*> known,
+                           const std::string& prefix, const std::string& context);
+
 }  // namespace recal::io_detail

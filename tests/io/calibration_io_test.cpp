@@ -3,7 +3,6 @@
 #include <functional>
 
 #include "recal/core/error.hpp"
-#include "recal/core/log.hpp"
 #include "recal/core/pose.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "error_message.hpp"
@@ -107,6 +106,19 @@ struct BadCase {
   const char* expected;
 };
 
+// Each case applied to a valid calibration gives a message naming the file and stating the expected problem.
+template <std::size_t N>
+void expect_each_named(const BadCase (&cases)[N]) {
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    json j = calibration_to_json(full_calibration());
+    c.edit(j);
+    const std::string message = error_of([&] { calibration_from_json(j, "cell/calibration.json"); });
+    EXPECT_EQ(message.rfind("[recal] cell/calibration.json: ", 0), 0u) << message;
+    EXPECT_NE(message.find(c.expected), std::string::npos) << message;
+  }
+}
+
 TEST(CalibrationIoBadInput, EveryProblemNamesTheFileAndTheField) {
   const BadCase cases[] = {
       {"unknown format", [](json& j) { j["format"] = "recal-calibration/2"; }, "unknown format \"recal-calibration/2\""},
@@ -141,14 +153,7 @@ TEST(CalibrationIoBadInput, EveryProblemNamesTheFileAndTheField) {
        "missing field workspace_world.max"},
       {"empty detector", [](json& j) { j["keypoint_detector"] = ""; }, "keypoint_detector must not be empty"},
   };
-  for (const BadCase& c : cases) {
-    SCOPED_TRACE(c.name);
-    json j = calibration_to_json(full_calibration());
-    c.edit(j);
-    const std::string message = error_of([&] { calibration_from_json(j, "cell/calibration.json"); });
-    EXPECT_EQ(message.rfind("[recal] cell/calibration.json: ", 0), 0u) << message;
-    EXPECT_NE(message.find(c.expected), std::string::npos) << message;
-  }
+  expect_each_named(cases);
 }
 
 TEST(CalibrationIoBadInput, FilesThatAreNotJson) {
@@ -172,15 +177,36 @@ TEST(CalibrationIoBadInput, FilesThatAreNotJson) {
   EXPECT_NE(error_of([&] { read_calibration(dir / "absent.json"); }).find("does not exist"), std::string::npos);
 }
 
-TEST(CalibrationIo, UnknownFieldsAreReportedThroughTheLogSink) {
-  std::vector<std::string> messages;
-  set_log_sink([&](LogLevel, std::string_view m) { messages.emplace_back(m); });
+// A field recal does not read is an error, not a warning: a misspelt optional field would otherwise be dropped
+// without a word and change what recal does (a bench-moved recalibration without its workspace).
+TEST(CalibrationIoBadInput, UnknownFieldsAreRefusedWithTheNearestKnownName) {
+  const BadCase cases[] = {
+      {"misspelt workspace",
+       [](json& j) {
+         j["worksapce_world"] = j["workspace_world"];
+         j.erase("workspace_world");
+       },
+       "unknown field worksapce_world (did you mean workspace_world?)"},
+      {"unit missing", [](json& j) { j["depth_scale"] = 0.001; },
+       "unknown field depth_scale (did you mean depth_scale_m?)"},
+      {"case", [](json& j) { j["T_World_Camera"] = j["T_world_camera"]; },
+       "unknown field T_World_Camera (did you mean T_world_camera?)"},
+      {"camera", [](json& j) { j["camera"]["fxx"] = 1.0; }, "unknown field camera.fxx (did you mean camera.fx?)"},
+      {"distortion", [](json& j) { j["camera"]["distortion"]["k7"] = 0.0; },
+       "unknown field camera.distortion.k7 (did you mean"},
+      {"workspace corner", [](json& j) { j["workspace_world"]["mx"] = j["workspace_world"]["max"]; },
+       "unknown field workspace_world.mx (did you mean workspace_world.max?)"},
+      // Nothing near: the known names instead of a guess.
+      {"nothing near", [](json& j) { j["colour_camera"] = json::object(); },
+       "unknown field colour_camera (known fields: format, camera, depth_scale_m"},
+  };
+  expect_each_named(cases);
+  // A misspelt required field is named as unknown, with the name it should have, before it is missed.
   json j = calibration_to_json(full_calibration());
-  j["colour_camera"] = json::object();
-  calibration_from_json(j, "c.json");
-  set_log_sink(nullptr);
-  ASSERT_EQ(messages.size(), 1u);
-  EXPECT_NE(messages[0].find("colour_camera"), std::string::npos);
+  j["depth_scael_m"] = j["depth_scale_m"];
+  j.erase("depth_scale_m");
+  EXPECT_NE(error_of([&] { calibration_from_json(j, "c.json"); }).find("did you mean depth_scale_m?"),
+            std::string::npos);
 }
 
 TEST(PoseJson, RoundTripsAndRejectsNonRigidMatrices) {

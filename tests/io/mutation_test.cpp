@@ -6,7 +6,6 @@
 
 #include "cloud_fixtures.hpp"
 #include "recal/core/error.hpp"
-#include "recal/core/log.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/io/image_io.hpp"
 #include "recal/io/lzf.hpp"
@@ -83,7 +82,6 @@ TEST(Mutation, LzfStreams) {
 
 TEST(Mutation, PngAndCalibrationFiles) {
   testing::TempDir dir;
-  set_log_sink([](LogLevel, std::string_view) {});  // renamed fields are warned about; not this test's subject
   DepthImage depth(24, 16);
   for (std::size_t i = 0; i < depth.size(); ++i) depth.pixels[i] = static_cast<std::uint16_t>(i * 91);
   expect_only_recal_errors(encode_png16(depth), [&](const std::string& s) {
@@ -97,7 +95,6 @@ TEST(Mutation, PngAndCalibrationFiles) {
     testing::write_file(dir / "m.json", s);
     read_calibration(dir / "m.json");
   }, 32, 120);
-  set_log_sink(nullptr);
 }
 
 }  // namespace
