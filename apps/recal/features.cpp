@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
+#include "frame_choice.hpp"
 #include "recal/core/error.hpp"
 #include "recal/features/cv_view.hpp"
 #include "recal/features/keypoint_registration.hpp"
@@ -16,7 +17,7 @@ namespace {
 
 struct FeaturesArgs {
   std::string recording;
-  int frame = -1;
+  std::optional<int> frame;
   std::string detector = "orb";
   std::string image = "auto";
   bool json = false;
@@ -51,7 +52,7 @@ Command add_features_command(CLI::App& parent) {
   command.app = parent.add_subcommand("features", "Detect keypoints in one frame and lift them to 3D");
   CLI::App* app = command.app;
   app->add_option("--recording", args->recording, "Recording directory (format v1)")->required();
-  app->add_option("--frame", args->frame, "Frame index (default: the first frame)");
+  add_frame_option(*app, "--frame", args->frame, "Frame index (default: the first frame)");
   app->add_option("--detector", args->detector,
                   "Detector spec: harris, fast, sift, surf, orb, brisk, akaze, kaze, e.g. 'fast+brief:bits=512'")
       ->capture_default_str();
@@ -61,8 +62,7 @@ Command add_features_command(CLI::App& parent) {
   app->add_option("--draw", args->draw, "Write a PNG with the keypoints (green: lifted to 3D, red: not)");
   command.run = [args] {
     const RecordingReader recording(args->recording);
-    if (recording.frame_count() == 0) throw Error(args->recording, "the recording has no frames");
-    const int index = args->frame >= 0 ? args->frame : recording.frame_indices().front();
+    const int index = chosen_frame(recording, args->frame, "--frame");
     KeypointRegistrationOptions options;
     options.features = parse_feature_config(args->detector);
     options.image = keypoint_image_from_string(args->image);

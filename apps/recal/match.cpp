@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "frame_choice.hpp"
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
 #include "recal/features/keypoint_registration.hpp"
@@ -16,7 +17,7 @@ namespace {
 
 struct MatchArgs {
   std::string reference, current;
-  int reference_frame = -1, current_frame = -1;
+  std::optional<int> reference_frame, current_frame;
   std::string detector = "orb";
   std::string source = "matches";
   std::string matcher = "bf";
@@ -25,12 +26,6 @@ struct MatchArgs {
   std::uint64_t seed = 1;
   bool json = false;
 };
-
-int first_or(const RecordingReader& recording, int requested, const std::string& which) {
-  if (requested >= 0) return requested;
-  if (recording.frame_count() == 0) throw Error(which, "the recording has no frames");
-  return recording.frame_indices().front();
-}
 
 // The ground-truth motion when both frames have a truth in one world frame (the same recording, or simulator runs
 // of one scene): T_reference_current = T_world_reference^-1 T_world_current.
@@ -55,9 +50,9 @@ Command add_match_command(CLI::App& parent) {
   app->add_option("--reference", args->reference, "Recording with the reference frame")->required();
   app->add_option("--current", args->current, "Recording with the current frame (may be the reference recording)")
       ->required();
-  app->add_option("--reference-frame", args->reference_frame, "Reference frame index (default: the first)");
-  app->add_option("--current-frame", args->current_frame,
-                  "Current frame index (default: the first; the second when both recordings are one)");
+  add_frame_option(*app, "--reference-frame", args->reference_frame, "Reference frame index (default: the first)");
+  add_frame_option(*app, "--current-frame", args->current_frame,
+                   "Current frame index (default: the first; the second when both recordings are one)");
   app->add_option("--detector", args->detector, "Detector spec (see `recal features --help`)")->capture_default_str();
   app->add_option("--source", args->source, "Correspondences: matches (descriptors) or flow (Lucas-Kanade tracks)")
       ->capture_default_str();
@@ -70,12 +65,13 @@ Command add_match_command(CLI::App& parent) {
   command.run = [args] {
     const RecordingReader reference(args->reference);
     const RecordingReader current(args->current);
-    const int reference_frame = first_or(reference, args->reference_frame, args->reference);
-    int current_frame = args->current_frame;
-    if (current_frame < 0) {
-      const bool same = std::filesystem::equivalent(reference.directory(), current.directory());
-      current_frame = same && current.frame_count() > 1 ? current.frame_indices()[1] : first_or(current, -1, args->current);
+    const int reference_frame = chosen_frame(reference, args->reference_frame, "--reference-frame");
+    std::optional<int> requested_current = args->current_frame;
+    if (!requested_current && current.frame_count() > 1 &&
+        std::filesystem::equivalent(reference.directory(), current.directory())) {
+      requested_current = current.frame_indices()[1];
     }
+    const int current_frame = chosen_frame(current, requested_current, "--current-frame");
     KeypointRegistrationOptions options;
     options.features = parse_feature_config(args->detector);
     options.source = correspondence_source_from_string(args->source);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "frame_choice.hpp"
 #include "pipeline_options.hpp"
 #include "recal/core/error.hpp"
 #include "recal/io/calibration_io.hpp"
@@ -20,7 +21,7 @@ namespace {
 struct RecalibrateOptions {
   PipelineOptions pipeline;
   std::string current;
-  int frame = -1;  // -1: the current recording's first frame
+  std::optional<int> frame;  // none: the current recording's first frame
   std::string out;
   bool json = false;
 };
@@ -51,8 +52,7 @@ int run_recalibrate(const RecalibrateOptions& o) {
   const PreparedReference reference = prepare_reference(o.pipeline);
   const RecordingReader current(o.current);
   check_same_camera(reference.model->calibration(), current.calibration(), (current.directory() / "calibration.json").string());
-  if (current.frame_count() == 0) throw Error(o.current, "the recording has no frames");
-  const int index = o.frame >= 0 ? o.frame : current.frame_indices().front();
+  const int index = chosen_frame(current, o.frame, "--frame");
   const Frame frame = current.read_frame(index);
 
   const Recalibrator recalibrator(*reference.model, recalibration_options(o.pipeline));
@@ -104,7 +104,7 @@ Command add_recalibrate_command(CLI::App& parent) {
       "calibration time. Exit 0 when the new calibration is accepted, 1 when it is rejected (with the reason).");
   add_pipeline_options(*app, options->pipeline);
   app->add_option("--current", options->current, "Recording with the current frame")->required();
-  app->add_option("--frame", options->frame, "Frame index in the current recording (default: its first)");
+  add_frame_option(*app, "--frame", options->frame, "Frame index in the current recording (default: its first)");
   app->add_option("--out", options->out,
                   "Calibration file to update when accepted (atomic; the previous one is kept in "
                   "calibration_history/ beside it)");

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "frame_choice.hpp"
 #include "recal/core/error.hpp"
 #include "recal/geometry/backproject.hpp"
 #include "recal/io/calibration_io.hpp"
@@ -27,7 +28,7 @@ using nlohmann::json;
 
 struct RegisterOptions {
   std::string source, target;
-  int source_frame = -1, target_frame = -1;  // recordings: frame index (default: the first)
+  std::optional<int> source_frame, target_frame;  // recordings: frame index (default: the first)
   std::string method = "nicp";
   std::string association = "kdtree";
   std::string calibration;  // target camera for projective association of point cloud files
@@ -55,19 +56,18 @@ struct LoadedCloud {
   std::optional<Intrinsics> camera;  // recordings: their camera
 };
 
-LoadedCloud load(const std::string& path, int frame) {
+LoadedCloud load(const std::string& path, const std::optional<int>& frame, const std::string& frame_flag) {
   LoadedCloud loaded;
   if (fs::is_directory(path)) {
     const RecordingReader recording(path);
-    if (recording.frame_count() == 0) throw Error(path, "the recording has no frames");
-    const int index = frame >= 0 ? frame : recording.frame_indices().front();
+    const int index = chosen_frame(recording, frame, frame_flag);
     loaded.cloud = Backprojector(recording.calibration()).backproject(recording.read_frame(index));
     loaded.camera = recording.calibration().camera;
     // Nothing to register is bad input, not a registration that failed.
     if (loaded.cloud.count_valid() == 0) throw Error(path, "frame " + std::to_string(index) + " has no valid depth");
     return loaded;
   }
-  if (frame >= 0) throw Error(path, "a frame index was given but this is not a recording directory", ErrorKind::kUsage);
+  if (frame) throw Error(path, frame_flag + " was given but this is not a recording directory", ErrorKind::kUsage);
   loaded.cloud = read_point_cloud(path);
   if (loaded.cloud.count_valid() == 0) throw Error(path, "the cloud has no valid points");
   return loaded;
@@ -263,8 +263,8 @@ void print_text(const RegistrationResult& r, double time_ms) {
 }
 
 int run(const RegisterOptions& o) {
-  const LoadedCloud source = load(o.source, o.source_frame);
-  const LoadedCloud target = load(o.target, o.target_frame);
+  const LoadedCloud source = load(o.source, o.source_frame, "--source-frame");
+  const LoadedCloud target = load(o.target, o.target_frame, "--target-frame");
   const RegistrationSettings settings = settings_from(o, target);
   Eigen::Isometry3d initial = o.init.empty() ? Eigen::Isometry3d::Identity() : read_initial_guess(o.init);
 
@@ -301,8 +301,8 @@ Command add_register_command(CLI::App& parent) {
   CLI::App& app = *command.app;
   app.add_option("--source", options->source, "Source: .pcd/.ply file or recording directory")->required();
   app.add_option("--target", options->target, "Target: .pcd/.ply file or recording directory")->required();
-  app.add_option("--source-frame", options->source_frame, "Recording source: frame index (default: the first)");
-  app.add_option("--target-frame", options->target_frame, "Recording target: frame index (default: the first)");
+  add_frame_option(app, "--source-frame", options->source_frame, "Recording source: frame index (default: the first)");
+  add_frame_option(app, "--target-frame", options->target_frame, "Recording target: frame index (default: the first)");
   app.add_option("--method", options->method, "Residual model")
       ->check(CLI::IsMember({"icp", "nicp", "gicp", "ndt", "symmetric"}))
       ->capture_default_str();

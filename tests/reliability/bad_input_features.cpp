@@ -29,7 +29,8 @@ std::vector<BadInputCase> features_bad_inputs() {
       {"features_frame_missing",
        [](const fs::path& dir) {
          const fs::path recording = write_fixture_recording(dir / "rec");
-         return CliCall{"features --frame 9 --recording " + quoted(recording), recording.string(), "no frame 9"};
+         return CliCall{"features --frame 9 --recording " + quoted(recording), recording.string(),
+                        "no frame 9 (--frame); its frames are 0-1"};
        }},
       {"features_truncated_ir",
        [](const fs::path& dir) {

@@ -78,7 +78,11 @@ std::vector<BadInputCase> recalibrate_bad_inputs() {
                    },
                    "reference/calibration.json", "needs the workspace box of the bench",
                    " --mode bench-moved --no-keypoints"),
-      pipeline_row("recalibrate_frame_missing", "recalibrate", nothing, "current", "no frame 7", " --frame 7"),
+      pipeline_row("recalibrate_frame_missing", "recalibrate", nothing, "current",
+                   "no frame 7 (--frame); its frames are 0", " --frame 7"),
+      // Not "the default frame": a negative index is a mistake, and the message says which frames there are.
+      pipeline_row("recalibrate_negative_frame", "recalibrate", nothing, "current",
+                   "no frame -1 (--frame); its frames are 0", " --frame -1"),
       pipeline_row("recalibrate_init_non_rigid", "recalibrate",
                    [](const fs::path& dir) {
                      write_file(dir / "init.json",
