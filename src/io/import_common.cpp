@@ -1,11 +1,18 @@
 #include "import_common.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <string_view>
 
 #include "file_bytes.hpp"
 #include "recal/core/error.hpp"
@@ -17,6 +24,61 @@ namespace recal::io_detail {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+constexpr std::string_view kStagingMarker = ".importing.";
+
+// The process id in a staging directory's name ".<name>.importing.<pid>.<n>", or 0 for any other name.
+long staging_owner(const std::string& name) {
+  const std::size_t marker = name.rfind(kStagingMarker);
+  if (name.empty() || name[0] != '.' || marker == std::string::npos || marker == 0) return 0;
+  const std::string rest = name.substr(marker + kStagingMarker.size());
+  const std::size_t dot = rest.find('.');
+  const auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() < 10 && std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (dot == std::string::npos || !digits(rest.substr(0, dot)) || !digits(rest.substr(dot + 1))) return 0;
+  return std::stol(rest.substr(0, dot));
+}
+
+// Opens `directory` and takes its advisory lock without waiting; -1 when another import holds it (or it is gone).
+int lock_directory(const fs::path& directory) {
+  const int fd = ::open(directory.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return -1;
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Removes the staging directories in `parent` that no running import holds. A directory whose lock is free is
+// still skipped while it is empty and its owner runs: the owner creates it a moment before it takes the lock, and
+// writes into it only after.
+std::vector<fs::path> remove_stale_staging(const fs::path& parent) {
+  std::vector<fs::path> candidates, removed;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {
+    if (staging_owner(entry.path().filename().string()) != 0 && entry.is_directory(ec)) {
+      candidates.push_back(entry.path());
+    }
+  }
+  for (const fs::path& directory : candidates) {
+    const int fd = lock_directory(directory);
+    if (fd < 0) continue;
+    const long owner = staging_owner(directory.filename().string());
+    const bool owner_gone = ::kill(static_cast<pid_t>(owner), 0) != 0 && errno == ESRCH;
+    if (!fs::is_empty(directory, ec) || owner_gone) {
+      fs::remove_all(directory, ec);
+      if (!ec) removed.push_back(directory);
+    }
+    ::close(fd);
+  }
+  return removed;
+}
+
+}  // namespace
+
 StagedOutput::StagedOutput(const fs::path& output) : output_(output) {
   std::error_code ec;
   if (fs::exists(output_, ec)) {
@@ -27,17 +89,24 @@ StagedOutput::StagedOutput(const fs::path& output) : output_(output) {
   static std::atomic<unsigned> counter{0};
   const fs::path parent = output_.has_parent_path() ? output_.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
-  staging_ = parent / ("." + output_.filename().string() + ".importing." + std::to_string(::getpid()) + "." +
-                       std::to_string(counter++));
+  stale_removed_ = remove_stale_staging(parent);
+  staging_ = parent / ("." + output_.filename().string() + std::string(kStagingMarker) + std::to_string(::getpid()) +
+                       "." + std::to_string(counter++));
   if (!fs::create_directory(staging_, ec) || ec) {
     throw Error(staging_.string(), "cannot create the staging directory: " + ec.message(), ErrorKind::kRuntime);
+  }
+  lock_fd_ = lock_directory(staging_);
+  if (lock_fd_ < 0) {
+    const std::string reason = std::strerror(errno);
+    fs::remove_all(staging_, ec);
+    throw Error(staging_.string(), "cannot lock the staging directory: " + reason, ErrorKind::kRuntime);
   }
 }
 
 StagedOutput::~StagedOutput() {
-  if (committed_) return;
   std::error_code ec;
-  fs::remove_all(staging_, ec);
+  if (!committed_) fs::remove_all(staging_, ec);
+  if (lock_fd_ >= 0) ::close(lock_fd_);
 }
 
 void StagedOutput::commit() {

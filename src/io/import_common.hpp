@@ -13,8 +13,14 @@
 
 namespace recal::io_detail {
 
-/// Builds a recording in a temporary directory beside `output` and moves it into place on commit(); an import
-/// that fails leaves nothing behind.
+/// Builds a recording in a temporary directory beside `output` (".<name>.importing.<pid>.<n>") and moves it into
+/// place on commit(); an import that fails leaves nothing behind.
+///
+/// An import that is killed cannot clean up after itself: SIGKILL, the OOM killer, a power cut or a container stop
+/// run no code, and removing a folder tree is not async-signal-safe in a handler for the signals that can be
+/// caught. So every import holds an advisory lock (flock) on its staging directory, which the kernel drops when the
+/// process ends however it ends, and the next import into the same parent directory removes the staging
+/// directories nobody holds any more (stale_removed()).
 class StagedOutput {
  public:
   explicit StagedOutput(const std::filesystem::path& output);
@@ -24,10 +30,14 @@ class StagedOutput {
 
   const std::filesystem::path& path() const { return staging_; }
   void commit();
+  /// Staging directories of interrupted imports that the constructor removed.
+  const std::vector<std::filesystem::path>& stale_removed() const { return stale_removed_; }
 
  private:
   std::filesystem::path output_, staging_;
+  int lock_fd_ = -1;  ///< the staging directory, opened and locked for the life of the import
   bool committed_ = false;
+  std::vector<std::filesystem::path> stale_removed_;
 };
 
 /// Camera-to-world matrices from datasets are written with few digits; they are made exactly rigid here.

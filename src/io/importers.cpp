@@ -168,6 +168,9 @@ ImportResult import_dataset(const fs::path& input, const fs::path& output, const
                                      std::to_string(result.frames), ErrorKind::kRuntime);
   }
   staged.commit();
+  for (const fs::path& stale : staged.stale_removed()) {
+    result.notes.push_back("removed " + stale.string() + ", left behind by an import that was interrupted");
+  }
   return result;
 }
 

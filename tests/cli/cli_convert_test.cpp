@@ -1,6 +1,13 @@
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "recal/io/image_io.hpp"
 #include "recal/io/recording.hpp"
@@ -16,7 +23,14 @@ using testing::expect_bad_input;
 using testing::run_cli;
 const auto q = testing::quoted;
 
-
+// The hidden staging folders of imports in `dir` (".<name>.importing.<pid>.<n>").
+std::vector<fs::path> staging_folders(const fs::path& dir) {
+  std::vector<fs::path> found;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().filename().string().find(".importing.") != std::string::npos) found.push_back(entry.path());
+  }
+  return found;
+}
 
 TEST(CliConvert, AzureKinectRecordingToRecordingV1) {
   RECAL_SHARED_DATA_OR_SKIP(mkv, "azure_kinect_pyk4a_recording/recording.mkv");
@@ -118,6 +132,62 @@ TEST(CliConvertBadInput, OneLineNamingTheFile) {
   testing::write_file(dir / "full/x", "x");
   write_png16(dir / "pair/dep_prev.png", DepthImage(4, 4, 1));
   expect_bad_input(run_cli("convert " + q(dir / "pair") + " " + q(dir / "full")), "full", "not an empty directory");
+}
+
+// A killed import runs no code, so nothing can remove its staging folder at once: the next import into the same
+// folder does (the dead import's lock on it is gone), and says so.
+TEST(CliConvert, AnImportKilledMidwayLeavesNothingBehindOnceTheNextImportRuns) {
+  testing::TempDir dir;
+  // A 7-Scenes sequence long enough to be caught in the middle of its import.
+  fs::create_directories(dir / "seq");
+  DepthImage depth(640, 480);
+  for (int i = 0; i < 150; ++i) {
+    for (std::size_t p = 0; p < depth.pixels.size(); ++p) {
+      depth.pixels[p] = static_cast<std::uint16_t>(900 + (p * 7 + static_cast<std::size_t>(i)) % 700);
+    }
+    char name[32];
+    std::snprintf(name, sizeof name, "frame-%06d", i);
+    write_png16(dir / "seq" / (std::string(name) + ".depth.png"), depth);
+    testing::write_file(dir / "seq" / (std::string(name) + ".pose.txt"), "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  }
+  fs::create_directories(dir / "cells");
+  const std::string cli = testing::cli_path().string(), input = (dir / "seq").string(),
+                    output = (dir / "cells" / "rec").string();
+  char* argv[] = {const_cast<char*>(cli.c_str()), const_cast<char*>("convert"), const_cast<char*>(input.c_str()),
+                  const_cast<char*>(output.c_str()), nullptr};
+  posix_spawn_file_actions_t quiet;
+  posix_spawn_file_actions_init(&quiet);
+  posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&quiet, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, cli.c_str(), &quiet, nullptr, argv, environ), 0);
+  posix_spawn_file_actions_destroy(&quiet);
+  // Killed once it has written a few frames.
+  bool caught = false;
+  for (int wait = 0; wait < 2000 && !caught; ++wait) {
+    for (const fs::path& staging : staging_folders(dir / "cells")) {
+      std::error_code ec;
+      caught = caught || std::distance(fs::directory_iterator(staging / "depth", ec), fs::directory_iterator{}) >= 3;
+    }
+    if (!caught) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(caught) << "the import ended before it could be interrupted";
+  ASSERT_TRUE(WIFSIGNALED(status));
+  const std::vector<fs::path> left = staging_folders(dir / "cells");
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_FALSE(fs::exists(output));
+
+  const auto r = run_cli("convert " + q(dir / "seq") + " " + q(dir / "cells" / "other") + " --max-frames 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("removed " + left.front().string() + ", left behind by an import that was interrupted"),
+            std::string::npos)
+      << r.out;
+  EXPECT_TRUE(staging_folders(dir / "cells").empty());
+  EXPECT_FALSE(fs::exists(output));
+  EXPECT_EQ(RecordingReader(dir / "cells" / "other").frame_count(), 2u);
 }
 
 TEST(CliConvertBadInput, TruncatedMkv) {
