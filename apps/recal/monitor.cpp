@@ -1,5 +1,6 @@
 // recal monitor: watches a stream of frames for a bump of the camera or the bench and, on request, recalibrates
 // on the first quiet frame after a confirmed move.
+#include <algorithm>
 #include <chrono>
 #include <iomanip>
 #include <iostream>
@@ -28,8 +29,21 @@ struct MonitorCliOptions {
   bool follow = false;
   int poll_ms = 100;
   double idle_timeout_s = 10;
+  int incomplete_polls = 5;
   bool quiet = false;
 };
+
+// The stream's own calibration.json when it has one (it must describe the reference's camera), else the
+// reference's: a program that writes frames need not write a calibration.
+RecordingReader open_stream(const std::string& directory, const Calibration& reference) {
+  RecordingReader stream(directory, reference);
+  if (stream.own_calibration()) {
+    check_same_camera(reference, stream.calibration(), (stream.directory() / "calibration.json").string());
+  }
+  return stream;
+}
+
+void warn(const std::string& message) { std::cerr << "[recal] warning: " << message << std::endl; }
 
 std::string describe(const MonitorObservation& o) {
   std::ostringstream s;
@@ -45,19 +59,46 @@ int run_monitor(const MonitorCliOptions& o) {
   if (!o.out.empty() && !o.recalibrate) throw Error("monitor: --out needs --recalibrate", ErrorKind::kUsage);
   PreparedReference reference = prepare_reference(o.pipeline);
   const RecalibrationOptions recalibration = recalibration_options(o.pipeline);
-  RecordingReader stream(o.stream);
-  check_same_camera(reference.model->calibration(), stream.calibration(), (stream.directory() / "calibration.json").string());
+  RecordingReader stream = open_stream(o.stream, reference.model->calibration());
+  const bool reference_has_ir = reference.recording->has_ir();
 
   // The model the monitor compares with; replaced by the recalibrated frame after an accepted recalibration.
   std::unique_ptr<ReferenceModel> model = std::move(reference.model);
   const Calibration anchored = model->calibration();  // anchored at the reference recording's capture pose
   auto monitor = std::make_unique<BumpMonitor>(*model);
-  std::size_t next = 0, frames = 0, events = 0, recalibrations = 0, rejected = 0;
+  std::size_t frames = 0, events = 0, recalibrations = 0, rejected = 0, skipped = 0;
+  // Frames are taken by index, in order, each once: a writer may add frames while one is waited for.
+  std::optional<int> last_done;
+  int waited_polls = 0;           // poll intervals the next frame has been waited for
+  bool depth_only_stream = false; // the stream has shown no IR image during a whole wait: frames come without
   auto last_new_frame = std::chrono::steady_clock::now();
   for (;;) {
     const std::vector<int>& indices = stream.frame_indices();
-    for (; next < indices.size(); ++next) {
-      const Frame frame = stream.read_frame(indices[next]);
+    auto next = last_done ? std::upper_bound(indices.begin(), indices.end(), *last_done) : indices.begin();
+    for (; next != indices.end(); ++next) {
+      if (o.follow) {
+        // A writer may still be writing this frame: wait for it a few poll intervals, then go on without it.
+        const bool expect_ir = stream.has_ir() || (reference_has_ir && !depth_only_stream);
+        const FrameStatus status = stream.frame_status(*next, expect_ir);
+        if (!status.complete && waited_polls < o.incomplete_polls) {
+          ++waited_polls;
+          break;
+        }
+        waited_polls = 0;
+        if (!status.complete && status.missing_ir && !stream.has_ir()) {
+          depth_only_stream = true;
+          warn(o.stream + ": no IR image has appeared in ir/; reading the stream's frames without IR");
+        } else if (!status.complete) {
+          warn(status.reason + "; frame " + std::to_string(*next) + " skipped, still incomplete after " +
+               std::to_string(o.incomplete_polls) + " poll intervals");
+          if (o.json) std::cout << nlohmann::json{{"frame", *next}, {"skipped", status.reason}}.dump() << '\n';
+          ++skipped;
+          last_done = *next;
+          continue;
+        }
+      }
+      last_done = *next;
+      const Frame frame = stream.read_frame(*next);
       const MonitorObservation observation = monitor->observe(frame);
       ++frames;
       events += observation.event;
@@ -104,14 +145,15 @@ int run_monitor(const MonitorCliOptions& o) {
     std::this_thread::sleep_for(std::chrono::milliseconds(o.poll_ms));
     if (stream.refresh() > 0) {
       last_new_frame = std::chrono::steady_clock::now();
-    } else if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_new_frame).count() >
-               o.idle_timeout_s) {
+    } else if (waited_polls == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                                  last_new_frame).count() > o.idle_timeout_s) {
       break;
     }
   }
   if (!o.json) {
     std::cout << frames << " frames, " << events << " move(s) confirmed, " << recalibrations << " recalibration(s)"
-              << (rejected ? ", " + std::to_string(rejected) + " rejected" : std::string()) << '\n';
+              << (rejected ? ", " + std::to_string(rejected) + " rejected" : std::string())
+              << (skipped ? ", " + std::to_string(skipped) + " incomplete frame(s) skipped" : std::string()) << '\n';
   }
   return rejected > 0 ? kExitRejected : kExitSuccess;
 }
@@ -125,9 +167,16 @@ Command add_monitor_command(CLI::App& parent) {
       "monitor",
       "Watch a recording (which may grow while it runs, with --follow) for a bump of the camera or the bench:\n"
       "per frame static / suspect / moved / settled / occluded; with --recalibrate, recalibrate on the first quiet\n"
-      "frame after a confirmed move.");
+      "frame after a confirmed move.\n"
+      "Writing a stream that is followed: write each image under a temporary name that is not NNNNNN.png (e.g.\n"
+      "NNNNNN.png.tmp) and rename it into place, the IR image before the depth image (recal lists frames by\n"
+      "depth/). A frame caught half written or without its IR yet is waited for --incomplete-polls poll intervals,\n"
+      "then skipped with a warning. The stream needs no calibration.json: without one, the reference's is used.\n"
+      "Exit codes: 0 done, 1 a recalibration was rejected, 2 bad input or usage.");
   add_pipeline_options(*app, options->pipeline);
-  app->add_option("--stream", options->stream, "Recording to watch")->required();
+  app->add_option("--stream", options->stream,
+                  "Recording to watch (its calibration.json, or the reference's when it has none)")
+      ->required();
   app->add_flag("--recalibrate", options->recalibrate, "Recalibrate once a confirmed move has settled");
   app->add_option("--out", options->out, "Calibration file to update after an accepted recalibration");
   app->add_flag("--json", options->json, "One JSON object per line");
@@ -136,6 +185,11 @@ Command add_monitor_command(CLI::App& parent) {
       ->check(CLI::Range(1, 60000));
   app->add_option("--idle-timeout", options->idle_timeout_s, "With --follow: stop after this long without a frame [s]")
       ->check(CLI::PositiveNumber);
+  app->add_option("--incomplete-polls", options->incomplete_polls,
+                  "With --follow: poll intervals to wait for a frame still being written (a PNG cut short, depth "
+                  "without its IR) before skipping it with a warning")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
   app->add_flag("--changes-only", options->quiet, "Print only frames that are not static");
   command.app = app;
   command.run = [options] { return run_monitor(*options); };

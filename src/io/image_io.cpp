@@ -39,24 +39,37 @@ std::uint32_t big_endian_u32(const unsigned char* p) {
   return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
 }
 
-// Walks every chunk so that a damaged file is reported here, in words, instead of by libpng on stderr.
-PngHeader check_png(const std::string& bytes, const std::string& name) {
-  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
-  if (bytes.size() < kPngSignature.size() || std::memcmp(data, kPngSignature.data(), kPngSignature.size()) != 0) {
-    throw Error(name, bytes.empty() ? "empty file, expected a PNG image" : "not a PNG file (bad signature)");
-  }
+// Walks every chunk so that a damaged file is reported here, in words, instead of by libpng on stderr. With
+// `cut_short_because`, a file that ends too early while nothing is wrong with what is there (what a reader sees of
+// a PNG its writer is still writing) is not an error: the reason is stored there and the walk returns.
+PngHeader check_png(const std::string& bytes, const std::string& name, std::string* cut_short_because = nullptr) {
   PngHeader header;
+  const auto cut_short = [&](const std::string& what) {
+    if (!cut_short_because) throw Error(name, what);
+    *cut_short_because = what;
+    return header;
+  };
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  if (bytes.size() < kPngSignature.size() && std::memcmp(data, kPngSignature.data(), bytes.size()) == 0) {
+    return cut_short(bytes.empty() ? "empty file, expected a PNG image" : "truncated PNG (in its signature)");
+  }
+  if (std::memcmp(data, kPngSignature.data(), kPngSignature.size()) != 0) {
+    throw Error(name, "not a PNG file (bad signature)");
+  }
   std::size_t offset = kPngSignature.size();
   bool first = true, seen_idat = false, seen_iend = false;
   while (offset < bytes.size()) {
     if (seen_iend) break;  // bytes after IEND are ignored, as decoders do
-    if (bytes.size() - offset < 12) throw Error(name, "truncated PNG (incomplete chunk header at byte " +
-                                                          std::to_string(offset) + ")");
+    if (bytes.size() - offset < 12) {
+      return cut_short("truncated PNG (incomplete chunk header at byte " + std::to_string(offset) + ")");
+    }
     const std::uint32_t length = big_endian_u32(data + offset);
     const std::string type(bytes.data() + offset + 4, 4);
-    if (length > 0x7fffffffu || bytes.size() - offset - 12 < length) {
-      throw Error(name, "truncated PNG (chunk " + type + " at byte " + std::to_string(offset) +
-                            " extends past the end of the file)");
+    if (length > 0x7fffffffu) throw Error(name, "corrupt PNG (chunk " + type + " at byte " + std::to_string(offset) +
+                                                    " claims " + std::to_string(length) + " bytes)");
+    if (bytes.size() - offset - 12 < length) {
+      return cut_short("truncated PNG (chunk " + type + " at byte " + std::to_string(offset) +
+                       " extends past the end of the file)");
     }
     const std::uint32_t stored_crc = big_endian_u32(data + offset + 8 + length);
     if ((crc32(data + offset + 4, length + 4) ^ 0xffffffffu) != stored_crc) {
@@ -81,9 +94,10 @@ PngHeader check_png(const std::string& bytes, const std::string& name) {
     if (type == "IEND") seen_iend = true;
     offset += 12 + length;
   }
-  if (first) throw Error(name, "truncated PNG (no IHDR chunk)");
-  if (!seen_idat) throw Error(name, "truncated PNG (no image data)");
-  if (!seen_iend) throw Error(name, "truncated PNG (no IEND chunk: the file was cut short)");
+  if (first) return cut_short("truncated PNG (no IHDR chunk)");
+  if (!seen_idat && !seen_iend) return cut_short("truncated PNG (no image data)");
+  if (!seen_idat) throw Error(name, "corrupt PNG (no image data)");
+  if (!seen_iend) return cut_short("truncated PNG (no IEND chunk: the file was cut short)");
   return header;
 }
 
@@ -132,6 +146,12 @@ bool is_jpeg(const std::string& bytes) {
          static_cast<unsigned char>(bytes[1]) == 0xd8 && static_cast<unsigned char>(bytes[2]) == 0xff;
 }
 
+// A JPEG ends with the EOI marker; a file cut short would make libjpeg fill in grey.
+bool jpeg_ends(const std::string& bytes) {
+  return bytes.size() >= 4 && static_cast<unsigned char>(bytes[bytes.size() - 2]) == 0xff &&
+         static_cast<unsigned char>(bytes[bytes.size() - 1]) == 0xd9;
+}
+
 }  // namespace
 
 int PngHeader::channels() const {
@@ -146,6 +166,22 @@ int PngHeader::channels() const {
 }
 
 PngHeader inspect_png(const fs::path& file) { return check_png(io_detail::read_file_bytes(file), file.string()); }
+
+std::optional<std::string> unfinished_image(const fs::path& file) {
+  const std::string bytes = io_detail::read_file_bytes(file);
+  if (is_jpeg(bytes)) {
+    if (jpeg_ends(bytes)) return std::nullopt;
+    return std::string("truncated JPEG (no end-of-image marker)");
+  }
+  std::string cut_short;
+  try {
+    check_png(bytes, file.string(), &cut_short);
+  } catch (const Error&) {
+    return std::nullopt;  // damaged otherwise: the readers report it
+  }
+  if (cut_short.empty()) return std::nullopt;
+  return cut_short;
+}
 
 Image<std::uint16_t> read_png16(const fs::path& file, const std::string& role) {
   const std::string name = file.string();
@@ -171,11 +207,7 @@ ColorImage read_color_image(const fs::path& file) {
   const std::string name = file.string();
   const std::string bytes = io_detail::read_file_bytes(file);
   if (is_jpeg(bytes)) {
-    // A JPEG ends with the EOI marker; a file cut short would make libjpeg fill in grey.
-    if (bytes.size() < 4 || static_cast<unsigned char>(bytes[bytes.size() - 2]) != 0xff ||
-        static_cast<unsigned char>(bytes[bytes.size() - 1]) != 0xd9) {
-      throw Error(name, "truncated JPEG (no end-of-image marker)");
-    }
+    if (!jpeg_ends(bytes)) throw Error(name, "truncated JPEG (no end-of-image marker)");
     // libjpeg directly rather than through OpenCV, which lets libjpeg print its warnings on corrupt data.
     return io_detail::decode_jpeg_rgb(bytes, name);
   }

@@ -168,17 +168,27 @@ void write_ground_truth(const fs::path& file, const GroundTruth& truth) {
   write_file_atomically(file, pretty_json(j));
 }
 
-RecordingReader::RecordingReader(const fs::path& directory) : directory_(directory) {
+RecordingReader::RecordingReader(const fs::path& directory) : directory_(directory) { open(nullptr); }
+
+RecordingReader::RecordingReader(const fs::path& directory, const Calibration& fallback) : directory_(directory) {
+  open(&fallback);
+}
+
+void RecordingReader::open(const Calibration* fallback) {
   std::error_code ec;
   if (!fs::exists(directory_, ec)) throw Error(directory_.string(), "recording does not exist");
   if (!fs::is_directory(directory_, ec)) {
     throw Error(directory_.string(), "a recording is a directory (calibration.json, depth/, ir/, ...)");
   }
   const fs::path calibration_file = directory_ / "calibration.json";
-  if (!fs::exists(calibration_file, ec)) {
+  if (fs::exists(calibration_file, ec)) {
+    calibration_ = read_calibration(calibration_file);
+  } else if (fallback) {
+    calibration_ = *fallback;
+    own_calibration_ = false;
+  } else {
     throw Error(directory_.string(), "not a recording: calibration.json is missing");
   }
-  calibration_ = read_calibration(calibration_file);
   if (!fs::is_directory(directory_ / "depth", ec)) {
     throw Error(directory_.string(), "not a recording: the depth/ folder is missing");
   }
@@ -216,6 +226,30 @@ Frame RecordingReader::read_frame(int index) const {
     check_frame_size(*frame.color, frame.depth.width, frame.depth.height, color_file, "its depth image");
   }
   return frame;
+}
+
+FrameStatus RecordingReader::frame_status(int index, bool expect_ir) const {
+  const std::string name = frame_file_name(index);
+  FrameStatus status;
+  for (const std::string folder : {"depth", "ir", "color"}) {
+    const fs::path file = directory_ / folder / name;
+    std::error_code ec;
+    if (!fs::exists(file, ec)) {
+      if (folder == "ir" && expect_ir) {
+        status.complete = false;
+        status.missing_ir = true;
+        status.reason = file.string() + ": the frame's depth image is there, its IR image is not";
+        return status;
+      }
+      continue;
+    }
+    if (const std::optional<std::string> why = unfinished_image(file)) {
+      status.complete = false;
+      status.reason = file.string() + ": " + *why;
+      return status;
+    }
+  }
+  return status;
 }
 
 std::optional<GroundTruth> RecordingReader::ground_truth() const {

@@ -1,9 +1,5 @@
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <nlohmann/json.hpp>
@@ -151,17 +147,8 @@ TEST(CliConvert, AnImportKilledMidwayLeavesNothingBehindOnceTheNextImportRuns) {
     testing::write_file(dir / "seq" / (std::string(name) + ".pose.txt"), "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
   }
   fs::create_directories(dir / "cells");
-  const std::string cli = testing::cli_path().string(), input = (dir / "seq").string(),
-                    output = (dir / "cells" / "rec").string();
-  char* argv[] = {const_cast<char*>(cli.c_str()), const_cast<char*>("convert"), const_cast<char*>(input.c_str()),
-                  const_cast<char*>(output.c_str()), nullptr};
-  posix_spawn_file_actions_t quiet;
-  posix_spawn_file_actions_init(&quiet);
-  posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&quiet, 2, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, cli.c_str(), &quiet, nullptr, argv, environ), 0);
-  posix_spawn_file_actions_destroy(&quiet);
+  const fs::path output = dir / "cells" / "rec";
+  testing::CliProcess import({"convert", (dir / "seq").string(), output.string()});
   // Killed once it has written a few frames.
   bool caught = false;
   for (int wait = 0; wait < 2000 && !caught; ++wait) {
@@ -171,11 +158,9 @@ TEST(CliConvert, AnImportKilledMidwayLeavesNothingBehindOnceTheNextImportRuns) {
     }
     if (!caught) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const testing::CliResult killed = import.finish(SIGKILL);
   ASSERT_TRUE(caught) << "the import ended before it could be interrupted";
-  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_TRUE(killed.signaled);
   const std::vector<fs::path> left = staging_folders(dir / "cells");
   ASSERT_EQ(left.size(), 1u);
   EXPECT_FALSE(fs::exists(output));

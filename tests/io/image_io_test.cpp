@@ -94,6 +94,29 @@ TEST(ImageIoBadInput, EveryDamageIsNamed) {
   EXPECT_NE(error_of([&] { read_color_image(dir / "cut.jpg"); }).find("truncated JPEG"), std::string::npos);
 }
 
+// What a reader of a growing recording finds of a PNG its writer has not finished is told from damage: every
+// prefix of a valid file is unfinished, the whole file is not, and a file damaged otherwise is left to the reader.
+TEST(ImageIo, EveryPrefixOfAnImageIsUnfinishedAndTheWholeFileIsNot) {
+  testing::TempDir dir;
+  write_png16(dir / "good.png", ramp(40, 30));
+  const std::string good = testing::read_file(dir / "good.png");
+  for (std::size_t size = 0; size < good.size(); ++size) {
+    testing::write_file(dir / "cut.png", good.substr(0, size));
+    const std::optional<std::string> why = unfinished_image(dir / "cut.png");
+    ASSERT_TRUE(why) << size << " of " << good.size() << " bytes";
+    EXPECT_TRUE(why->rfind("truncated PNG", 0) == 0 || why->rfind("empty file", 0) == 0) << *why;
+  }
+  EXPECT_FALSE(unfinished_image(dir / "good.png"));
+  std::string flipped = good;
+  flipped[good.size() / 2] = static_cast<char>(flipped[good.size() / 2] ^ 0x5a);
+  for (const std::string& damaged : {flipped, std::string("not a png at all")}) {
+    testing::write_file(dir / "bad.png", damaged);
+    EXPECT_FALSE(unfinished_image(dir / "bad.png"));
+  }
+  testing::write_file(dir / "cut.jpg", "\xff\xd8\xff\xe0 a JPEG without its end");
+  EXPECT_EQ(unfinished_image(dir / "cut.jpg").value_or(""), "truncated JPEG (no end-of-image marker)");
+}
+
 TEST(ImageIoBadInput, EncodingAnEmptyImageIsAUsageError) {
   EXPECT_THROW(encode_png16(Image<std::uint16_t>()), Error);
   Image<std::uint16_t> lying(4, 4);

@@ -114,6 +114,59 @@ TEST(Recording, RefreshFindsFramesOfAGrowingRecording) {
   EXPECT_EQ(reader.read_frame(2).timestamp_s, small_frame(2, false, false).timestamp_s);
 }
 
+// A frame caught while another program writes it: depth there, IR not yet; IR half written. Damage of another kind
+// is read_frame's to report.
+TEST(Recording, FrameStatusTellsAFrameStillBeingWritten) {
+  testing::TempDir dir;
+  RecordingWriter writer(dir / "rec", small_calibration());
+  writer.write_frame(small_frame(0, true, false));
+  write_png16(dir / "rec" / "depth" / "000001.png", small_frame(1, false, false).depth);
+  RecordingReader reader(dir / "rec");
+  EXPECT_TRUE(reader.frame_status(0, true).complete);
+
+  const FrameStatus no_ir = reader.frame_status(1, true);
+  EXPECT_FALSE(no_ir.complete);
+  EXPECT_TRUE(no_ir.missing_ir);
+  EXPECT_EQ(no_ir.reason, (dir / "rec" / "ir" / "000001.png").string() +
+                              ": the frame's depth image is there, its IR image is not");
+  EXPECT_TRUE(reader.frame_status(1, false).complete);
+
+  const std::string ir = encode_png16(*small_frame(1, true, false).ir);
+  testing::write_file(dir / "rec" / "ir" / "000001.png", ir.substr(0, ir.size() / 2));
+  const FrameStatus half_ir = reader.frame_status(1, true);
+  EXPECT_FALSE(half_ir.complete);
+  EXPECT_FALSE(half_ir.missing_ir);
+  EXPECT_EQ(half_ir.reason.rfind((dir / "rec" / "ir" / "000001.png").string() + ": truncated PNG", 0), 0u)
+      << half_ir.reason;
+  testing::write_file(dir / "rec" / "ir" / "000001.png", ir);
+  EXPECT_TRUE(reader.frame_status(1, true).complete);
+
+  std::string depth = encode_png16(small_frame(1, false, false).depth);
+  depth[depth.size() / 2] = static_cast<char>(depth[depth.size() / 2] ^ 0x5a);
+  testing::write_file(dir / "rec" / "depth" / "000001.png", depth);
+  EXPECT_TRUE(reader.frame_status(1, true).complete);
+  EXPECT_NE(error_of([&] { reader.read_frame(1); }).find("CRC mismatch"), std::string::npos);
+}
+
+// A folder of frames written by another program may have no calibration.json; a reader given the camera reads it.
+TEST(Recording, AFolderWithoutCalibrationReadsWithTheFallback) {
+  testing::TempDir dir;
+  RecordingWriter writer(dir / "rec", small_calibration());
+  writer.write_frame(small_frame(0, false, false));
+  Calibration other = small_calibration();
+  other.depth_scale_m = 0.0002;
+  EXPECT_TRUE(RecordingReader(dir / "rec", other).own_calibration());
+  EXPECT_EQ(RecordingReader(dir / "rec", other).calibration().depth_scale_m, 0.001);
+
+  fs::remove(dir / "rec" / "calibration.json");
+  EXPECT_NE(error_of([&] { RecordingReader reader(dir / "rec"); }).find("calibration.json is missing"),
+            std::string::npos);
+  const RecordingReader reader(dir / "rec", other);
+  EXPECT_FALSE(reader.own_calibration());
+  EXPECT_EQ(reader.calibration().depth_scale_m, 0.0002);
+  EXPECT_EQ(reader.read_frame(0).depth.pixels, small_frame(0, false, false).depth.pixels);
+}
+
 TEST(Recording, FrameFileNames) {
   EXPECT_EQ(frame_file_name(0), "000000.png");
   EXPECT_EQ(frame_file_name(42), "000042.png");

@@ -1,6 +1,10 @@
 #include "test_data.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <atomic>
@@ -79,6 +83,46 @@ TempDir::TempDir() {
 TempDir::~TempDir() {
   std::error_code ec;
   fs::remove_all(path_, ec);
+}
+
+CliProcess::CliProcess(const std::vector<std::string>& arguments) {
+  const std::string cli = cli_path().string();
+  std::vector<char*> argv{const_cast<char*>(cli.c_str())};
+  for (const std::string& a : arguments) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const std::string out = (scratch_ / "stdout").string(), err = (scratch_ / "stderr").string();
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&files, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int failed = posix_spawn(&pid, cli.c_str(), &files, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  if (failed) ADD_FAILURE() << "cannot start " << cli;
+  pid_ = failed ? -1 : pid;
+}
+
+CliProcess::~CliProcess() {
+  if (pid_ > 0) finish(SIGKILL);
+}
+
+std::string CliProcess::out_so_far() const { return read_file(scratch_ / "stdout"); }
+
+CliResult CliProcess::finish(int signal) {
+  CliResult result;
+  if (pid_ <= 0) return result;
+  if (signal != 0) ::kill(pid_, signal);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+  if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) {
+    result.exit_code = -WTERMSIG(status);
+    result.signaled = true;
+  }
+  result.out = read_file(scratch_ / "stdout");
+  result.err = read_file(scratch_ / "stderr");
+  return result;
 }
 
 void write_file(const fs::path& path, const std::string& bytes) {

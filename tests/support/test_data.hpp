@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace recal::testing {
 
@@ -42,6 +43,25 @@ class TempDir {
 
  private:
   std::filesystem::path path_;
+};
+
+/// `recal <arguments>` running in the background with stdout and stderr captured, for tests that act while it runs
+/// (a writer feeding a monitor, an import killed midway). Killed if it still runs when the object goes away.
+class CliProcess {
+ public:
+  explicit CliProcess(const std::vector<std::string>& arguments);
+  ~CliProcess();
+  CliProcess(const CliProcess&) = delete;
+  CliProcess& operator=(const CliProcess&) = delete;
+
+  /// What it has written on stdout so far.
+  std::string out_so_far() const;
+  /// Sends `signal` unless it is 0, waits for the end and returns what it did.
+  CliResult finish(int signal = 0);
+
+ private:
+  TempDir scratch_;
+  int pid_ = -1;
 };
 
 /// Writes `bytes` to `path` (creating parent directories).

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "recal/core/image.hpp"
@@ -29,6 +30,13 @@ struct PngHeader {
 /// Validates the PNG structure of `file` (signature, every chunk's length and CRC, IHDR first, IEND last) and returns
 /// its header; reads only the file, decodes nothing. Throws recal::Error naming the file.
 PngHeader inspect_png(const std::filesystem::path& file);
+
+/// Why `file` looks like an image its writer has not finished: a PNG that ends before its IEND chunk (empty, cut
+/// in its signature, a chunk or before IEND) or a JPEG without its end-of-image marker, while nothing is wrong with
+/// what is there; "truncated PNG (chunk IDAT at byte 33 extends past the end of the file)". A file cut short for
+/// good looks the same. No value for a complete image, nor for one damaged in any other way (a bad signature, a CRC
+/// mismatch), which the readers report. Reads the file, decodes nothing; throws recal::Error when it cannot be read.
+std::optional<std::string> unfinished_image(const std::filesystem::path& file);
 
 /// A 16-bit single-channel PNG (depth or IR). `role` names the image in messages ("depth", "IR").
 Image<std::uint16_t> read_png16(const std::filesystem::path& file, const std::string& role = "16-bit");

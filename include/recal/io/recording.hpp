@@ -40,13 +40,25 @@ GroundTruth read_ground_truth(const std::filesystem::path& file);
 /// Atomic: written to a temporary file in the same directory, flushed, renamed.
 void write_ground_truth(const std::filesystem::path& file, const GroundTruth& truth);
 
+/// What a reader of a recording that is still being written finds of one frame (RecordingReader::frame_status).
+struct FrameStatus {
+  bool complete = true;     ///< every image of the frame is there and ends as a complete file
+  bool missing_ir = false;  ///< the IR image was expected and is not there (yet)
+  std::string reason;       ///< why the frame is not complete, naming the file; empty when it is
+};
+
 class RecordingReader {
  public:
   /// Opens a recording directory: reads and validates calibration.json and lists the depth frames.
   explicit RecordingReader(const std::filesystem::path& directory);
+  /// The same for a folder written by another program, which may have no calibration.json: `fallback` (the camera
+  /// that writes it, e.g. the reference recording's) is used then, and own_calibration() is false.
+  RecordingReader(const std::filesystem::path& directory, const Calibration& fallback);
 
   const std::filesystem::path& directory() const { return directory_; }
   const Calibration& calibration() const { return calibration_; }
+  /// False when the calibration is the fallback given to the constructor.
+  bool own_calibration() const { return own_calibration_; }
   /// Frame indices present in depth/, ascending.
   const std::vector<int>& frame_indices() const { return indices_; }
   std::size_t frame_count() const { return indices_.size(); }
@@ -61,6 +73,12 @@ class RecordingReader {
 
   /// Lists depth/ again (for a recording that grows while it is read); returns the number of new frames.
   std::size_t refresh();
+  /// For a recording that a writer is still filling: whether frame `index` is completely written, read_frame's
+  /// images each ending as a complete file (unfinished_image in image_io.hpp: a depth PNG caught half written) and,
+  /// with `expect_ir`, its IR image there (a writer that puts depth first). A frame cut short for good looks the
+  /// same: a caller waits a bounded time, then skips it. Reads the files, decodes nothing; damage of another kind is
+  /// left for read_frame to report.
+  FrameStatus frame_status(int index, bool expect_ir) const;
 
  private:
   std::filesystem::path directory_;
@@ -68,7 +86,10 @@ class RecordingReader {
   std::vector<int> indices_;
   bool has_ir_ = false;
   bool has_color_ = false;
+  bool own_calibration_ = true;
   std::map<int, double> timestamps_;  ///< [s] from timestamps.csv
+
+  void open(const Calibration* fallback);
 };
 
 class RecordingWriter {
