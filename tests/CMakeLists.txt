@@ -20,7 +20,7 @@ if(TARGET test_sim)
 endif()
 recal_add_test_suite(pipeline DEPS recal::pipeline recal::sim recal::io)
 recal_add_test_suite(experiments DEPS recal::experiments recal::io opencv_imgcodecs)
-recal_add_test_suite(cli DEPS recal::io nlohmann_json::nlohmann_json)
+recal_add_test_suite(cli DEPS recal::io recal::pipeline nlohmann_json::nlohmann_json)
 # Bad input through the CLI, concurrent use of shared objects (docs/RELIABILITY.md).
 recal_add_test_suite(reliability DEPS recal::io recal::geometry recal::search recal::registration recal::pipeline
                      recal::sim nlohmann_json::nlohmann_json)

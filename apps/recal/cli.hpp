@@ -13,6 +13,8 @@ enum ExitCode : int {
   kExitSuccess = 0,   ///< done, result accepted
   kExitRejected = 1,  ///< computed but rejected, or a runtime failure (write failed, ...)
   kExitBadInput = 2,  ///< bad input or usage
+  /// recalibrate / monitor: a result was accepted and printed, but the calibration could not be written (--out)
+  kExitWriteFailed = 3,
 };
 
 /// Runs a subcommand body; turns recal::Error and other exceptions into one line on stderr and an exit code.

@@ -7,7 +7,6 @@
 #include <iostream>
 #include <memory>
 #include <opencv2/core/utility.hpp>
-#include <sstream>
 
 #include "commands.hpp"
 #include "overlay.hpp"
@@ -19,9 +18,11 @@
 #include "recal/pipeline/calibration_store.hpp"
 #include "recal/pipeline/recalibrator.hpp"
 #include "recal/pipeline/reference_recording.hpp"
+#include "recal/pipeline/verdict_advice.hpp"
 #include "recal/sim/builtin_scenes.hpp"
 #include "recal/sim/scenario.hpp"
 #include "recal/sim/scenario_writer.hpp"
+#include "text_format.hpp"
 
 namespace recal::cli {
 namespace {
@@ -36,12 +37,6 @@ struct DemoOptions {
   int frames = 4;
   int threads = 1;
 };
-
-std::string fixed(double value, int precision) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(precision) << value;
-  return s.str();
-}
 
 int run_demo(const DemoOptions& o) {
   if (!(o.translation_m >= 0 && o.translation_m <= 0.5) || !(o.rotation_deg >= 0 && o.rotation_deg <= 45)) {
@@ -112,7 +107,9 @@ int run_demo(const DemoOptions& o) {
             << fixed(r.rotation_change_deg, 4) << '\n'
             << "  error          " << std::setw(16) << fixed(error_mm, 3) << std::setw(17) << fixed(error_deg, 4)
             << "\n\n  verdict        " << (r.accepted ? "ACCEPTED" : "REJECTED (" + to_string(r.reason) + ")")
-            << "\n  because        " << r.explanation << "\n  mode           " << to_string(r.mode)
+            << "\n  because        " << r.explanation
+            << (r.accepted ? "" : "\n  next step      " + next_step(r.reason))
+            << "\n  mode           " << to_string(r.mode)
             << ", coarse from " << to_string(r.coarse_source) << "\n\n  time [ms]      monitor " << fixed(monitor_ms, 2)
             << " per frame; recalibration " << fixed(r.timings.total_ms, 1) << " = prepare "
             << fixed(r.timings.prepare_ms, 1) << " + coarse " << fixed(r.timings.coarse_ms, 1) << " + mode "

@@ -1,13 +1,11 @@
 // recal info PATH: what a recording, point cloud, calibration, ground truth, PNG image or iai_kinect2 YAML holds.
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <memory>
 #include <iostream>
-#include <sstream>
 
 #include "commands.hpp"
 #include "recal/core/error.hpp"
@@ -18,6 +16,7 @@
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/io/recording.hpp"
 #include "recal/io/recording_statistics.hpp"
+#include "text_format.hpp"
 
 namespace recal::cli {
 namespace {
@@ -37,17 +36,7 @@ std::string lower_extension(const fs::path& p) {
   return ext;
 }
 
-std::string fixed(double v, int digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
-  return buffer;
-}
-
 std::string percent(double ratio) { return fixed(100 * ratio, 1) + "%"; }
-
-std::string vector_text(const Eigen::Vector3d& v, int digits = 3) {
-  return "(" + fixed(v.x(), digits) + ", " + fixed(v.y(), digits) + ", " + fixed(v.z(), digits) + ")";
-}
 
 json pose_summary(const Eigen::Isometry3d& T) {
   return {{"matrix", pose_to_json(T)},

@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
   using namespace recal::cli;
   keep_freed_memory();
   CLI::App app{"recal: re-estimates a depth + IR camera's pose in its work cell after a bump, without markers.\n"
-               "Exit codes: 0 success, 1 computed but rejected (or runtime failure), 2 bad input or usage."};
+               "Exit codes: 0 success, 1 computed but rejected (or runtime failure), 2 bad input or usage,\n"
+               "3 recalibrate / monitor accepted a calibration but could not write it (--out)."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "recal 0.1.0");
 

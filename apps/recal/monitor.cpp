@@ -16,6 +16,8 @@
 #include "recal/pipeline/calibration_lineage.hpp"
 #include "recal/pipeline/reference_recording.hpp"
 #include "recal/pipeline/result_json.hpp"
+#include "recal/pipeline/verdict_advice.hpp"
+#include "verdict_output.hpp"
 
 namespace recal::cli {
 namespace {
@@ -112,24 +114,48 @@ int run_monitor(const MonitorCliOptions& o) {
       const Recalibrator recalibrator(*model, recalibration);
       const RecalibrationResult result = recalibrator.recalibrate(frame);
       ++recalibrations;
+      // The written calibration keeps the reference recording's anchor, so that it stays the one to compose from
+      // in a later run against that recording. A write that fails is reported after the verdict and the pose: the
+      // monitor stops then (exit 3), because the cell would go on with a calibration it believes is stored.
+      const Calibration updated =
+          updated_calibration(anchored, result.T_world_camera, recalibration_record(o.pipeline, o.stream, frame));
+      std::string written, write_error;
+      if (result.accepted && !o.out.empty()) {
+        try {
+          CalibrationStore(o.out).commit(updated);
+          written = o.out;
+        } catch (const Error& e) {
+          write_error = e.what();
+        }
+      }
       if (o.json) {
-        nlohmann::json j = to_json(result);
+        nlohmann::json j = result_json(result);
         j["frame"] = frame.index;
+        if (!written.empty()) j["written"] = written;
+        if (!write_error.empty()) j["write_error"] = write_error;
         std::cout << nlohmann::json{{"recalibration", j}}.dump() << '\n';
       } else {
-        std::cout << "frame " << frame.index << ": recalibration " << (result.accepted ? "ACCEPTED" : "REJECTED")
-                  << " (" << to_string(result.reason) << "): " << result.explanation << '\n';
+        std::cout << "frame " << frame.index << ": recalibration " << verdict_line(result) << '\n';
+        if (result.accepted) {
+          std::cout << "  new T_world_camera:\n" << pose_lines(result.T_world_camera, "    ");
+          if (!written.empty()) std::cout << "  written to " << written << '\n';
+          if (!write_error.empty()) {
+            std::cout << "  NOT WRITTEN to " << o.out << " (the error is on stderr); stopping\n";
+          }
+        } else {
+          std::cout << "  next step: " << next_step(result.reason) << '\n';
+        }
+      }
+      if (!write_error.empty()) {
+        std::cout.flush();
+        std::cerr << write_error << '\n';
+        return kExitWriteFailed;
       }
       if (!result.accepted) {
         ++rejected;
         monitor->reset();
         continue;
       }
-      // The written calibration keeps the reference recording's anchor, so that it stays the one to compose from
-      // in a later run against that recording.
-      const Calibration updated =
-          updated_calibration(anchored, result.T_world_camera, recalibration_record(o.pipeline, o.stream, frame));
-      if (!o.out.empty()) CalibrationStore(o.out).commit(updated);
       // Watch for the next bump against the scene as it is now: this frame becomes the monitor's reference,
       // anchored at the pose just found.
       Calibration scene_now = updated;
@@ -172,7 +198,8 @@ Command add_monitor_command(CLI::App& parent) {
       "NNNNNN.png.tmp) and rename it into place, the IR image before the depth image (recal lists frames by\n"
       "depth/). A frame caught half written or without its IR yet is waited for --incomplete-polls poll intervals,\n"
       "then skipped with a warning. The stream needs no calibration.json: without one, the reference's is used.\n"
-      "Exit codes: 0 done, 1 a recalibration was rejected, 2 bad input or usage.");
+      "Exit codes: 0 done, 1 a recalibration was rejected, 2 bad input or usage, 3 a recalibration was accepted\n"
+      "but could not be written to --out (printed first; the monitor stops).");
   add_pipeline_options(*app, options->pipeline);
   app->add_option("--stream", options->stream,
                   "Recording to watch (its calibration.json, or the reference's when it has none)")

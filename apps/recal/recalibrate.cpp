@@ -14,6 +14,8 @@
 #include "recal/pipeline/calibration_lineage.hpp"
 #include "recal/pipeline/reference_recording.hpp"
 #include "recal/pipeline/result_json.hpp"
+#include "recal/pipeline/verdict_advice.hpp"
+#include "verdict_output.hpp"
 
 namespace recal::cli {
 namespace {
@@ -26,10 +28,23 @@ struct RecalibrateOptions {
   bool json = false;
 };
 
-void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isometry3d>& truth) {
+// What was done with the new calibration: written (and where the previous one went), not asked for, or failed.
+struct Written {
+  std::string file;           ///< --out, empty when not given
+  std::string history_entry;  ///< where the calibration it replaced was filed (empty: there was none)
+  std::string error;          ///< why the write failed; empty when it did not
+};
+
+void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isometry3d>& truth,
+                 const Written& written) {
   std::ostringstream s;
   s << std::fixed;
-  s << (r.accepted ? "ACCEPTED" : "REJECTED") << " (" << to_string(r.reason) << "): " << r.explanation << '\n';
+  s << verdict_line(r) << '\n';
+  if (r.accepted) {
+    s << "  new T_world_camera (the camera's pose in the cell):\n" << pose_lines(r.T_world_camera, "    ");
+  } else {
+    s << "  next step: " << next_step(r.reason) << '\n';
+  }
   s << "  mode " << to_string(r.mode) << ", coarse from " << to_string(r.coarse_source);
   if (r.coarse_source == CoarseSource::kKeypoints) {
     s << " (" << r.keypoint_detector << ", " << r.keypoint_inliers << " inliers)";
@@ -38,20 +53,30 @@ void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isomet
   s << std::setprecision(2) << "  motion " << 1e3 * r.translation_change_m << " mm, " << std::setprecision(3)
     << r.rotation_change_deg << " deg\n";
   if (truth) {
-    s << std::setprecision(3) << "  error against ground truth " << 1e3 * translation_distance_m(r.T_reference_current, *truth)
-      << " mm, " << std::setprecision(4) << rad_to_deg(rotation_distance_rad(r.T_reference_current, *truth))
-      << " deg\n";
+    s << std::setprecision(3) << "  error against ground truth "
+      << 1e3 * translation_distance_m(r.T_reference_current, *truth) << " mm, " << std::setprecision(4)
+      << rad_to_deg(rotation_distance_rad(r.T_reference_current, *truth)) << " deg\n";
   }
   s << std::setprecision(1) << "  time " << r.timings.total_ms << " ms (prepare " << r.timings.prepare_ms
     << ", coarse " << r.timings.coarse_ms << ", mode " << r.timings.mode_ms << ", fine " << r.timings.fine_ms
     << ", verdict " << r.timings.verdict_ms << ")\n";
+  if (r.accepted && written.file.empty()) {
+    s << "  not written: --out FILE stores it (atomically, the previous calibration kept in its history)\n";
+  } else if (r.accepted && written.error.empty()) {
+    s << "  written to " << written.file;
+    if (!written.history_entry.empty()) s << " (the previous calibration is kept as " << written.history_entry << ")";
+    s << '\n';
+  } else if (r.accepted) {
+    s << "  NOT WRITTEN to " << written.file << " (the error is on stderr): the pose above is the new calibration\n";
+  }
   std::cout << s.str();
 }
 
 int run_recalibrate(const RecalibrateOptions& o) {
   const PreparedReference reference = prepare_reference(o.pipeline);
   const RecordingReader current(o.current);
-  check_same_camera(reference.model->calibration(), current.calibration(), (current.directory() / "calibration.json").string());
+  check_same_camera(reference.model->calibration(), current.calibration(),
+                    (current.directory() / "calibration.json").string());
   const int index = chosen_frame(current, o.frame, "--frame");
   const Frame frame = current.read_frame(index);
 
@@ -68,15 +93,22 @@ int run_recalibrate(const RecalibrateOptions& o) {
             current_truth->find(index)->T_world_camera;
   }
 
-  std::string written;
+  // A write that fails comes after the verdict and the pose are printed: they are what a person needs to put the
+  // calibration in place by hand.
+  Written written;
   if (result.accepted && !o.out.empty()) {
-    const CalibrationStore store(o.out);
-    store.commit(updated_calibration(reference.model->calibration(), result.T_world_camera,
-                                     recalibration_record(o.pipeline, o.current, frame)));
-    written = o.out;
+    written.file = o.out;
+    try {
+      written.history_entry = CalibrationStore(o.out)
+                                  .commit(updated_calibration(reference.model->calibration(), result.T_world_camera,
+                                                              recalibration_record(o.pipeline, o.current, frame)))
+                                  .string();
+    } catch (const Error& e) {
+      written.error = e.what();
+    }
   }
   if (o.json) {
-    nlohmann::json j = to_json(result);
+    nlohmann::json j = result_json(result);
     j["timings_ms"]["reference_model"] = reference.build_ms;
     j["current"] = {{"recording", o.current}, {"frame", index}};
     if (truth) {
@@ -84,11 +116,15 @@ int run_recalibrate(const RecalibrateOptions& o) {
                            {"translation_error_m", translation_distance_m(result.T_reference_current, *truth)},
                            {"rotation_error_deg", rad_to_deg(rotation_distance_rad(result.T_reference_current, *truth))}};
     }
-    if (!written.empty()) j["written"] = written;
+    if (!written.file.empty() && written.error.empty()) j["written"] = written.file;
+    if (!written.error.empty()) j["write_error"] = written.error;
     print_json(j);
   } else {
-    print_table(result, truth);
-    if (!written.empty()) std::cout << "  new calibration written to " << written << '\n';
+    print_table(result, truth, written);
+  }
+  if (!written.error.empty()) {
+    std::cerr << written.error << '\n';
+    return kExitWriteFailed;
   }
   return result.accepted ? kExitSuccess : kExitRejected;
 }
@@ -101,7 +137,10 @@ Command add_recalibrate_command(CLI::App& parent) {
   CLI::App* app = parent.add_subcommand(
       "recalibrate",
       "Re-estimate the camera's extrinsic (T_world_camera) from a current frame and the reference recording taken at\n"
-      "calibration time. Exit 0 when the new calibration is accepted, 1 when it is rejected (with the reason).");
+      "calibration time. Prints the verdict; when accepted the new pose and the file it wrote, when rejected the\n"
+      "next step.\n"
+      "Exit codes: 0 accepted, 1 rejected (with the reason), 2 bad input or usage, 3 accepted but the calibration\n"
+      "could not be written to --out (the verdict and the pose are printed first).");
   add_pipeline_options(*app, options->pipeline);
   app->add_option("--current", options->current, "Recording with the current frame")->required();
   add_frame_option(*app, "--frame", options->frame, "Frame index in the current recording (default: its first)");

@@ -119,11 +119,32 @@ TEST(CliMonitor, FollowWaitsForFramesCaughtHalfWrittenAndSkipsOneThatNeverComple
   EXPECT_NE(r.err.find("frame 5 skipped, still incomplete after 50 poll intervals"), std::string::npos) << r.err;
 }
 
+// The monitor recalibrates on the settled frame after the bump; the calibration cannot be written, so it prints the
+// verdict and the pose, names the problem on stderr, stops, and exits 3.
+TEST(CliMonitor, ACalibrationThatCannotBeWrittenIsPrintedFirstAndStopsWithExitThree) {
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("simulate --scenario camera-bump --variant x5 --frames 4 --seed 3 --sequence --out " +
+                    testing::quoted(dir / "sequence"))
+                .exit_code,
+            0);
+  testing::write_file(dir / "blocker", "a file\n");
+  const std::string sequence = testing::quoted(dir / "sequence");
+  const auto r = run_cli("monitor --reference " + sequence + " --reference-frames 4 --stream " + sequence +
+                         " --recalibrate --out " + testing::quoted(dir / "blocker" / "calibration.json"));
+  EXPECT_EQ(r.exit_code, 3) << r.err << r.out;
+  EXPECT_NE(r.out.find(": recalibration ACCEPTED: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("    translation (0.050"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("NOT WRITTEN to " + (dir / "blocker" / "calibration.json").string()), std::string::npos)
+      << r.out;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find((dir / "blocker").string()), std::string::npos) << r.err;
+}
+
 TEST(CliMonitor, HelpStatesTheWriterContractAndTheExitCodes) {
   const auto help = run_cli("monitor --help");
   ASSERT_EQ(help.exit_code, 0);
   for (const char* text : {"rename it into place, the IR image before the depth image", "--incomplete-polls",
-                           "without one, the reference's is used", "Exit codes: 0"}) {
+                           "without one, the reference's is used", "3 a recalibration was accepted"}) {
     EXPECT_NE(help.out.find(text), std::string::npos) << text << "\n" << help.out;
   }
 }

@@ -6,6 +6,7 @@
 #include "recal/core/pose.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/io/image_io.hpp"
+#include "recal/pipeline/verdict_advice.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -58,12 +59,80 @@ TEST(CliRecalibrate, AcceptsABumpAndWritesTheCalibrationWithHistory) {
   EXPECT_EQ(std::distance(fs::directory_iterator(out / "calibration_history"), fs::directory_iterator{}), 1);
 }
 
-TEST(CliRecalibrate, HumanReadableByDefault) {
+// A person reads the verdict, the new pose (translation, roll / pitch / yaw and the matrix) and where it went.
+TEST(CliRecalibrate, HumanReadableByDefaultWithTheNewPoseAndTheFileWritten) {
   const fs::path& cell = bumped_cell();
-  const auto r = run_cli("recalibrate --reference " + q(cell / "reference") + " --current " + q(cell / "current"));
+  const std::string base = "recalibrate --reference " + q(cell / "reference") + " --current " + q(cell / "current");
+  const auto r = run_cli(base);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("ACCEPTED"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.rfind("ACCEPTED: ", 0), 0u) << r.out;
+  EXPECT_EQ(r.out.find("(none)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("error against ground truth"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("new T_world_camera"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("    translation (0.0999, -0.2000, 1.4000) m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("    roll -167.9"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("    [  0.000000   0.000000   0.000000   1.000000]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("not written: --out FILE stores it"), std::string::npos) << r.out;
+
+  testing::TempDir out;
+  fs::copy_file(cell / "reference" / "calibration.json", out / "calibration.json");
+  const auto stored = run_cli(base + " --out " + q(out / "calibration.json"));
+  ASSERT_EQ(stored.exit_code, 0) << stored.err;
+  const std::vector<fs::path> history{fs::directory_iterator(out / "calibration_history"), fs::directory_iterator{}};
+  ASSERT_EQ(history.size(), 1u);
+  EXPECT_NE(stored.out.find("written to " + (out / "calibration.json").string() +
+                            " (the previous calibration is kept as " + history.front().string() + ")"),
+            std::string::npos)
+      << stored.out;
+}
+
+// An --out that cannot be written (read-only, under a file): the pose was computed and accepted, so the verdict
+// and the pose are printed first, on stdout and in --json, the error on stderr, and the exit code is 3.
+TEST(CliRecalibrate, ACalibrationThatCannotBeWrittenIsPrintedFirstAndExitsThree) {
+  const fs::path& cell = bumped_cell();
+  testing::TempDir dir;
+  testing::write_file(dir / "blocker", "a file\n");
+  const std::string out = (dir / "blocker" / "calibration.json").string();
+  const std::string base = "recalibrate --reference " + q(cell / "reference") + " --current " + q(cell / "current") +
+                           " --out " + q(out);
+  const auto r = run_cli(base);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_EQ(r.out.rfind("ACCEPTED: ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("    translation (0.0999, -0.2000, 1.4000) m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("NOT WRITTEN to " + out), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("[recal] " + (dir / "blocker").string()), std::string::npos) << r.err;
+
+  const auto j = run_cli(base + " --json");
+  EXPECT_EQ(j.exit_code, 3) << j.err;
+  const json result = json::parse(j.out);
+  EXPECT_EQ(result["status"], "accepted");
+  EXPECT_NEAR(pose_from_json(result["T_world_camera"], "output").translation().x(), 0.0999, 2e-4);
+  EXPECT_FALSE(result.contains("written"));
+  EXPECT_NE(result["write_error"].get<std::string>().find((dir / "blocker").string()), std::string::npos);
+  EXPECT_EQ(std::count(j.err.begin(), j.err.end(), '\n'), 1) << j.err;
+  EXPECT_TRUE(fs::is_regular_file(dir / "blocker"));  // nothing else was written
+}
+
+// A rejection says what to do next, in the table and in the JSON.
+TEST(CliRecalibrate, ARejectionNamesTheNextStep) {
+  const fs::path& cell = bumped_cell();
+  testing::TempDir dir;
+  fs::copy(cell / "current", dir / "blank", fs::copy_options::recursive);
+  write_png16(dir / "blank" / "depth" / "000000.png", DepthImage(512, 424, 0));
+  const std::string base = "recalibrate --reference " + q(cell / "reference") + " --current " + q(dir / "blank");
+  const auto r = run_cli(base);
+  ASSERT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.out.rfind("REJECTED (too_few_points): ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("\n  next step: " + next_step(RejectReason::kTooFewPoints) + "\n"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("new T_world_camera"), std::string::npos) << r.out;
+  const auto j = run_cli(base + " --json");
+  ASSERT_EQ(j.exit_code, 1) << j.err;
+  EXPECT_EQ(json::parse(j.out)["next_step"], next_step(RejectReason::kTooFewPoints));
+  const auto accepted = run_cli("recalibrate --json --reference " + q(cell / "reference") + " --current " +
+                                q(cell / "current"));
+  ASSERT_EQ(accepted.exit_code, 0) << accepted.err;
+  EXPECT_TRUE(json::parse(accepted.out)["next_step"].is_null());
 }
 
 TEST(CliRecalibrate, RejectedResultExitsOneAndWritesNothing) {

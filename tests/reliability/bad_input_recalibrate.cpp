@@ -1,5 +1,6 @@
 // recal recalibrate and recal monitor: missing and mismatched recordings, damaged calibrations and initial guesses,
-// a bench-moved mode without a workspace, all-invalid depth, and a calibration it cannot write.
+// a bench-moved mode without a workspace, all-invalid depth. (A calibration it cannot write prints the result
+// first and exits 3: tests/cli/cli_recalibrate_test.cpp.)
 #include "bad_input.hpp"
 #include "cli/cli_expect.hpp"
 #include "input_fixtures.hpp"
@@ -22,7 +23,7 @@ void change_calibration(const fs::path& recording, const std::function<void(Cali
 /// `recal COMMAND --reference DIR/reference --current|--stream DIR/current ...` over the simulated static scenario
 /// after `damage`; the message names `file` (relative to DIR, or an option such as "--out").
 BadInputCase pipeline_row(std::string name, std::string command, std::function<void(const fs::path&)> damage,
-                          std::string file, std::string problem, std::string extra = "", int exit_code = 2) {
+                          std::string file, std::string problem, std::string extra = "") {
   return {std::move(name), [=](const fs::path& dir) {
             write_simulated_scenario(dir);
             damage(dir);
@@ -33,7 +34,7 @@ BadInputCase pipeline_row(std::string name, std::string command, std::function<v
             }
             return CliCall{command + " --reference " + quoted(dir / "reference") + current + quoted(dir / "current") +
                                options,
-                           file.rfind("--", 0) == 0 ? file : (dir / file).string(), problem, exit_code};
+                           file.rfind("--", 0) == 0 ? file : (dir / file).string(), problem};
           }};
 }
 
@@ -101,10 +102,6 @@ std::vector<BadInputCase> recalibrate_bad_inputs() {
          call.result_on_stdout = true;
          return call;
        }},
-      // A valid input, an accepted result, and a calibration that cannot be written: exit 1, nothing printed.
-      pipeline_row("recalibrate_unwritable_out", "recalibrate",
-                   [](const fs::path& dir) { write_file(dir / "blocker", "a file\n"); }, "blocker", "",
-                   " --no-keypoints --out %DIR%/blocker/calibration.json", 1),
   };
 }
 
