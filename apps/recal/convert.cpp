@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/io/importers.hpp"
+#include "recal/io/recording.hpp"
 
 namespace recal::cli {
 namespace {
@@ -15,6 +16,28 @@ struct ConvertOptions {
   bool json = false;
 };
 
+// A converted recording knows its camera, but not where the camera is in the work cell unless the dataset had
+// ground truth (the importer then writes the identity), nor where the bench is; recalibrate needs both. Said on
+// stderr, so that the --json output stays one object.
+void note_what_to_set(const std::string& output, const ImportResult& result) {
+  const RecordingReader recording(output);
+  const bool no_pose = result.frames_with_ground_truth == 0;
+  const bool no_workspace = !recording.calibration().workspace_world;
+  if (!no_pose && !no_workspace) return;
+  std::string missing, flags;
+  if (no_pose) {
+    missing = "T_world_camera is the identity (the camera's pose in the cell is not known)";
+    flags = " --translation X,Y,Z --roll-deg R --pitch-deg P --yaw-deg Y";
+  }
+  if (no_workspace) {
+    missing += std::string(no_pose ? " and " : "") + "there is no workspace_world (the bench's box)";
+    flags += " --workspace-min X,Y,Z --workspace-max X,Y,Z";
+  }
+  std::cerr << "[recal] note: " << output << "/calibration.json: " << missing << "; set "
+            << (no_pose && no_workspace ? "them" : "it") << " with: recal calibration set " << output << flags
+            << '\n';
+}
+
 int run_convert(const ConvertOptions& o) {
   ImportOptions options;
   options.format = dataset_format_from_string(o.format);
@@ -24,6 +47,7 @@ int run_convert(const ConvertOptions& o) {
     options.intrinsics_file = o.intrinsics;
   }
   const ImportResult r = import_dataset(o.input, o.output, options);
+  note_what_to_set(o.output, r);
   if (o.json) {
     print_json({{"input", o.input},
                 {"output", o.output},
@@ -50,7 +74,9 @@ Command add_convert_command(CLI::App& parent) {
   Command command;
   command.app = parent.add_subcommand(
       "convert", "Convert a dataset to a recal recording (format v1): TUM RGB-D sequences and pairs, 7-Scenes / "
-                 "3DMatch, Redwood / Open3D, Azure Kinect .mkv");
+                 "3DMatch, Redwood / Open3D, Azure Kinect .mkv.\nThe recording's T_world_camera is the dataset's "
+                 "first ground-truth pose, or the identity without one, and it has no workspace box: set them with "
+                 "`recal calibration set` (a note on stderr says which).");
   command.app->add_option("input", options->input, "Dataset directory or .mkv file")->required();
   command.app->add_option("output", options->output, "New recording directory (must not exist, or be empty)")
       ->required();

@@ -7,6 +7,7 @@
 #include <memory>
 #include <iostream>
 
+#include "cell_checks.hpp"
 #include "commands.hpp"
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
@@ -63,7 +64,17 @@ std::string codes_text(const std::vector<std::uint16_t>& codes) {
   return s.empty() ? "none" : s;
 }
 
-void calibration_rows(const Calibration& c, std::vector<std::pair<std::string, std::string>>& rows) {
+// The share of the recording's first frame inside the workspace, seen from where the frame was captured; empty
+// without a workspace or a frame.
+std::optional<double> first_frame_workspace_share(const RecordingReader& recording) {
+  const Calibration& c = recording.calibration();
+  if (!c.workspace_world || recording.frame_count() == 0) return std::nullopt;
+  return workspace_share(recording.read_frame(recording.frame_indices().front()), c, capture_pose(c),
+                         *c.workspace_world);
+}
+
+void calibration_rows(const Calibration& c, std::vector<std::pair<std::string, std::string>>& rows,
+                      const std::optional<double>& workspace_share = std::nullopt) {
   rows.emplace_back("camera", describe_camera(c.camera));
   rows.emplace_back("depth scale", fixed(c.depth_scale_m * 1000, 4) + " mm per unit; invalid codes " +
                                        codes_text(c.invalid_depth_values));
@@ -72,8 +83,13 @@ void calibration_rows(const Calibration& c, std::vector<std::pair<std::string, s
   }
   rows.emplace_back("T_world_camera", pose_text(c.T_world_camera));
   if (c.workspace_world) {
+    std::string share;
+    if (workspace_share) {
+      share = ", holds " + percent(*workspace_share) + " of the first frame's valid points" +
+              (*workspace_share < kMinWorkspaceShare ? " (too few: see recal calibration set --help)" : "");
+    }
     rows.emplace_back("workspace", "min " + vector_text(c.workspace_world->min) + " max " +
-                                       vector_text(c.workspace_world->max) + " m (world)");
+                                       vector_text(c.workspace_world->max) + " m (world)" + share);
   }
   if (c.keypoint_detector) rows.emplace_back("keypoint detector", *c.keypoint_detector);
 }
@@ -86,6 +102,7 @@ int info_recording(const fs::path& path, const InfoOptions& options) {
   const DepthStatistics s = depth_statistics(recording, limit);
   const std::optional<GroundTruth> truth = recording.ground_truth();
   const auto& indices = recording.frame_indices();
+  const std::optional<double> share = first_frame_workspace_share(recording);
   if (options.json) {
     json j = {{"type", "recording"},
               {"path", path.string()},
@@ -100,6 +117,7 @@ int info_recording(const fs::path& path, const InfoOptions& options) {
               {"valid_pixel_ratio", {{"mean", s.valid_ratio_mean}, {"min", s.valid_ratio_min}, {"max", s.valid_ratio_max}}},
               {"depth_m", nullptr},
               {"calibration", calibration_to_json(c)},
+              {"workspace_share", share ? json(*share) : json()},
               {"ground_truth", nullptr}};
     if (!indices.empty()) j["frame_indices"] = {{"first", indices.front()}, {"last", indices.back()}};
     if (s.valid_pixels > 0) {
@@ -116,7 +134,7 @@ int info_recording(const fs::path& path, const InfoOptions& options) {
   if (!indices.empty()) frames += " (indices " + std::to_string(indices.front()) + ".." + std::to_string(indices.back()) + ")";
   if (s.frames_examined < recording.frame_count()) frames += ", first " + std::to_string(s.frames_examined) + " examined";
   rows.emplace_back("frames", frames);
-  calibration_rows(c, rows);
+  calibration_rows(c, rows, share);
   rows.emplace_back("valid pixels", "mean " + percent(s.valid_ratio_mean) + ", min " + percent(s.valid_ratio_min) +
                                         ", max " + percent(s.valid_ratio_max));
   rows.emplace_back("depth", s.valid_pixels == 0 ? "no valid pixel"

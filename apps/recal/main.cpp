@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
       add_version_command(app),
       add_info_command(app),
       add_convert_command(app),
+      add_calibration_command(app),
       add_simulate_command(app),
       add_register_command(app),
       add_experiment_command(app),

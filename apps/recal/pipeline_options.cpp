@@ -3,12 +3,13 @@
 #include <chrono>
 #include <opencv2/core/utility.hpp>
 #include <fstream>
-#include <sstream>
 
+#include "cell_checks.hpp"
 #include "recal/core/error.hpp"
 #include "recal/features/feature_config.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/pipeline/reference_recording.hpp"
+#include "text_format.hpp"
 
 namespace recal::cli {
 
@@ -31,14 +32,8 @@ Eigen::Isometry3d read_initial_guess(const std::string& file) {
 }
 
 Eigen::Vector3d parse_gravity(const std::string& text) {
-  std::istringstream s(text);
-  Eigen::Vector3d g;
-  char comma1 = 0, comma2 = 0;
-  if (!(s >> g.x() >> comma1 >> g.y() >> comma2 >> g.z()) || comma1 != ',' || comma2 != ',' || !g.allFinite() ||
-      g.norm() == 0) {
-    throw Error("--gravity must be three finite numbers ax,ay,az, not all zero (got '" + text + "')",
-                ErrorKind::kUsage);
-  }
+  const Eigen::Vector3d g = vector_from_text(text, "--gravity", "ax,ay,az");
+  if (g.norm() == 0) throw Error("--gravity must not be all zero (got '" + text + "')", ErrorKind::kUsage);
   return g;
 }
 
@@ -76,11 +71,11 @@ PreparedReference prepare_reference(const PipelineOptions& o) {
   std::optional<GivenCalibration> calibration;
   if (!o.calibration.empty()) calibration = GivenCalibration{read_calibration(o.calibration), o.calibration};
   const Calibration& used = calibration ? calibration->calibration : prepared.recording->calibration();
+  // Checked here, not in the Recalibrator, so that the message names the file to fix.
+  const std::string used_file =
+      calibration ? o.calibration : (prepared.recording->directory() / "calibration.json").string();
   if (o.mode == "bench-moved" && !used.workspace_world) {
-    // Checked here, before the reference is built, so that the message names the file to fix.
-    const std::string file =
-        calibration ? o.calibration : (prepared.recording->directory() / "calibration.json").string();
-    throw Error(file, "--mode bench-moved needs the workspace box of the bench (workspace_world)");
+    throw Error(used_file, "--mode bench-moved needs the workspace box of the bench (workspace_world)");
   }
   // --threads bounds OpenCV's own pool too (the tone map's CLAHE, blurs), not only recal's threads.
   cv::setNumThreads(o.threads);
@@ -95,6 +90,14 @@ PreparedReference prepare_reference(const PipelineOptions& o) {
                                         o.reference_recaptured ? ReferenceCapture::kRecaptured
                                                                : ReferenceCapture::kRecorded);
   prepared.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (o.mode == "bench-moved") {
+    // Only the workspace drives a bench-moved registration: a box that misses the bench leaves it nothing to work
+    // with, which would show much later as coarse_failed or too_few_correspondences.
+    const Calibration& anchored = prepared.model->calibration();
+    const Frame first = prepared.recording->read_frame(prepared.recording->frame_indices().front());
+    check_workspace_share(workspace_share(first, anchored, anchored.T_world_camera, *anchored.workspace_world),
+                          used_file, o.reference);
+  }
   return prepared;
 }
 

@@ -39,6 +39,12 @@ TEST(CliConvert, AzureKinectRecordingToRecordingV1) {
   EXPECT_EQ(j["has_ir"], true);
   EXPECT_EQ(j["camera"]["width"], 640);
   EXPECT_EQ(j["camera"]["height"], 576);
+  // An Azure recording has no pose in the cell and no bench box: said on stderr with the command that sets them.
+  EXPECT_NE(r.err.find("T_world_camera is the identity"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no workspace_world"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("set them with: recal calibration set " + (dir / "rec").string() + " --translation"),
+            std::string::npos)
+      << r.err;
   const RecordingReader rec(dir / "rec");
   EXPECT_TRUE(rec.read_frame(0).ir);
   const auto info = run_cli("info " + q(dir / "rec") + " --json");
@@ -71,6 +77,11 @@ TEST(CliConvert, EveryRealDatasetConverts) {
     EXPECT_NE(r.out.find(std::string("converted ") + c.format), std::string::npos) << r.out;
     EXPECT_EQ(static_cast<int>(RecordingReader(out).frame_count()), c.frames);
     EXPECT_TRUE(RecordingReader(out).ground_truth());
+    // The pose comes from the dataset's ground truth; only the bench box is missing.
+    EXPECT_EQ(r.err.find("identity"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no workspace_world (the bench's box); set it with: recal calibration set"),
+              std::string::npos)
+        << r.err;
   }
 }
 
@@ -101,6 +112,7 @@ TEST(CliConvert, UsageErrors) {
   const auto help = run_cli("convert --help");
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.out.find("--intrinsics"), std::string::npos);
+  EXPECT_NE(help.out.find("set them with `recal calibration set`"), std::string::npos) << help.out;
 }
 
 TEST(CliConvertBadInput, OneLineNamingTheFile) {

@@ -96,6 +96,27 @@ TEST(CliInfo, RecordingSummaryForPeople) {
   EXPECT_EQ(r.err, "");
 }
 
+// The share of the first frame's valid points that lie inside the workspace, placed where the frame was captured:
+// the recording's box (z up to 0.5 m) misses frame 0's points at z 2.5 m.
+TEST(CliInfo, RecordingShowsTheShareOfTheFirstFrameInsideTheWorkspace) {
+  testing::TempDir dir;
+  const fs::path rec = write_recording(dir / "rec");
+  const auto missed = run_cli("info " + q(rec));
+  ASSERT_EQ(missed.exit_code, 0) << missed.err;
+  EXPECT_NE(missed.out.find("holds 0.0% of the first frame's valid points (too few: see recal calibration set --help)"),
+            std::string::npos)
+      << missed.out;
+  EXPECT_EQ(json::parse(run_cli("info " + q(rec) + " --json").out)["workspace_share"], 0.0);
+
+  Calibration c = read_calibration(rec / "calibration.json");
+  c.workspace_world = AlignedBox{Eigen::Vector3d(-1, -1, 2), Eigen::Vector3d(1, 1, 3)};
+  write_calibration(rec / "calibration.json", c);
+  const auto held = run_cli("info " + q(rec));
+  EXPECT_NE(held.out.find("m (world), holds 100.0% of the first frame's valid points\n"), std::string::npos)
+      << held.out;
+  EXPECT_EQ(json::parse(run_cli("info " + q(rec) + " --json").out)["workspace_share"], 1.0);
+}
+
 TEST(CliInfo, PointCloudSummary) {
   testing::TempDir dir;
   PointCloud c;

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "cli_expect.hpp"
+#include "simulated_cell.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -19,16 +20,7 @@ using testing::run_cli;
 
 // One simulated 5 cm camera bump with three frames before and three after, for all tests of this file.
 const fs::path& bumped_cell() {
-  static testing::TempDir dir;
-  static bool made = false;
-  if (!made) {
-    const auto r = run_cli("simulate --scenario camera-bump --variant x5 --frames 3 --seed 3 --out " +
-                           testing::quoted(dir / "cell"));
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    made = true;
-  }
-  static const fs::path cell = dir / "cell";
-  return cell;
+  return testing::simulated_cell("--scenario camera-bump --variant x5 --frames 3 --seed 3");
 }
 
 // The image `kind` ("depth" or "ir") of stream frame `index`: the reference recording's three frames, then the

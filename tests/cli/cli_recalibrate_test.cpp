@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_expect.hpp"
+#include "simulated_cell.hpp"
 #include "recal/core/pose.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/io/image_io.hpp"
@@ -18,17 +19,9 @@ using testing::expect_bad_input;
 using testing::run_cli;
 const auto q = testing::quoted;
 
-// One simulated bump for all tests of this file (rendering costs a second).
+// One simulated 10 cm camera bump for all tests of this file.
 const fs::path& bumped_cell() {
-  static testing::TempDir dir;
-  static bool made = false;
-  if (!made) {
-    const auto r = run_cli("simulate --scenario camera-bump --variant x10 --seed 5 --out " + q(dir / "cell"));
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    made = true;
-  }
-  static const fs::path cell = dir / "cell";
-  return cell;
+  return testing::simulated_cell("--scenario camera-bump --variant x10 --seed 5");
 }
 
 TEST(CliRecalibrate, AcceptsABumpAndWritesTheCalibrationWithHistory) {

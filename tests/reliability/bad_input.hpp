@@ -47,5 +47,6 @@ std::vector<BadInputCase> recalibrate_bad_inputs();
 std::vector<BadInputCase> monitor_bad_inputs();
 std::vector<BadInputCase> features_bad_inputs();
 std::vector<BadInputCase> match_bad_inputs();
+std::vector<BadInputCase> calibration_bad_inputs();
 
 }  // namespace recal::testing

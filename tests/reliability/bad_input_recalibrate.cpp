@@ -79,6 +79,16 @@ std::vector<BadInputCase> recalibrate_bad_inputs() {
                    },
                    "reference/calibration.json", "needs the workspace box of the bench",
                    " --mode bench-moved --no-keypoints"),
+      // A box typed in another frame (10 m away): the bench-moved registration would have nothing to work with.
+      pipeline_row("recalibrate_bench_moved_workspace_off_the_bench", "recalibrate",
+                   [](const fs::path& dir) {
+                     change_calibration(dir / "reference", [](Calibration& c) {
+                       c.workspace_world->min.x() += 10;
+                       c.workspace_world->max.x() += 10;
+                     });
+                   },
+                   "reference/calibration.json", "workspace_world holds 0.0% of the valid depth points",
+                   " --mode bench-moved --no-keypoints"),
       pipeline_row("recalibrate_frame_missing", "recalibrate", nothing, "current",
                    "no frame 7 (--frame); its frames are 0", " --frame 7"),
       // Not "the default frame": a negative index is a mistake, and the message says which frames there are.

@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 std::vector<BadInputCase> all_bad_inputs() {
   std::vector<BadInputCase> all;
   for (auto table : {info_bad_inputs, convert_bad_inputs, simulate_bad_inputs, register_bad_inputs,
-                     recalibrate_bad_inputs, monitor_bad_inputs, features_bad_inputs, match_bad_inputs}) {
+                     recalibrate_bad_inputs, monitor_bad_inputs, features_bad_inputs, match_bad_inputs,
+                     calibration_bad_inputs}) {
     for (BadInputCase& c : table()) all.push_back(std::move(c));
   }
   return all;
