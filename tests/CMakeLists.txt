@@ -19,6 +19,10 @@ if(TARGET test_sim)
   add_dependencies(test_sim recal)  # simulate_cli_test runs the CLI
 endif()
 recal_add_test_suite(pipeline DEPS recal::pipeline recal::sim recal::io)
+if(TARGET test_pipeline)
+  # verdict_advice_test reads docs/USER_GUIDE.md, which must give the next steps the library prints.
+  target_compile_definitions(test_pipeline PRIVATE RECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 recal_add_test_suite(experiments DEPS recal::experiments recal::io opencv_imgcodecs)
 recal_add_test_suite(cli DEPS recal::io recal::pipeline nlohmann_json::nlohmann_json)
 # Bad input through the CLI, concurrent use of shared objects (docs/RELIABILITY.md).

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <set>
+#include <sstream>
 
 #include "recal/pipeline/verdict_advice.hpp"
 
@@ -35,6 +37,26 @@ TEST(VerdictAdvice, NextStepsNameTheFlagOrCommandThatHelps) {
   EXPECT_NE(next_step(RejectReason::kNotConverged).find("recal monitor"), std::string::npos);
   EXPECT_NE(next_step(RejectReason::kUncertain).find("--reference-frames"), std::string::npos);
   EXPECT_NE(next_step(RejectReason::kMotionTooLarge).find("recal calibration set"), std::string::npos);
+}
+
+// A person who looks the reason up in the user guide reads there what the CLI printed.
+TEST(VerdictAdvice, TheUserGuideHasASectionPerReasonWithItsNextStep) {
+  std::ifstream file(std::string(RECAL_SOURCE_DIR) + "/docs/USER_GUIDE.md");
+  ASSERT_TRUE(file) << "docs/USER_GUIDE.md";
+  std::stringstream text;
+  text << file.rdbuf();
+  std::string guide;  // lines joined with single spaces, as the sentences are wrapped in the file
+  for (const char c : text.str()) {
+    const char d = c == '\n' ? ' ' : c;
+    if (!(d == ' ' && !guide.empty() && guide.back() == ' ')) guide += d;
+  }
+  for (RejectReason reason : kRejections) {
+    SCOPED_TRACE(to_string(reason));
+    const std::size_t section = guide.find("### " + to_string(reason) + " ");
+    ASSERT_NE(section, std::string::npos);
+    const std::size_t next = guide.find("### ", section + 4);
+    EXPECT_NE(guide.substr(section, next - section).find("Next step: " + next_step(reason)), std::string::npos);
+  }
 }
 
 }  // namespace
