@@ -58,8 +58,9 @@ Target resolve_target(const SetOptions& o) {
     t.own_recording = true;
   } else if (!fs::exists(target, ec)) {
     throw Error(o.target, "does not exist (give a recording or a calibration.json)");
-  } else if (target.filename() == "calibration.json" && fs::is_directory(target.parent_path() / "depth", ec)) {
-    t.recording = std::make_unique<RecordingReader>(target.parent_path());
+  } else if (const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+             target.filename() == "calibration.json" && fs::is_directory(folder / "depth", ec)) {
+    t.recording = std::make_unique<RecordingReader>(folder);
     t.file = target;
     t.own_recording = true;
   } else {

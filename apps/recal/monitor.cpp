@@ -72,7 +72,7 @@ int run_monitor(const MonitorCliOptions& o) {
   // Frames are taken by index, in order, each once: a writer may add frames while one is waited for.
   std::optional<int> last_done;
   int waited_polls = 0;           // poll intervals the next frame has been waited for
-  bool depth_only_stream = false; // the stream has shown no IR image during a whole wait: frames come without
+  bool depth_only_stream = false; // no IR image appeared during a whole wait: the stream's frames come without
   auto last_new_frame = std::chrono::steady_clock::now();
   for (;;) {
     const std::vector<int>& indices = stream.frame_indices();
@@ -117,12 +117,15 @@ int run_monitor(const MonitorCliOptions& o) {
       // The written calibration keeps the reference recording's anchor, so that it stays the one to compose from
       // in a later run against that recording. A write that fails is reported after the verdict and the pose: the
       // monitor stops then (exit 3), because the cell would go on with a calibration it believes is stored.
-      const Calibration updated =
-          updated_calibration(anchored, result.T_world_camera, recalibration_record(o.pipeline, o.stream, frame));
+      std::optional<Calibration> updated;
+      if (result.accepted) {
+        updated = updated_calibration(anchored, result.T_world_camera,
+                                      recalibration_record(o.pipeline, o.stream, frame));
+      }
       std::string written, write_error;
-      if (result.accepted && !o.out.empty()) {
+      if (updated && !o.out.empty()) {
         try {
-          CalibrationStore(o.out).commit(updated);
+          CalibrationStore(o.out).commit(*updated);
           written = o.out;
         } catch (const Error& e) {
           write_error = e.what();
@@ -158,8 +161,8 @@ int run_monitor(const MonitorCliOptions& o) {
       }
       // Watch for the next bump against the scene as it is now: this frame becomes the monitor's reference,
       // anchored at the pose just found.
-      Calibration scene_now = updated;
-      scene_now.reference = ReferenceAnchor{updated.T_world_camera, frame_checksum(frame)};
+      Calibration scene_now = *updated;
+      scene_now.reference = ReferenceAnchor{updated->T_world_camera, frame_checksum(frame)};
       ReferenceOptions options;
       options.num_threads = o.pipeline.threads;
       options.prepare_keypoints = !o.pipeline.no_keypoints;
