@@ -26,7 +26,7 @@ void check_camera_distance(const Eigen::Isometry3d& T_world_camera, const std::s
   const double distance = T_world_camera.translation().norm();
   if (distance > kMaxCameraDistanceM) {
     throw Error(file, "T_world_camera puts the camera " + fixed(distance, 3) + " m from the world origin, beyond " +
-                          "what it sees (" + fixed(kMaxCameraDistanceM, 0) + " m): did you type millimetres? " +
+                          "the sensor's range (" + fixed(kMaxCameraDistanceM, 0) + " m): did you type millimetres? " +
                           "The translation is in metres");
   }
 }

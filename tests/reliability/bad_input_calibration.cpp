@@ -29,8 +29,8 @@ std::vector<BadInputCase> calibration_bad_inputs() {
   const std::string calibration = "reference/calibration.json";
   return {
       set_row("calibration_set_millimetres", "--translation 0,-200,1400", calibration,
-              "puts the camera 1414.214 m from the world origin, beyond what it sees (10 m): did you type "
-              "millimetres?"),
+              "puts the camera 1414.214 m from the world origin, beyond the sensor's range (10 m): did you "
+              "type millimetres?"),
       set_row("calibration_set_workspace_off_the_bench", "--workspace-min 9.2,-0.4,0 --workspace-max 10.8,0.4,0.5",
               calibration, "workspace_world holds 0.0% of the valid depth points"),
       // The pose moves the first frame's points 5 m aside, out of the workspace.
