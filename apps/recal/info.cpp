@@ -1,14 +1,13 @@
 // recal info PATH: what a recording, point cloud, calibration, ground truth, PNG image or iai_kinect2 YAML holds.
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <memory>
 #include <iostream>
-#include <sstream>
 
+#include "cell_checks.hpp"
 #include "commands.hpp"
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
@@ -18,6 +17,7 @@
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/io/recording.hpp"
 #include "recal/io/recording_statistics.hpp"
+#include "text_format.hpp"
 
 namespace recal::cli {
 namespace {
@@ -37,17 +37,7 @@ std::string lower_extension(const fs::path& p) {
   return ext;
 }
 
-std::string fixed(double v, int digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
-  return buffer;
-}
-
 std::string percent(double ratio) { return fixed(100 * ratio, 1) + "%"; }
-
-std::string vector_text(const Eigen::Vector3d& v, int digits = 3) {
-  return "(" + fixed(v.x(), digits) + ", " + fixed(v.y(), digits) + ", " + fixed(v.z(), digits) + ")";
-}
 
 json pose_summary(const Eigen::Isometry3d& T) {
   return {{"matrix", pose_to_json(T)},
@@ -74,7 +64,17 @@ std::string codes_text(const std::vector<std::uint16_t>& codes) {
   return s.empty() ? "none" : s;
 }
 
-void calibration_rows(const Calibration& c, std::vector<std::pair<std::string, std::string>>& rows) {
+// The share of the recording's first frame inside the workspace, seen from where the frame was captured; empty
+// without a workspace or a frame.
+std::optional<double> first_frame_workspace_share(const RecordingReader& recording) {
+  const Calibration& c = recording.calibration();
+  if (!c.workspace_world || recording.frame_count() == 0) return std::nullopt;
+  return workspace_share(recording.read_frame(recording.frame_indices().front()), c, capture_pose(c),
+                         *c.workspace_world);
+}
+
+void calibration_rows(const Calibration& c, std::vector<std::pair<std::string, std::string>>& rows,
+                      const std::optional<double>& workspace_share = std::nullopt) {
   rows.emplace_back("camera", describe_camera(c.camera));
   rows.emplace_back("depth scale", fixed(c.depth_scale_m * 1000, 4) + " mm per unit; invalid codes " +
                                        codes_text(c.invalid_depth_values));
@@ -83,8 +83,13 @@ void calibration_rows(const Calibration& c, std::vector<std::pair<std::string, s
   }
   rows.emplace_back("T_world_camera", pose_text(c.T_world_camera));
   if (c.workspace_world) {
+    std::string share;
+    if (workspace_share) {
+      share = ", holds " + percent(*workspace_share) + " of the first frame's valid points" +
+              (*workspace_share < kMinWorkspaceShare ? " (too few: see recal calibration set --help)" : "");
+    }
     rows.emplace_back("workspace", "min " + vector_text(c.workspace_world->min) + " max " +
-                                       vector_text(c.workspace_world->max) + " m (world)");
+                                       vector_text(c.workspace_world->max) + " m (world)" + share);
   }
   if (c.keypoint_detector) rows.emplace_back("keypoint detector", *c.keypoint_detector);
 }
@@ -97,6 +102,7 @@ int info_recording(const fs::path& path, const InfoOptions& options) {
   const DepthStatistics s = depth_statistics(recording, limit);
   const std::optional<GroundTruth> truth = recording.ground_truth();
   const auto& indices = recording.frame_indices();
+  const std::optional<double> share = first_frame_workspace_share(recording);
   if (options.json) {
     json j = {{"type", "recording"},
               {"path", path.string()},
@@ -111,6 +117,7 @@ int info_recording(const fs::path& path, const InfoOptions& options) {
               {"valid_pixel_ratio", {{"mean", s.valid_ratio_mean}, {"min", s.valid_ratio_min}, {"max", s.valid_ratio_max}}},
               {"depth_m", nullptr},
               {"calibration", calibration_to_json(c)},
+              {"workspace_share", share ? json(*share) : json()},
               {"ground_truth", nullptr}};
     if (!indices.empty()) j["frame_indices"] = {{"first", indices.front()}, {"last", indices.back()}};
     if (s.valid_pixels > 0) {
@@ -127,7 +134,7 @@ int info_recording(const fs::path& path, const InfoOptions& options) {
   if (!indices.empty()) frames += " (indices " + std::to_string(indices.front()) + ".." + std::to_string(indices.back()) + ")";
   if (s.frames_examined < recording.frame_count()) frames += ", first " + std::to_string(s.frames_examined) + " examined";
   rows.emplace_back("frames", frames);
-  calibration_rows(c, rows);
+  calibration_rows(c, rows, share);
   rows.emplace_back("valid pixels", "mean " + percent(s.valid_ratio_mean) + ", min " + percent(s.valid_ratio_min) +
                                         ", max " + percent(s.valid_ratio_max));
   rows.emplace_back("depth", s.valid_pixels == 0 ? "no valid pixel"

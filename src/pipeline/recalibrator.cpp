@@ -125,6 +125,9 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
 // projective stage alone does not.
 RegistrationSettings wide_settings(const RecalibrationOptions& options, double noise_m) {
   RegistrationSettings s = robust_settings(options, RegistrationMethod::kNicp, std::max(0.01, 4 * noise_m), 2e-4, 1e-2, 100);
+  // No robust kernel: where planes that slide agree already, a kernel's scale follows them and gives the surfaces
+  // that are still centimetres off, the ones that tell the motion, no weight. The gates bound the outliers instead.
+  s.kernel.clear();
   s.association = AssociationKind::kKdTree;
   s.schedule = {ScheduleLevel(0, 0.30, 30, std::nullopt, 0.05), ScheduleLevel(0, 0.08, 20, std::nullopt, 0.025)};
   return s;
@@ -360,7 +363,10 @@ class Recalibrator::Attempt {
         still.tile_agreement() < limits().min_tile_agreement) {
       return false;
     }
-    if (result_.coarse_source == CoarseSource::kIdentity) return true;
+    // Without an estimate of the motion, the room agreeing as it is says the camera stayed only along the
+    // directions the room pins: a room that is mostly floor agrees just as well after a slide along it. Unless the
+    // room pins every direction, the whole frame is registered (camera-moved), bench and objects included.
+    if (result_.coarse_source == CoarseSource::kIdentity) return room_pins_the_camera();
     const ConsistencyCounts moved = compare_with_reference(cloud_, initial_, reference_.cloud(), camera(), room);
     if (static_cast<double>(still.consistent) > 1.2 * static_cast<double>(moved.consistent)) return true;
     if (result_.coarse_source != CoarseSource::kKeypoints) return false;
@@ -375,6 +381,24 @@ class Recalibrator::Attempt {
                                     : indistinguishable(whole_frame_keypoints_, Eigen::Isometry3d::Identity());
     if (!slid) keep_whole_frame();
     return slid;
+  }
+
+  // Whether the room outside the workspace, as it is, pins every direction of the camera's pose to within
+  // unconstrained_factor tolerances (patch_information.hpp, the same count as the verdict's).
+  bool room_pins_the_camera() {
+    ConsistencyOptions room = consistency_;
+    room.stride = 2;
+    room.reference_mask = &reference_.workspace_mask();
+    room.invert_mask = true;
+    room.samples = &samples_;
+    compare_with_reference(cloud_, Eigen::Isometry3d::Identity(), reference_.cloud(), camera(), room);
+    const PatchAnalysis analysis = analyse_patches(reference_.patches(), samples_, reference_.patch_options());
+    const Eigen::Vector3d point = calibration().T_world_camera.inverse() * calibration().workspace_world->center();
+    const PoseUncertainty u = pose_uncertainty(analysis.information, point, std::max(0.1, point.norm()));
+    const PoseTolerance tolerance = tolerance_used();
+    const double limit = limits().unconstrained_factor;
+    return kBound95 * u.translation_sigma_m <= limit * tolerance.translation_m &&
+           kBound95 * rad_to_deg(u.rotation_sigma_rad) <= limit * tolerance.rotation_deg;
   }
 
   void choose_mode() {

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
+#include <signal.h>
 
+#include <chrono>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "recal/io/image_io.hpp"
 #include "recal/io/recording.hpp"
@@ -16,7 +19,14 @@ using testing::expect_bad_input;
 using testing::run_cli;
 const auto q = testing::quoted;
 
-
+// The hidden staging folders of imports in `dir` (".<name>.importing.<pid>.<n>").
+std::vector<fs::path> staging_folders(const fs::path& dir) {
+  std::vector<fs::path> found;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().filename().string().find(".importing.") != std::string::npos) found.push_back(entry.path());
+  }
+  return found;
+}
 
 TEST(CliConvert, AzureKinectRecordingToRecordingV1) {
   RECAL_SHARED_DATA_OR_SKIP(mkv, "azure_kinect_pyk4a_recording/recording.mkv");
@@ -29,6 +39,12 @@ TEST(CliConvert, AzureKinectRecordingToRecordingV1) {
   EXPECT_EQ(j["has_ir"], true);
   EXPECT_EQ(j["camera"]["width"], 640);
   EXPECT_EQ(j["camera"]["height"], 576);
+  // An Azure recording has no pose in the cell and no bench box: said on stderr with the command that sets them.
+  EXPECT_NE(r.err.find("T_world_camera is the identity"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no workspace_world"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("set them with: recal calibration set " + (dir / "rec").string() + " --translation"),
+            std::string::npos)
+      << r.err;
   const RecordingReader rec(dir / "rec");
   EXPECT_TRUE(rec.read_frame(0).ir);
   const auto info = run_cli("info " + q(dir / "rec") + " --json");
@@ -61,6 +77,11 @@ TEST(CliConvert, EveryRealDatasetConverts) {
     EXPECT_NE(r.out.find(std::string("converted ") + c.format), std::string::npos) << r.out;
     EXPECT_EQ(static_cast<int>(RecordingReader(out).frame_count()), c.frames);
     EXPECT_TRUE(RecordingReader(out).ground_truth());
+    // The pose comes from the dataset's ground truth; only the bench box is missing.
+    EXPECT_EQ(r.err.find("identity"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no workspace_world (the bench's box); set it with: recal calibration set"),
+              std::string::npos)
+        << r.err;
   }
 }
 
@@ -91,6 +112,7 @@ TEST(CliConvert, UsageErrors) {
   const auto help = run_cli("convert --help");
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.out.find("--intrinsics"), std::string::npos);
+  EXPECT_NE(help.out.find("set them with `recal calibration set`"), std::string::npos) << help.out;
 }
 
 TEST(CliConvertBadInput, OneLineNamingTheFile) {
@@ -118,6 +140,51 @@ TEST(CliConvertBadInput, OneLineNamingTheFile) {
   testing::write_file(dir / "full/x", "x");
   write_png16(dir / "pair/dep_prev.png", DepthImage(4, 4, 1));
   expect_bad_input(run_cli("convert " + q(dir / "pair") + " " + q(dir / "full")), "full", "not an empty directory");
+}
+
+// A killed import runs no code, so nothing can remove its staging folder at once: the next import into the same
+// folder does (the dead import's lock on it is gone), and says so.
+TEST(CliConvert, AnImportKilledMidwayLeavesNothingBehindOnceTheNextImportRuns) {
+  testing::TempDir dir;
+  // A 7-Scenes sequence long enough to be caught in the middle of its import.
+  fs::create_directories(dir / "seq");
+  DepthImage depth(640, 480);
+  for (int i = 0; i < 150; ++i) {
+    for (std::size_t p = 0; p < depth.pixels.size(); ++p) {
+      depth.pixels[p] = static_cast<std::uint16_t>(900 + (p * 7 + static_cast<std::size_t>(i)) % 700);
+    }
+    char name[32];
+    std::snprintf(name, sizeof name, "frame-%06d", i);
+    write_png16(dir / "seq" / (std::string(name) + ".depth.png"), depth);
+    testing::write_file(dir / "seq" / (std::string(name) + ".pose.txt"), "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  }
+  fs::create_directories(dir / "cells");
+  const fs::path output = dir / "cells" / "rec";
+  testing::CliProcess import({"convert", (dir / "seq").string(), output.string()});
+  // Killed once it has written a few frames.
+  bool caught = false;
+  for (int wait = 0; wait < 2000 && !caught; ++wait) {
+    for (const fs::path& staging : staging_folders(dir / "cells")) {
+      std::error_code ec;
+      caught = caught || std::distance(fs::directory_iterator(staging / "depth", ec), fs::directory_iterator{}) >= 3;
+    }
+    if (!caught) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const testing::CliResult killed = import.finish(SIGKILL);
+  ASSERT_TRUE(caught) << "the import ended before it could be interrupted";
+  ASSERT_TRUE(killed.signaled);
+  const std::vector<fs::path> left = staging_folders(dir / "cells");
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_FALSE(fs::exists(output));
+
+  const auto r = run_cli("convert " + q(dir / "seq") + " " + q(dir / "cells" / "other") + " --max-frames 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("removed " + left.front().string() + ", left behind by an import that was interrupted"),
+            std::string::npos)
+      << r.out;
+  EXPECT_TRUE(staging_folders(dir / "cells").empty());
+  EXPECT_FALSE(fs::exists(output));
+  EXPECT_EQ(RecordingReader(dir / "cells" / "other").frame_count(), 2u);
 }
 
 TEST(CliConvertBadInput, TruncatedMkv) {

@@ -95,7 +95,8 @@ TEST(Recalibrator, ABareBenchSlidWhileTheRoomStayedIsNotTakenForAStaticCamera) {
 
 // A 29-degree turn with a 22 cm shift: FAST + BRIEF, the first detector, is neither steered nor multi-scale and
 // finds no consensus; ORB, the fallback, matches the turn and the pose is accepted. Without the fallback the
-// same frame gives no coarse estimate (never a wrong one).
+// same frame gives no coarse estimate (never a wrong one), and the depth-only search from the identity, if it
+// finds the pose, must find the right one.
 TEST(Recalibrator, ATurnBeyondTheFirstDetectorIsMatchedByTheFallback) {
   const char* variant = "tx=-0.073,ty=0.18,tz=0.094,rx_deg=-1,ry_deg=1.9,rz_deg=29.2";
   const auto s = make_pipeline_scenario("camera-bump", variant, 1);
@@ -112,7 +113,10 @@ TEST(Recalibrator, ATurnBeyondTheFirstDetectorIsMatchedByTheFallback) {
   const RecalibrationResult without = Recalibrator(*alone.reference).recalibrate(alone.current());
   EXPECT_EQ(parse_feature_config(without.keypoint_detector).detector, "fast");
   EXPECT_NE(without.coarse_source, CoarseSource::kKeypoints);
-  EXPECT_FALSE(without.accepted) << without.explanation;
+  if (without.accepted) {
+    EXPECT_LT(translation_error_m(without.T_reference_current, alone.truth()), 0.001) << without.explanation;
+    EXPECT_LT(rotation_error_deg(without.T_reference_current, alone.truth()), 0.05) << without.explanation;
+  }
 }
 
 // A current sensor twice as noisy as the calibration's model: the frame's own measured noise widens the verdict's

@@ -1,5 +1,6 @@
 // recal recalibrate and recal monitor: missing and mismatched recordings, damaged calibrations and initial guesses,
-// a bench-moved mode without a workspace, all-invalid depth, and a calibration it cannot write.
+// a bench-moved mode without a workspace, all-invalid depth. (A calibration it cannot write prints the result
+// first and exits 3: tests/cli/cli_recalibrate_test.cpp.)
 #include "bad_input.hpp"
 #include "cli/cli_expect.hpp"
 #include "input_fixtures.hpp"
@@ -22,7 +23,7 @@ void change_calibration(const fs::path& recording, const std::function<void(Cali
 /// `recal COMMAND --reference DIR/reference --current|--stream DIR/current ...` over the simulated static scenario
 /// after `damage`; the message names `file` (relative to DIR, or an option such as "--out").
 BadInputCase pipeline_row(std::string name, std::string command, std::function<void(const fs::path&)> damage,
-                          std::string file, std::string problem, std::string extra = "", int exit_code = 2) {
+                          std::string file, std::string problem, std::string extra = "") {
   return {std::move(name), [=](const fs::path& dir) {
             write_simulated_scenario(dir);
             damage(dir);
@@ -33,7 +34,7 @@ BadInputCase pipeline_row(std::string name, std::string command, std::function<v
             }
             return CliCall{command + " --reference " + quoted(dir / "reference") + current + quoted(dir / "current") +
                                options,
-                           file.rfind("--", 0) == 0 ? file : (dir / file).string(), problem, exit_code};
+                           file.rfind("--", 0) == 0 ? file : (dir / file).string(), problem};
           }};
 }
 
@@ -78,7 +79,21 @@ std::vector<BadInputCase> recalibrate_bad_inputs() {
                    },
                    "reference/calibration.json", "needs the workspace box of the bench",
                    " --mode bench-moved --no-keypoints"),
-      pipeline_row("recalibrate_frame_missing", "recalibrate", nothing, "current", "no frame 7", " --frame 7"),
+      // A box typed in another frame (10 m away): the bench-moved registration would have nothing to work with.
+      pipeline_row("recalibrate_bench_moved_workspace_off_the_bench", "recalibrate",
+                   [](const fs::path& dir) {
+                     change_calibration(dir / "reference", [](Calibration& c) {
+                       c.workspace_world->min.x() += 10;
+                       c.workspace_world->max.x() += 10;
+                     });
+                   },
+                   "reference/calibration.json", "workspace_world holds 0.0% of the valid depth points",
+                   " --mode bench-moved --no-keypoints"),
+      pipeline_row("recalibrate_frame_missing", "recalibrate", nothing, "current",
+                   "no frame 7 (--frame); its frames are 0", " --frame 7"),
+      // Not "the default frame": a negative index is a mistake, and the message says which frames there are.
+      pipeline_row("recalibrate_negative_frame", "recalibrate", nothing, "current",
+                   "no frame -1 (--frame); its frames are 0", " --frame -1"),
       pipeline_row("recalibrate_init_non_rigid", "recalibrate",
                    [](const fs::path& dir) {
                      write_file(dir / "init.json",
@@ -97,10 +112,6 @@ std::vector<BadInputCase> recalibrate_bad_inputs() {
          call.result_on_stdout = true;
          return call;
        }},
-      // A valid input, an accepted result, and a calibration that cannot be written: exit 1, nothing printed.
-      pipeline_row("recalibrate_unwritable_out", "recalibrate",
-                   [](const fs::path& dir) { write_file(dir / "blocker", "a file\n"); }, "blocker", "",
-                   " --no-keypoints --out %DIR%/blocker/calibration.json", 1),
   };
 }
 
