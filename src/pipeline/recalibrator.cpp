@@ -95,7 +95,8 @@ RegistrationSettings robust_settings(const RecalibrationOptions& options, Regist
 }
 
 RegistrationSettings fine_settings(const RecalibrationOptions& options, const Intrinsics& camera, double noise_m) {
-  RegistrationSettings s = robust_settings(options, options.method, std::max(0.002, noise_m), 5e-5, 2e-3, 500);
+  // At least 100 pairs: the first level of a bench-moved registration sees every 8th pixel of the workspace alone.
+  RegistrationSettings s = robust_settings(options, options.method, std::max(0.002, noise_m), 5e-5, 2e-3, 100);
   s.association = options.method == RegistrationMethod::kNdt ? AssociationKind::kKdTree : AssociationKind::kProjective;
   s.target_intrinsics = camera;
   const double final_gate = std::max(0.01, 4 * noise_m);
@@ -129,7 +130,9 @@ RegistrationSettings wide_settings(const RecalibrationOptions& options, double n
   // that are still centimetres off, the ones that tell the motion, no weight. The gates bound the outliers instead.
   s.kernel.clear();
   s.association = AssociationKind::kKdTree;
-  s.schedule = {ScheduleLevel(0, 0.30, 30, std::nullopt, 0.05), ScheduleLevel(0, 0.08, 20, std::nullopt, 0.025)};
+  // Every 4th pixel of both frames (a 2.5 cm voxel still holds several of them at 1-2 m), then the voxel grid: the
+  // grid's cost is that of the points it is given.
+  s.schedule = {ScheduleLevel(2, 0.30, 30, std::nullopt, 0.05), ScheduleLevel(2, 0.08, 20, std::nullopt, 0.025)};
   return s;
 }
 
@@ -366,7 +369,11 @@ class Recalibrator::Attempt {
     // Without an estimate of the motion, the room agreeing as it is says the camera stayed only along the
     // directions the room pins: a room that is mostly floor agrees just as well after a slide along it. Unless the
     // room pins every direction, the whole frame is registered (camera-moved), bench and objects included.
-    if (result_.coarse_source == CoarseSource::kIdentity) return room_pins_the_camera();
+    // And when the bench agrees as it is and pins the camera too, nothing moved: the whole frame then pins the
+    // pose best (a bench slid along its bare top agrees as it is but pins nothing, and stays bench-moved).
+    if (result_.coarse_source == CoarseSource::kIdentity) {
+      return pins_at_identity(true) && !pins_at_identity(false);
+    }
     const ConsistencyCounts moved = compare_with_reference(cloud_, initial_, reference_.cloud(), camera(), room);
     if (static_cast<double>(still.consistent) > 1.2 * static_cast<double>(moved.consistent)) return true;
     if (result_.coarse_source != CoarseSource::kKeypoints) return false;
@@ -383,16 +390,21 @@ class Recalibrator::Attempt {
     return slid;
   }
 
-  // Whether the room outside the workspace, as it is, pins every direction of the camera's pose to within
-  // unconstrained_factor tolerances (patch_information.hpp, the same count as the verdict's).
-  bool room_pins_the_camera() {
-    ConsistencyOptions room = consistency_;
-    room.stride = 2;
-    room.reference_mask = &reference_.workspace_mask();
-    room.invert_mask = true;
-    room.samples = &samples_;
-    compare_with_reference(cloud_, Eigen::Isometry3d::Identity(), reference_.cloud(), camera(), room);
-    const PatchAnalysis analysis = analyse_patches(reference_.patches(), samples_, reference_.patch_options());
+  // Whether the room outside the workspace (or the workspace), as it is, agrees and pins every direction of the
+  // camera's pose to within unconstrained_factor tolerances (patch_information.hpp, the same count as the verdict's).
+  bool pins_at_identity(bool room) {
+    ConsistencyOptions check = consistency_;
+    check.stride = 2;
+    check.reference_mask = &reference_.workspace_mask();
+    check.invert_mask = room;
+    check.samples = &samples_;
+    const ConsistencyCounts counts =
+        compare_with_reference(cloud_, Eigen::Isometry3d::Identity(), reference_.cloud(), camera(), check);
+    if (counts.agreement() < limits().min_agreement || counts.tile_agreement() < limits().min_tile_agreement) {
+      return false;
+    }
+    const PatchAnalysis analysis = analyse_patches(room ? reference_.patches() : reference_.workspace_patches(),
+                                                   samples_, reference_.patch_options());
     const Eigen::Vector3d point = calibration().T_world_camera.inverse() * calibration().workspace_world->center();
     const PoseUncertainty u = pose_uncertainty(analysis.information, point, std::max(0.1, point.norm()));
     const PoseTolerance tolerance = tolerance_used();
@@ -455,6 +467,10 @@ class Recalibrator::Attempt {
           compare_with_reference(cloud_, again.T_target_source, reference_.cloud(), camera(), check);
       result_.second_search_consistent_share =
           static_cast<double>(there.consistent) / std::max<double>(1.0, static_cast<double>(result_.consistency.consistent));
+      // A rival only if it would pass the depth checks itself: a search that failed leaves most of the image in
+      // near misses even where a large plane still agrees.
+      result_.second_search_agrees = there.agreement() >= limits().min_agreement &&
+                                     there.tile_agreement() >= limits().min_tile_agreement;
     }
     result_.timings.verdict_ms += ms_since(stage);
   }
@@ -473,8 +489,10 @@ class Recalibrator::Attempt {
 
   // Gauss-Newton on the agreeing patches until the step is small against the pose's own uncertainty (a third of a
   // sigma in the Mahalanobis sense, so along a weakly pinned direction the pose moves until it has settled there,
-  // not merely until a step is below a fixed length). A refinement, not a search: a step beyond a centimetre or a
-  // degree is not taken.
+  // not merely until a step is below a fixed length). Each step compares the frame again, so which points land on
+  // which patch changes a little and the steps jitter at the level of the pose's own noise: after the last step,
+  // one still within a sigma means the pose has settled. A refinement, not a search: a step beyond a centimetre or
+  // a degree is not taken.
   void refine_on_patches() {
     const auto stage = Clock::now();
     constexpr int kMaxSteps = 3;
@@ -488,8 +506,11 @@ class Recalibrator::Attempt {
         result_.refinement_converged = true;
         break;
       }
-      if (!settled(result_.fine.status) || step == kMaxSteps || xi.tail<3>().norm() > 0.01 ||
-          xi.head<3>().norm() > deg_to_rad(1.0)) {
+      if (step == kMaxSteps) {
+        result_.refinement_converged = xi.dot(analysis.information * xi) < 1.0;
+        break;
+      }
+      if (!settled(result_.fine.status) || xi.tail<3>().norm() > 0.01 || xi.head<3>().norm() > deg_to_rad(1.0)) {
         break;
       }
       T = se3_exp(xi) * T;
@@ -580,8 +601,11 @@ class Recalibrator::Attempt {
                         to_string(fine.criterion) + ") starting from " + to_string(result_.coarse_source) +
                         (settled(fine.status) ? ", and refining it on the agreeing surfaces did not settle" : ""));
     }
-    const std::size_t valid_at_stride = std::max<std::size_t>(1, valid_ / 4);
-    const double overlap = static_cast<double>(c.compared) / static_cast<double>(valid_at_stride);
+    // Of the points that could land on what the registration used: the whole frame, or (bench moved) as many as
+    // the reference's workspace has pixels.
+    const std::size_t could_land = bench() ? std::min(valid_, reference_.workspace_pixels()) : valid_;
+    const std::size_t at_stride = std::max<std::size_t>(1, could_land / 4);
+    const double overlap = static_cast<double>(c.compared) / static_cast<double>(at_stride);
     if (c.compared < limits.min_compared_points || overlap < limits.min_overlap_fraction) {
       return reject(RejectReason::kLowOverlap, "only " + std::to_string(c.compared) + " current points (" +
                                                    format(100 * overlap, 1) + "%) land on the reference");
@@ -621,9 +645,10 @@ class Recalibrator::Attempt {
                     "the estimated motion " + format(result_.translation_change_m, 3) + " m / " +
                         format(result_.rotation_change_deg, 2) + " deg is beyond the supported range");
     }
-    if (result_.second_search &&
-        (result_.second_search_distance_m > tolerance.translation_m ||
-         result_.second_search_distance_deg > tolerance.rotation_deg) &&
+    // The second search is not refined on the patches: it is another pose only beyond twice the tolerance.
+    if (result_.second_search && result_.second_search_agrees &&
+        (result_.second_search_distance_m > 2 * tolerance.translation_m ||
+         result_.second_search_distance_deg > 2 * tolerance.rotation_deg) &&
         result_.second_search_consistent_share >= limits.rival_consistent_share) {
       return reject(RejectReason::kAmbiguous,
                     "no keypoints estimated the motion, and a second search from the same start ended " +
@@ -634,7 +659,17 @@ class Recalibrator::Attempt {
     }
     result_.accepted = true;
     result_.reason = RejectReason::kNone;
-    result_.explanation = format(100 * c.agreement(), 1) + "% of the depth and " +
+    // A motion within the pose's own 95 % bound is not one the frames can tell from none: the calibration stays
+    // as it is rather than taking on the noise of this estimate (a monitor's false start, an unmoved cell).
+    const Eigen::Vector3d& at = result_.uncertainty.point;
+    if ((result_.T_reference_current * at - at).norm() <= result_.translation_bound_m &&
+        result_.rotation_change_deg <= result_.rotation_bound_deg) {
+      result_.unchanged = true;
+      set_pose(Eigen::Isometry3d::Identity());
+    }
+    result_.explanation = (result_.unchanged ? "no motion beyond the pose's own uncertainty, the calibration stays: "
+                                             : "") +
+                          format(100 * c.agreement(), 1) + "% of the depth and " +
                           format(100 * c.tile_agreement(), 0) + "% of the tiles agree, inlier RMSE " +
                           format(1e3 * fine.inlier_rmse_m, 2) + " mm, pose within +-" +
                           format(1e3 * result_.translation_bound_m, 3) + " mm / +-" +

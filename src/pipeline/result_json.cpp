@@ -31,6 +31,7 @@ nlohmann::json to_json(const RecalibrationResult& r) {
       {"mode", to_string(r.mode)},
       {"T_reference_current", pose_to_json(r.T_reference_current)},
       {"T_world_camera", pose_to_json(r.T_world_camera)},
+      {"unchanged", r.unchanged},
       {"translation_change_m", r.translation_change_m},
       {"rotation_change_deg", r.rotation_change_deg},
       {"confidence",

@@ -63,9 +63,9 @@ struct VerdictThresholds {
   double max_translation_m = 0.6;          ///< larger motions are outside what recal claims to handle [m]
   double max_rotation_deg = 50.0;          ///< [deg]
   /// Without an independent estimate of the motion (keypoints), the pose comes from the wider basin followed by the
-  /// dense stage, and the dense stage alone from the same start is a second search: when the two end further apart
-  /// than the tolerance and the second agrees with the reference nearly as well (at least this share of the
-  /// first's consistent depth), two poses explain the frames and neither is trusted (`ambiguous`). On 7-Scenes a
+  /// dense stage, and the dense stage alone from the same start is a second search: when the two end more than
+  /// twice the tolerance apart and the second would pass the depth checks too, with at least this share of the
+  /// first's consistent depth, two poses explain the frames and neither is trusted (`ambiguous`). On 7-Scenes a
   /// 7 deg motion converged 1.8 cm off from the identity and agreed with the reference as well as the truth.
   double rival_consistent_share = 0.9;
   /// The frames' measured noise (core/depth_noise_estimate.hpp) widens the noise yardstick of the depth and
@@ -123,6 +123,9 @@ struct RecalibrationResult {
 
   Eigen::Isometry3d T_reference_current = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();  ///< the new extrinsic
+  /// Accepted with no motion: the estimate moved the workspace's centre and turned by less than the 95 % bounds,
+  /// so T_reference_current is the identity and T_world_camera the calibration's as it was.
+  bool unchanged = false;
   double translation_change_m = 0;   ///< |translation of T_reference_current| [m]
   double rotation_change_deg = 0;    ///< angle of T_reference_current [deg]
 
@@ -157,6 +160,7 @@ struct RecalibrationResult {
   double second_search_distance_m = 0;
   double second_search_distance_deg = 0;
   double second_search_consistent_share = 0;
+  bool second_search_agrees = false;  ///< where it ended, the depth checks would pass
   bool refinement_converged = false;  ///< the last refinement step was below a third of a sigma
   ConsistencyCounts room_at_identity;  ///< auto mode: the room outside the workspace before any motion
   RecalibrationTimings timings;
