@@ -28,29 +28,45 @@ inline void add_scalar_residual(double* sums, const double* J, double r, double 
   sums[29] += 1;
 }
 
+/// The rotation rows of H: H_ww += rotation (upper triangle read), H_wv += mixed.
+inline void add_rotation_rows(double* sums, const Eigen::Matrix3d& rotation, const Eigen::Matrix3d& mixed) {
+  int k = 0;
+  for (int a = 0; a < 3; ++a) {
+    for (int c = a; c < 3; ++c) sums[k++] += rotation(a, c);
+    for (int c = 0; c < 3; ++c) sums[k++] += mixed(a, c);
+  }
+}
+
+/// H += J_d^T W J_d for a point p = T s with Jacobian J_d = [-[p]x, I] of p(exp(xi) T) and a symmetric W.
+inline void add_point_information(double* sums, const Eigen::Vector3d& p, const Eigen::Matrix3d& W) {
+  // With P = [p]x and J_d = [-P, I]: J_d^T W J_d = [[-P W P, P W], [-W P, W]] (P^T = -P). P W is three cross
+  // products, and so is -P W P: a row x of P W times -P is (p x x^T)^T.
+  Eigen::Matrix3d PW, PWP;
+  for (int c = 0; c < 3; ++c) PW.col(c) = p.cross(W.col(c));
+  for (int r = 0; r < 3; ++r) PWP.row(r) = p.cross(PW.row(r).transpose()).transpose();
+  add_rotation_rows(sums, PWP, PW);
+  int k = 15;  // the translation rows start after the rotation rows' 6 + 5 + 4 entries
+  for (int a = 0; a < 3; ++a) {
+    for (int c = a; c < 3; ++c) sums[k++] += W(a, c);  // translation x translation
+  }
+}
+
+/// b += J_d^T v = [p x v; v] for the same point.
+inline void add_point_gradient(double* sums, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  const Eigen::Vector3d pv = p.cross(v);
+  for (int a = 0; a < 3; ++a) {
+    sums[21 + a] += pv(a);
+    sums[24 + a] += v(a);
+  }
+}
+
 /// A 3-vector residual d = T s - q with Jacobian J_d = [-[p]x, I] (p = T s) and information matrix W (the weight
 /// already folded in): H += J_d^T W J_d, b += J_d^T W d, cost += d^T W d / 2.
 inline void add_point_residual(double* sums, const Eigen::Vector3d& p, const Eigen::Vector3d& d,
                                const Eigen::Matrix3d& W) {
-  // With P = [p]x and J_d = [-P, I]: J_d^T W J_d = [[-P W P, P W], [-W P, W]] and J_d^T W d = [p x (W d); W d]
-  // (P^T = -P). P W is three cross products, and so is -P W P: a row x of P W times -P is (p x x^T)^T.
-  Eigen::Matrix3d PW, PWP;
-  for (int c = 0; c < 3; ++c) PW.col(c) = p.cross(W.col(c));
-  for (int r = 0; r < 3; ++r) PWP.row(r) = p.cross(PW.row(r).transpose()).transpose();
+  add_point_information(sums, p, W);
   const Eigen::Vector3d Wd = W * d;
-  const Eigen::Vector3d pWd = p.cross(Wd);
-  int k = 0;
-  for (int a = 0; a < 3; ++a) {
-    for (int c = a; c < 3; ++c) sums[k++] += PWP(a, c);  // rotation x rotation
-    for (int c = 0; c < 3; ++c) sums[k++] += PW(a, c);   // rotation x translation
-  }
-  for (int a = 0; a < 3; ++a) {
-    for (int c = a; c < 3; ++c) sums[k++] += W(a, c);  // translation x translation
-  }
-  for (int a = 0; a < 3; ++a) {
-    sums[21 + a] += pWd(a);
-    sums[24 + a] += Wd(a);
-  }
+  add_point_gradient(sums, p, Wd);
   sums[27] += 0.5 * d.dot(Wd);
   sums[28] += 3;
   sums[29] += 1;
