@@ -25,14 +25,6 @@ Eigen::Isometry3d matrix_of(const json& rows) {
   return Eigen::Isometry3d(M);
 }
 
-Eigen::Isometry3d bun0_to_bun4() {
-  Eigen::Matrix4d M;
-  M << 0.825336, 0, -0.564642, 0.037267, 0, 1, 0, 0, 0.564642, 0, 0.825336, 0.038325, 0, 0, 0, 1;
-  Eigen::Isometry3d T(M);
-  T.linear() = nearest_rotation(T.linear());
-  return T;
-}
-
 TEST(CliRegister, RegistersTheBunnyPairAndPrintsTheDocumentedKeys) {
   RECAL_SHARED_DATA_OR_SKIP(bun0, "pcl_bunny/bun0.pcd");
   RECAL_SHARED_DATA_OR_SKIP(bun4, "pcl_bunny/bun4.pcd");
@@ -49,8 +41,8 @@ TEST(CliRegister, RegistersTheBunnyPairAndPrintsTheDocumentedKeys) {
   EXPECT_EQ(j["covariance_6x6"].size(), 6u);
   EXPECT_EQ(j["trace"].size(), j["iterations"].get<std::size_t>());
   const Eigen::Isometry3d T = matrix_of(j["T_target_source"]);
-  EXPECT_LT(translation_distance_m(T, bun0_to_bun4()), 1.5e-3);
-  EXPECT_LT(rad_to_deg(rotation_distance_rad(T, bun0_to_bun4())), 1.5);
+  EXPECT_LT(translation_distance_m(T, testing::pcl_bun0_to_bun4()), 1.5e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(T, testing::pcl_bun0_to_bun4())), 1.5);
   EXPECT_GT(j["time_ms"].get<double>(), 0.0);
 }
 

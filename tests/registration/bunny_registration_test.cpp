@@ -97,11 +97,7 @@ TEST(BunnyRegistration, Bun0OntoBun4MatchesPclsGroundTruth) {
   PointCloud bun0 = read_point_cloud(file0);
   const PointCloud bun4 = read_point_cloud(file4);
   bun0.normals.clear();  // estimate both clouds' normals the same way
-  // SOURCE.md: bun0_to_bun4_groundtruth, a 34.4 degree rotation about +y (given to 6 digits).
-  Eigen::Matrix4d M;
-  M << 0.825336, 0, -0.564642, 0.037267, 0, 1, 0, 0, 0.564642, 0, 0.825336, 0.038325, 0, 0, 0, 1;
-  Eigen::Isometry3d truth(M);
-  truth.linear() = nearest_rotation(truth.linear());
+  const Eigen::Isometry3d truth = testing::pcl_bun0_to_bun4();
   // Two views of the bunny overlap partly: trimmed ICP keeps the best 70 % of the pairs. From the identity, 34 degrees
   // away, every correspondence method lands within a millimetre and a degree of PCL's ground truth, which itself
   // leaves a 3.5 mm median gap between the scans.

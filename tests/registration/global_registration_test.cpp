@@ -16,13 +16,6 @@ namespace {
 // the normals oriented towards +z point away from the bunny's centroid, against 20% for -z).
 const Eigen::Vector3f kScannerViewpoint(0, 0, 1);
 
-// bun0 -> bun4 as stated by the PCL test suite (SOURCE.md): a rotation of 34.4 degrees about +y.
-Eigen::Isometry3d bun0_to_bun4() {
-  Eigen::Matrix4d M;
-  M << 0.825336, 0, -0.564642, 0.037267, 0, 1, 0, 0, 0.564642, 0, 0.825336, 0.038325, 0, 0, 0, 1;
-  return Eigen::Isometry3d(M);
-}
-
 // Options for the bunny: its scans are sampled every ~6 mm, so the voxel (which sets every neighbourhood) must be
 // at least that.
 GlobalRegistrationOptions bunny_options() {
@@ -114,8 +107,8 @@ TEST(GlobalRegistration, Bun0OntoBun4MatchesTheGroundTruthCoarsely) {
   ASSERT_TRUE(r.success()) << to_string(r.status);
   // Coarse: the ground truth itself is good to a degree or two (ICP from it settles 1-2 degrees away), and the
   // pose comes from ~100 matched points at 6 mm spacing.
-  EXPECT_LT(max_displacement_m(r.T_target_source, bun0_to_bun4(), bun0), 0.02);
-  EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, bun0_to_bun4())), 5.0);
+  EXPECT_LT(max_displacement_m(r.T_target_source, testing::pcl_bun0_to_bun4(), bun0), 0.02);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, testing::pcl_bun0_to_bun4())), 5.0);
   // Two views of the bunny 45 degrees apart overlap in most but not all of their surface.
   EXPECT_GT(r.fitness, 0.7);
   EXPECT_LT(r.inlier_rmse_m, 0.006);

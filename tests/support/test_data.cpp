@@ -10,6 +10,8 @@
 #include <random>
 #include <sstream>
 
+#include "recal/core/pose.hpp"
+
 namespace recal::testing {
 
 namespace fs = std::filesystem;
@@ -20,6 +22,14 @@ fs::path shared_data_root() {
   }
   const fs::path fallback = RECAL_SHARED_DATA_DEFAULT;
   return fs::is_directory(fallback) ? fs::canonical(fallback) : fs::path();
+}
+
+Eigen::Isometry3d pcl_bun0_to_bun4() {
+  Eigen::Matrix4d M;
+  M << 0.825336, 0, -0.564642, 0.037267, 0, 1, 0, 0, 0.564642, 0, 0.825336, 0.038325, 0, 0, 0, 1;
+  Eigen::Isometry3d T(M);
+  T.linear() = nearest_rotation(T.linear());
+  return T;
 }
 
 fs::path shared_data(const std::string& relative) {

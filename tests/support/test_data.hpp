@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <string>
 
@@ -17,6 +18,9 @@ std::filesystem::path shared_data_root();
 std::filesystem::path shared_data(const std::string& relative);
 /// True when the environment says CI=true (missing data is then a failure, not a skip).
 bool in_ci();
+/// PCL's ground truth for its bunny scans bun0 -> bun4 (T_bun4_bun0; pcl_bunny/SOURCE.md, PCL's test_registration.cpp
+/// `bun0_to_bun4_groundtruth`): a 34.4 degree rotation about +y, given to 6 digits and made orthonormal here.
+Eigen::Isometry3d pcl_bun0_to_bun4();
 /// Path of the built `recal` executable.
 std::filesystem::path cli_path();
 
