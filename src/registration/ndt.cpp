@@ -4,10 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 
+#include "normal_equations.hpp"
 #include "pair_passes.hpp"
 #include "recal/core/error.hpp"
+#include "recal/registration/line_search.hpp"
 #include "tangent_solve.hpp"
 
 namespace recal {
@@ -26,39 +27,80 @@ NdtScoreConstants ndt_score_constants(double outlier_ratio, double resolution_m)
   return k;
 }
 
+namespace {
+
+// Relative rounding of a score summed in double over up to millions of points, with margin.
+constexpr double kScoreResolution = 1e-12;
+
+// The sums over the Gaussians near one transformed point p, in 3D, from which its score, gradient and Hessian follow
+// (eqs. (6.12)-(6.13)): with s = -d1 d2 exp(-d2 q^T A q / 2) per Gaussian,
+//   f = sum d1 exp(-d2 q^T A q / 2),   v = sum s A q,   M = sum s (A - d2 (A q)(A q)^T),
+// the point's gradient is J^T v and its Hessian J^T M J + sum s q^T A d2p/dxi2, with J = dp/dxi = [-[p]x, I].
+struct PointTerms {
+  double f = 0;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+};
+
+template <bool kHessian>
+void add_gaussian(const Eigen::Vector3d& p, const Eigen::Vector3d& mu, const Eigen::Matrix3d& A,
+                  const NdtScoreConstants& k, PointTerms& t) {
+  const Eigen::Vector3d q = p - mu;
+  const Eigen::Vector3d Aq = A * q;
+  const double e = std::exp(-0.5 * k.d2 * q.dot(Aq));
+  t.f += k.d1 * e;
+  const double s = -k.d1 * k.d2 * e;
+  t.v += s * Aq;
+  if constexpr (kHessian) t.M.noalias() += s * (A - k.d2 * Aq * Aq.transpose());
+}
+
+// The terms of p against every Gaussian near it.
+template <bool kHessian>
+PointTerms point_terms(const NdtVoxelMap& map, bool neighbours, const NdtScoreConstants& k, const Eigen::Vector3d& p) {
+  NdtVoxelMap::NearCells cells;
+  const std::size_t count = map.near(p, neighbours, cells);
+  PointTerms t;
+  for (std::size_t n = 0; n < count; ++n) {
+    add_gaussian<kHessian>(p, map.mean(cells[n]), map.information(cells[n]), k, t);
+  }
+  return t;
+}
+
+// The second-order term of eq. (6.13), sum s q^T A d2p/dxi_a dxi_b = v^T d2p/dxi_a dxi_b, for p(xi) = exp(xi) p:
+//   d2p/dw_a dw_b = (e_a x (e_b x p) + e_b x (e_a x p)) / 2  ->  (p v^T + v p^T) / 2 - (v . p) I
+//   d2p/dw_a dv_b = e_a x e_b / 2 (from V(w) v = v + w x v / 2 + ...)  ->  -[v]x / 2
+//   d2p/dv_a dv_b = 0.
+Eigen::Matrix3d second_order_rotation(const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  return 0.5 * (p * v.transpose() + v * p.transpose()) - v.dot(p) * Eigen::Matrix3d::Identity();
+}
+Eigen::Matrix3d second_order_mixed(const Eigen::Vector3d& v) { return -0.5 * skew(v); }
+
+// A point's score, gradient and Hessian, weighted by w, into the normal-equation sums.
+void add_point_terms(double* sums, const Eigen::Vector3d& p, const PointTerms& t, double w) {
+  detail::add_point_information(sums, p, w * t.M);
+  const Eigen::Vector3d wv = w * t.v;
+  detail::add_rotation_rows(sums, second_order_rotation(p, wv), second_order_mixed(wv));
+  detail::add_point_gradient(sums, p, wv);
+  sums[27] += w * t.f;
+  sums[28] += 1;
+  sums[29] += 1;
+}
+
+}  // namespace
+
 void ndt_point_score(const Eigen::Isometry3d& T, const Eigen::Vector3d& x, const Eigen::Vector3d& mu,
                      const Eigen::Matrix3d& A, const NdtScoreConstants& constants, double& f, Vector6d& g,
                      Matrix6d& H) {
   const Eigen::Vector3d p = T * x;
-  const Eigen::Vector3d q = p - mu;
-  const Eigen::Vector3d Aq = A * q;
-  const double e = std::exp(-0.5 * constants.d2 * q.dot(Aq));
-  f = constants.d1 * e;
-  // First derivatives of p(xi) = exp(xi) p at 0: columns of J = [-[p]x, I].
-  Eigen::Matrix<double, 3, 6> J;
-  J.leftCols<3>() = -skew(p);
-  J.rightCols<3>().setIdentity();
-  const Vector6d qAJ = J.transpose() * Aq;  // q^T A dp/dxi_i
-  const double scale = -constants.d1 * constants.d2 * e;
-  g = scale * qAJ;  // Magnusson 2009, eq. (6.12)
-  // Eq. (6.13): -d1 d2 e [-d2 (q^T A J_i)(q^T A J_j) + J_j^T A J_i + q^T A d2p/dxi_i dxi_j].
-  Matrix6d second = Matrix6d::Zero();
-  // d2p/dw_a dw_b = (e_a x (e_b x p) + e_b x (e_a x p)) / 2, so q^T A of it = (Aq)^T of it.
-  for (int a = 0; a < 3; ++a) {
-    for (int b = a; b < 3; ++b) {
-      const Eigen::Vector3d ea = Eigen::Vector3d::Unit(a), eb = Eigen::Vector3d::Unit(b);
-      const Eigen::Vector3d d2p = 0.5 * (ea.cross(eb.cross(p)) + eb.cross(ea.cross(p)));
-      second(a, b) = second(b, a) = Aq.dot(d2p);
-    }
-  }
-  // d2p/dw_a dv_b = (e_a x e_b) / 2 (from V(w) v = v + w x v / 2 + ...).
-  for (int a = 0; a < 3; ++a) {
-    for (int b = 0; b < 3; ++b) {
-      const Eigen::Vector3d d2p = 0.5 * Eigen::Vector3d::Unit(a).cross(Eigen::Vector3d::Unit(b));
-      second(a, 3 + b) = second(3 + b, a) = Aq.dot(d2p);
-    }
-  }
-  H = scale * (-constants.d2 * qAJ * qAJ.transpose() + J.transpose() * A * J + second);
+  PointTerms t;
+  add_gaussian<true>(p, mu, A, constants, t);
+  double sums[detail::kSystemWidth] = {};
+  add_point_terms(sums, p, t, 1.0);
+  LinearSystem system;
+  detail::to_linear_system(sums, system);
+  f = system.cost;
+  g = system.b;
+  H = system.H;
 }
 
 // ---- voxel map ---------------------------------------------------------------------------------------------------
@@ -121,6 +163,7 @@ NdtVoxelMap::NdtVoxelMap(const RegistrationCloud& target, const NdtOptions& opti
         const Eigen::Matrix3d& V = solver.eigenvectors();
         mean_.push_back(mu);
         information_.push_back(V * lambda.cwiseInverse().asDiagonal() * V.transpose());
+        normal_.push_back(V.col(0));
         cell_keys.push_back(keyed[begin].first);
       }
     }
@@ -154,26 +197,42 @@ std::uint32_t NdtVoxelMap::lookup(const Eigen::Vector3d& p) const {
                      static_cast<std::int64_t>(std::floor(c.z())));
 }
 
-std::uint32_t NdtVoxelMap::lookup_closest(const Eigen::Vector3d& p) const {
+std::size_t NdtVoxelMap::near(const Eigen::Vector3d& p, bool neighbours, NearCells& out) const {
   const Eigen::Vector3d c = p / resolution_;
-  if (!c.allFinite() || c.cwiseAbs().maxCoeff() > 1e6) return kNoMatch;
+  if (!c.allFinite() || c.cwiseAbs().maxCoeff() > 1e6) return 0;
   const std::int64_t i = static_cast<std::int64_t>(std::floor(c.x()));
   const std::int64_t j = static_cast<std::int64_t>(std::floor(c.y()));
   const std::int64_t k = static_cast<std::int64_t>(std::floor(c.z()));
-  std::uint32_t best = kNoMatch;
-  double best_distance = std::numeric_limits<double>::infinity();
+  if (!neighbours) {
+    const std::uint32_t cell = lookup_cell(i, j, k);
+    if (cell == kNoMatch) return 0;
+    out[0] = cell;
+    return 1;
+  }
+  const double radius_sq = resolution_ * resolution_;
+  std::size_t count = 0;
   for (std::int64_t di = -1; di <= 1; ++di) {
     for (std::int64_t dj = -1; dj <= 1; ++dj) {
       for (std::int64_t dk = -1; dk <= 1; ++dk) {
         const std::uint32_t cell = lookup_cell(i + di, j + dj, k + dk);
-        if (cell == kNoMatch) continue;
-        const Eigen::Vector3d q = p - mean_[cell];
-        const double distance = q.dot(information_[cell] * q);
-        if (distance < best_distance) {  // fixed visiting order: ties go to the first cell
-          best_distance = distance;
-          best = cell;
-        }
+        if (cell != kNoMatch && (p - mean_[cell]).squaredNorm() <= radius_sq) out[count++] = cell;
       }
+    }
+  }
+  return count;
+}
+
+std::uint32_t NdtVoxelMap::find(const Eigen::Vector3d& p, bool neighbours) const {
+  NearCells cells;
+  const std::size_t count = near(p, neighbours, cells);
+  std::uint32_t best = kNoMatch;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (std::size_t n = 0; n < count; ++n) {
+    const Eigen::Vector3d q = p - mean_[cells[n]];
+    const double distance = q.dot(information_[cells[n]] * q);
+    if (distance < best_distance) {
+      best_distance = distance;
+      best = cells[n];
     }
   }
   return best;
@@ -202,6 +261,11 @@ void NdtAssociator::associate(const Eigen::Isometry3d& T_centred, int num_thread
 NdtModel::NdtModel(const NdtVoxelMap& map, const NdtOptions& options)
     : map_(map), options_(options), constants_(ndt_score_constants(options.outlier_ratio, options.resolution_m)) {
   if (!(options.step_size_m > 0)) throw Error("NDT: the step size must be positive", ErrorKind::kUsage);
+  line_search_.sufficient_decrease = options.line_search_sufficient_decrease;
+  line_search_.curvature = options.line_search_curvature;
+  line_search_.max_evaluations = options.max_line_search_evaluations;
+  line_search_.step_max = options.step_size_m;
+  line_search_.validate();
 }
 
 void NdtModel::residual_sizes(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
@@ -218,85 +282,106 @@ void NdtModel::linearise(const RegistrationProblem& problem, const Eigen::Isomet
                          LinearSystem& system) const {
   const RegistrationCloud& source = problem.source();
   detail::accumulate_pairs(pairs, weights, num_threads, partial_sums_, system,
-                           [&](std::size_t i, std::uint32_t k, double w, double* sums) {
-                             double f;
-                             Vector6d g;
-                             Matrix6d H;
-                             ndt_point_score(T_centred, source.point(i), map_.mean(k), map_.information(k),
-                                             constants_, f, g, H);
-                             int idx = 0;
-                             for (int a = 0; a < 6; ++a) {
-                               for (int c = a; c < 6; ++c) sums[idx++] += w * H(a, c);
-                               sums[21 + a] += w * g(a);
-                             }
-                             sums[27] += w * f;
-                             sums[28] += 1;
-                             sums[29] += 1;
+                           [&](std::size_t i, std::uint32_t, double w, double* sums) {
+                             const Eigen::Vector3d p = T_centred * source.point(i);
+                             const PointTerms t = point_terms<true>(map_, options_.search_neighbours, constants_, p);
+                             add_point_terms(sums, p, t, w);
                            });
 }
 
-double NdtModel::score(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
-                       const std::vector<double>& weights, int num_threads) const {
+void NdtModel::score(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                     const Correspondences& pairs, const std::vector<double>& weights, int num_threads,
+                     double& value, Vector6d& gradient) const {
   const RegistrationCloud& source = problem.source();
-  double total = 0;
-  detail::reduce_blocks(source.size(), num_threads, 1, partial_sums_, &total,
+  double total[7];
+  detail::reduce_blocks(pairs.size(), num_threads, 7, partial_sums_, total,
                         [&](std::size_t begin, std::size_t end, double* sums) {
                           for (std::size_t i = begin; i < end; ++i) {
+                            if (!pairs.matched(i)) continue;
                             const double w = weights.empty() ? 1.0 : weights[i];
                             if (!(w > 0)) continue;
                             const Eigen::Vector3d p = T_centred * source.point(i);
-                            const std::uint32_t k = map_.find(p, options_.search_neighbours);
-                            if (k == kNoMatch) continue;
-                            const Eigen::Vector3d q = p - map_.mean(k);
-                            sums[0] += w * constants_.d1 * std::exp(-0.5 * constants_.d2 * q.dot(map_.information(k) * q));
+                            const PointTerms t = point_terms<false>(map_, options_.search_neighbours, constants_, p);
+                            const Eigen::Vector3d wv = w * t.v;
+                            const Eigen::Vector3d pv = p.cross(wv);
+                            for (int a = 0; a < 3; ++a) {
+                              sums[a] += pv(a);
+                              sums[3 + a] += wv(a);
+                            }
+                            sums[6] += w * t.f;
                           }
                         });
-  return total;
+  gradient = Eigen::Map<const Vector6d>(total);
+  value = total[6];
 }
 
 bool NdtModel::update(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
-                      const LinearSystem& system, const Correspondences&, const std::vector<double>& weights,
+                      const LinearSystem& system, const Correspondences& pairs, const std::vector<double>& weights,
                       int num_threads, Eigen::Isometry3d& T_next) const {
   if (!system.H.allFinite() || !system.b.allFinite()) return false;
-  const double L = problem.length_scale_m();
-  // Newton direction with the Hessian made positive definite: in the normalised space each eigenvalue is replaced
-  // by its magnitude (floored), so the step always descends.
-  const Vector6d s = detail::tangent_scale(L);
+  T_next = T_centred;
+  // Newton direction with the Hessian made positive definite: in the normalised space (rotation as displacement at
+  // the length scale L) each eigenvalue is replaced by its magnitude, floored, so the direction always descends.
+  const Vector6d s = detail::tangent_scale(problem.length_scale_m());
   const Matrix6d Hn = s.asDiagonal() * system.H * s.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Matrix6d> solver(0.5 * (Hn + Hn.transpose()));
   if (solver.info() != Eigen::Success) return false;
   Vector6d lambda = solver.eigenvalues().cwiseAbs();
   const double largest = lambda.maxCoeff();
-  if (!(largest > 0)) {
-    T_next = T_centred;
-    return true;
-  }
+  if (!(largest > 0)) return true;
   lambda = lambda.cwiseMax(1e-6 * largest);
   const Matrix6d& V = solver.eigenvectors();
-  const Vector6d bn = s.asDiagonal() * system.b;
-  Vector6d yn = -(V * lambda.cwiseInverse().asDiagonal() * V.transpose()) * bn;
-  // Step length in metres: translation plus rotation as displacement at the data's scale.
-  const double length = yn.norm();
-  if (length > options_.step_size_m) yn *= options_.step_size_m / length;
-  const Vector6d xi = s.asDiagonal() * yn;
-  const double slope = system.b.dot(xi);  // < 0 for a descent direction
-  // Backtracking (Armijo) on the score, re-looked-up at each trial pose. The baseline is recomputed the same way
-  // (rejectors may have removed pairs from system.cost).
-  const double current = score(problem, T_centred, weights, num_threads);
-  double alpha = 1.0;
-  for (int k = 0; k <= options_.max_line_search_steps; ++k, alpha *= 0.5) {
-    const Eigen::Isometry3d trial = se3_exp(alpha * xi) * T_centred;
-    if (score(problem, trial, weights, num_threads) <= current + 1e-4 * alpha * slope) {
-      T_next = trial;
-      return true;
-    }
+  const Vector6d newton_n = -(V * lambda.cwiseInverse().asDiagonal() * V.transpose()) * (s.asDiagonal() * system.b);
+  const double newton_length_m = newton_n.norm();
+  if (!(newton_length_m > 0)) return true;
+  // The unit direction: xi = alpha u moves the data by alpha [m] (normalised length).
+  const Vector6d u = s.asDiagonal() * (newton_n / newton_length_m);
+  const double slope0 = system.b.dot(u);
+  // Where the decrease the Newton step promises, -slope0 x length / 2, is below the score's rounding, no line
+  // search can tell the trial values apart (it would spend its evaluations on noise): the Newton step is taken.
+  if (-0.5 * slope0 * newton_length_m <= kScoreResolution * std::abs(system.cost)) {
+    T_next = se3_exp(newton_length_m * u) * T_centred;
+    return true;
   }
-  T_next = T_centred;  // no decrease along the Newton direction: at a (local) minimum of the score
+  const LineSearchFunction phi = [&](double alpha, double& value, double& slope) {
+    Vector6d gradient;
+    score(problem, se3_exp(alpha * u) * T_centred, pairs, weights, num_threads, value, gradient);
+    slope = gradient.dot(u);  // exp((alpha + h) u) = exp(h u) exp(alpha u): the left gradient at the trial pose
+  };
+  const LineSearchResult searched = more_thuente_line_search(phi, system.cost, slope0,
+                                                             std::min(newton_length_m, options_.step_size_m),
+                                                             line_search_);
+  if (searched.step > 0 && searched.value < system.cost) T_next = se3_exp(searched.step * u) * T_centred;
   return true;
 }
 
 Matrix6d NdtModel::covariance(const LinearSystem& system, double length_scale_m) const {
   return detail::pseudo_inverse(system.H, length_scale_m);
+}
+
+// ---- cell planes -------------------------------------------------------------------------------------------------
+
+void NdtCellPlaneModel::residual_sizes(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                                       const Correspondences& pairs, int num_threads,
+                                       std::vector<double>& sizes) const {
+  const RegistrationCloud& source = problem.source();
+  detail::pair_sizes(pairs, num_threads, sizes, [&](std::size_t i, std::uint32_t k) {
+    return std::abs(map_.normal(k).dot(T_centred * source.point(i) - map_.mean(k)));
+  });
+}
+
+void NdtCellPlaneModel::linearise(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred,
+                                  const Correspondences& pairs, const std::vector<double>& weights, int num_threads,
+                                  LinearSystem& system) const {
+  const RegistrationCloud& source = problem.source();
+  detail::accumulate_pairs(pairs, weights, num_threads, partial_sums_, system,
+                           [&](std::size_t i, std::uint32_t k, double w, double* sums) {
+                             const Eigen::Vector3d p = T_centred * source.point(i);
+                             const Eigen::Vector3d& n = map_.normal(k);
+                             const Eigen::Vector3d pn = p.cross(n);
+                             const double J[6] = {pn.x(), pn.y(), pn.z(), n.x(), n.y(), n.z()};
+                             detail::add_scalar_residual(sums, J, n.dot(p - map_.mean(k)), w);
+                           });
 }
 
 }  // namespace recal

@@ -169,6 +169,7 @@ LevelPieces make_level_pieces(const RegistrationSettings& settings, const Schedu
     pieces.voxels = std::make_unique<NdtVoxelMap>(problem.target(), ndt);
     pieces.model = std::make_unique<NdtModel>(*pieces.voxels, ndt);
     pieces.associator = std::make_unique<NdtAssociator>(problem, *pieces.voxels, settings.ndt.search_neighbours);
+    pieces.geometry_model = std::make_unique<NdtCellPlaneModel>(*pieces.voxels);
   } else {
     pieces.model = make_point_model(settings.method);
     if (settings.method != RegistrationMethod::kNicp && problem.target().has_normals()) {
@@ -224,9 +225,8 @@ double extent_m(const RegistrationCloud& cloud) {
   return std::isfinite(diagonal) && diagonal > 0 ? diagonal : std::numeric_limits<double>::min();
 }
 
-// NdtOptions' default divergence guard, on the level's final estimate: NDT's Newton steps can swing far from the
-// guess and come back (39 degrees after two iterations on the 397-point bunny with 5 cm cells, which then converges
-// to the truth), so a bound checked at every step, as the criteria's is, would stop runs that end right.
+// NdtOptions' default divergence guard, on the level's final estimate: it judges where a level ended, not the way
+// there, which a bound checked at every step (the criteria's) would.
 void apply_ndt_divergence_bound(const RegistrationSettings& settings, const RegistrationProblem& problem,
                                 const Eigen::Isometry3d& level_initial, RegistrationResult& result) {
   const ConvergenceCriteria& c = settings.criteria;

@@ -15,6 +15,7 @@ std::string to_string(RegistrationStatus status) {
     case RegistrationStatus::kDiverged: return "diverged";
     case RegistrationStatus::kTooFewCorrespondences: return "too_few_correspondences";
     case RegistrationStatus::kDegenerate: return "degenerate";
+    case RegistrationStatus::kNotConverged: return "not_converged";
   }
   return "unknown";
 }
@@ -180,6 +181,11 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
     if ((result.status == RegistrationStatus::kConverged || result.status == RegistrationStatus::kMaxIterations) &&
         result.degeneracy.degenerate_dofs > 0) {
       result.status = RegistrationStatus::kDegenerate;
+    } else if (result.status == RegistrationStatus::kConverged && pieces.model->exact_hessian()) {
+      // The geometry pins every direction down; at a minimum of the cost its Hessian does too.
+      const DegeneracyReport curvature =
+          analyse_degeneracy(system.H, problem.length_scale_m(), settings.degeneracy_threshold);
+      if (!curvature.analysed || curvature.degenerate_dofs > 0) result.status = RegistrationStatus::kNotConverged;
     }
   } else if (result.status != RegistrationStatus::kDiverged) {
     result.status = RegistrationStatus::kTooFewCorrespondences;

@@ -109,7 +109,7 @@ TEST(NdtVoxelMap, CellsHoldTheMeanAndCovarianceOfTheirPoints) {
   EXPECT_EQ(map.lookup(Eigen::Vector3d(0.15, 0.05, 0.05)), kNoMatch);
   EXPECT_EQ(map.lookup(Eigen::Vector3d(0.55, 0.55, 0.55)), kNoMatch);  // 3 points: no Gaussian
   // Just across the border the neighbour search still finds the cell.
-  EXPECT_EQ(map.lookup_closest(Eigen::Vector3d(0.105, 0.05, 0.05)), 0u);
+  EXPECT_EQ(map.find(Eigen::Vector3d(0.105, 0.05, 0.05), true), 0u);
   // The flat cell's covariance was conditioned: its information is finite and bounded by 1/(ratio lambda_max).
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(map.information(0));
   EXPECT_GT(eig.eigenvalues()(0), 0);

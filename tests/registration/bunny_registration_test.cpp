@@ -118,39 +118,102 @@ TEST(BunnyRegistration, Bun0OntoBun4MatchesPclsGroundTruth) {
 TEST(BunnyRegistration, NdtThatWalksOffTheSparseBunnyReportsDiverged) {
   RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
   const PointCloud bunny = read_point_cloud(file);
-  // 15 degrees and 3 cm from the identity start. With 3 or 8 cm cells the 397-point bunny leaves few cells with the
-  // points a Gaussian needs, and NDT's score keeps rising while the estimate turns away (38 and 56 degrees from the
-  // guess, 4-6 cm off at the origin, when nothing stops it).
+  // 15 degrees and 3 cm from the identity start, 3 cm cells. With a step bound of 10 cm of data displacement (on a
+  // bunny 6 cm in RMS radius, rotations of up to 90 degrees a step) the estimate swings onto another side of the
+  // sparse cloud and settles 77 degrees from the truth; nothing but the default bound stops it.
   const Eigen::Isometry3d motion =
       make_pose(Eigen::Vector3d(1, 2, -1).normalized(), deg_to_rad(15.0), Eigen::Vector3d(0.02, -0.015, 0.015));
   const PointCloud moved = transformed(bunny, motion.inverse());
-  for (double cell_m : {0.03, 0.08}) {
-    RegistrationSettings s = bunny_settings(RegistrationMethod::kNdt);
-    s.ndt.resolution_m = cell_m;
-    s.ndt.min_points_per_voxel = 6;
-    s.criteria.max_iterations = 30;
-    const RegistrationResult guarded = register_clouds(moved, bunny, s);
-    EXPECT_EQ(guarded.status, RegistrationStatus::kDiverged) << cell_m;
-    EXPECT_EQ(guarded.criterion, StopCriterion::kAbsoluteTransformation) << cell_m;
-    EXPECT_FALSE(guarded.ok()) << cell_m;
-    // Without the default bound the same run ends with a status that claims success (or degeneracy) far off.
-    s.ndt.divergence_rotation_deg.reset();
-    s.ndt.divergence_extent_fraction.reset();
-    const RegistrationResult unguarded = register_clouds(moved, bunny, s);
-    EXPECT_NE(unguarded.status, RegistrationStatus::kDiverged) << cell_m;
-    EXPECT_GT(rad_to_deg(rotation_distance_rad(unguarded.T_target_source, motion)), 30.0) << cell_m;
-  }
-  // The bound is a default: with 5 cm cells (cells hold enough points) the same start converges to the truth, and a
-  // bound the criteria set replaces it.
   RegistrationSettings s = bunny_settings(RegistrationMethod::kNdt);
-  s.ndt.min_points_per_voxel = 6;
+  s.ndt.resolution_m = 0.03;
   s.criteria.max_iterations = 30;
+  s.ndt.step_size_m = 0.1;
+  const RegistrationResult guarded = register_clouds(moved, bunny, s);
+  EXPECT_EQ(guarded.status, RegistrationStatus::kDiverged);
+  EXPECT_EQ(guarded.criterion, StopCriterion::kAbsoluteTransformation);
+  EXPECT_FALSE(guarded.ok());
+  RegistrationSettings unbounded = s;
+  unbounded.ndt.divergence_rotation_deg.reset();
+  unbounded.ndt.divergence_extent_fraction.reset();
+  const RegistrationResult walked = register_clouds(moved, bunny, unbounded);
+  EXPECT_NE(walked.status, RegistrationStatus::kDiverged);
+  EXPECT_GT(rad_to_deg(rotation_distance_rad(walked.T_target_source, motion)), 45.0);
+  // The default step bound keeps the same start in its basin: it converges to the truth, and a bound the criteria
+  // set replaces the default one.
+  s.ndt.step_size_m = NdtOptions{}.step_size_m;
   const RegistrationResult good = register_clouds(moved, bunny, s);
-
   EXPECT_EQ(good.status, RegistrationStatus::kConverged);
-  EXPECT_LT(translation_distance_m(good.T_target_source, motion), 3e-3);
+  EXPECT_LT(translation_distance_m(good.T_target_source, motion), 1e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(good.T_target_source, motion)), 0.5);
   s.criteria.max_rotation_from_initial_deg = 5.0;
   EXPECT_EQ(register_clouds(moved, bunny, s).status, RegistrationStatus::kDiverged);
+}
+
+// NDT from coarse to fine cells (Magnusson 2009): 10 cm cells pull the estimate into the basin, 5 and 2 cm cells
+// refine it. On this sparse cloud (397 points) a 2 cm cell needs 3 points to get a Gaussian; with the usual 5 most
+// cells go without one and the score's optimum shifts (0.3 mm, 0.14 degrees).
+RegistrationSettings bunny_ndt_coarse_to_fine() {
+  RegistrationSettings s = bunny_settings(RegistrationMethod::kNdt);
+  s.max_correspondence_distance_m = 1.0;
+  s.criteria.max_iterations = 50;
+  s.ndt.min_points_per_voxel = 3;
+  for (double cell_m : {0.1, 0.05, 0.02}) s.schedule.push_back(ScheduleLevel(0, std::nullopt, std::nullopt, cell_m));
+  return s;
+}
+
+TEST(BunnyRegistration, NdtFromCoarseToFineCellsRecoversTheMovedBunnyToATenthOfADegree) {
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  const PointCloud bunny = read_point_cloud(file);
+  // 5 degrees about z and 2 cm along x, from the identity.
+  const Eigen::Isometry3d motion = make_pose(Eigen::Vector3d::UnitZ(), deg_to_rad(5.0), Eigen::Vector3d(0.02, 0, 0));
+  const PointCloud moved = transformed(bunny, motion.inverse());
+  const RegistrationResult r = register_clouds(moved, bunny, bunny_ndt_coarse_to_fine());
+  EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(r.criterion);
+  EXPECT_LT(translation_distance_m(r.T_target_source, motion), 1e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, motion)), 0.1);
+  EXPECT_LE(r.iterations, 30);
+  // One level of 10 cm cells, a cell two thirds of the bunny: its score's optimum lies millimetres off.
+  RegistrationSettings coarse = bunny_settings(RegistrationMethod::kNdt);
+  coarse.ndt.resolution_m = 0.1;
+  const RegistrationResult biased = register_clouds(moved, bunny, coarse);
+  EXPECT_EQ(biased.status, RegistrationStatus::kConverged);
+  EXPECT_GT(translation_distance_m(biased.T_target_source, motion), 2e-3);
+}
+
+TEST(BunnyRegistration, NdtFromCoarseToFineCellsBringsBun0OntoBun4WithinItsGroundTruthGap) {
+  RECAL_SHARED_DATA_OR_SKIP(file0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(file4, "pcl_bunny/bun4.pcd");
+  const PointCloud bun0 = read_point_cloud(file0);
+  const PointCloud bun4 = read_point_cloud(file4);
+  const Eigen::Isometry3d truth = testing::pcl_bun0_to_bun4();
+  // From the identity, 34 degrees away. The correspondence methods with trimming land 0.2-1 mm and 0.8-1.1 degrees
+  // from PCL's ground truth (Bun0OntoBun4MatchesPclsGroundTruth), the ground truth's own gap.
+  const RegistrationResult r = register_clouds(bun0, bun4, bunny_ndt_coarse_to_fine());
+  EXPECT_EQ(r.status, RegistrationStatus::kConverged) << to_string(r.criterion);
+  EXPECT_LT(translation_distance_m(r.T_target_source, truth), 1.5e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, truth)), 1.0);
+  EXPECT_EQ(r.degeneracy.degenerate_dofs, 0);
+}
+
+TEST(BunnyRegistration, NdtThatStopsShortOfBun4SaysNotConvergedRatherThanDegenerate) {
+  RECAL_SHARED_DATA_OR_SKIP(file0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(file4, "pcl_bunny/bun4.pcd");
+  const PointCloud bun0 = read_point_cloud(file0);
+  const PointCloud bun4 = read_point_cloud(file4);
+  const Eigen::Isometry3d truth = testing::pcl_bun0_to_bun4();
+  // One level of 3 or 5 cm cells from the identity: the score flattens out 8-16 degrees into the 34 degree turn.
+  // The bunny's geometry pins every direction down; the score does not, so this is no minimum.
+  for (double cell_m : {0.03, 0.05}) {
+    RegistrationSettings s = bunny_settings(RegistrationMethod::kNdt);
+    s.max_correspondence_distance_m = 1.0;
+    s.criteria.max_iterations = 50;
+    s.ndt.resolution_m = cell_m;
+    const RegistrationResult r = register_clouds(bun0, bun4, s);
+    ASSERT_GT(rad_to_deg(rotation_distance_rad(r.T_target_source, truth)), 20.0) << cell_m;
+    EXPECT_EQ(r.status, RegistrationStatus::kNotConverged) << cell_m << " " << to_string(r.status);
+    EXPECT_EQ(r.degeneracy.degenerate_dofs, 0) << cell_m;
+    EXPECT_FALSE(r.ok()) << cell_m;
+  }
 }
 
 }  // namespace

@@ -30,21 +30,24 @@ RegistrationResult register_scene(const testing::Scene& scene, RegistrationMetho
 Eigen::Vector3d in_camera(const Eigen::Vector3d& world) { return bench_camera().linear().transpose() * world; }
 
 TEST(Degeneracy, ASinglePlaneLeavesThreeMotionsFree) {
+  // NDT's report is the point-to-plane information of its cells' planes (NdtCellPlaneModel), not its score.
   for (RegistrationMethod method : {RegistrationMethod::kNicp, RegistrationMethod::kIcp, RegistrationMethod::kGicp,
-                                    RegistrationMethod::kSymmetric}) {
+                                    RegistrationMethod::kSymmetric, RegistrationMethod::kNdt}) {
     const RegistrationResult r = register_scene(testing::plane_scene(), method);
     EXPECT_EQ(r.status, RegistrationStatus::kDegenerate) << to_string(method);
     ASSERT_EQ(r.degeneracy.degenerate_dofs, 3) << to_string(method);
     // Two translations in the plane and the rotation about its normal.
     const Eigen::Vector3d normal = in_camera(Eigen::Vector3d::UnitZ());
+    // NDT's planes are its cells' covariances, fitted to the sampled points of each cell: within 0.2 degrees.
+    const double tolerance = method == RegistrationMethod::kNdt ? 3e-3 : 1e-3;
     int translations = 0, rotations = 0;
     for (const DegenerateDirection& d : r.degeneracy.directions) {
       if (d.rotation_share < 0.1) {
         ++translations;
-        EXPECT_NEAR(d.translation.dot(normal), 0.0, 1e-3) << d.description;
+        EXPECT_NEAR(d.translation.dot(normal), 0.0, tolerance) << d.description;
       } else if (d.rotation_share > 0.9) {
         ++rotations;
-        EXPECT_NEAR(std::abs(d.rotation_axis.dot(normal)), 1.0, 1e-3) << d.description;
+        EXPECT_NEAR(std::abs(d.rotation_axis.dot(normal)), 1.0, tolerance) << d.description;
       }
     }
     EXPECT_EQ(translations, 2) << to_string(method);

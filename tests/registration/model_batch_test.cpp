@@ -256,23 +256,34 @@ TEST(ModelBatch, NdtMatchesThePerPointScores) {
   Matrix6d H = Matrix6d::Zero();
   Vector6d b = Vector6d::Zero();
   double cost = 0;
+  std::size_t scored_twice = 0;
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     if (!pairs.matched(i)) continue;
-    double f;
-    Vector6d gi;
-    Matrix6d Hi;
-    ndt_point_score(T, problem.source().point(i), map.mean(pairs.target[i]), map.information(pairs.target[i]), k, f,
-                    gi, Hi);
-    H += Hi;
-    b += gi;
-    cost += f;
+    // Every Gaussian near the point contributes, not only the associated one.
+    NdtVoxelMap::NearCells cells;
+    const std::size_t count = map.near(T * problem.source().point(i), true, cells);
+    if (count > 1) ++scored_twice;
+    for (std::size_t n = 0; n < count; ++n) {
+      double f;
+      Vector6d gi;
+      Matrix6d Hi;
+      ndt_point_score(T, problem.source().point(i), map.mean(cells[n]), map.information(cells[n]), k, f, gi, Hi);
+      H += Hi;
+      b += gi;
+      cost += f;
+    }
   }
+  EXPECT_GT(scored_twice, 0u);
   LinearSystem s;
   model.linearise(problem, T, pairs, {}, 1, s);
   EXPECT_LT((s.H - H).cwiseAbs().maxCoeff(), 1e-9 * (1 + H.cwiseAbs().maxCoeff()));
   EXPECT_LT((s.b - b).cwiseAbs().maxCoeff(), 1e-9 * (1 + b.cwiseAbs().maxCoeff()));
   EXPECT_NEAR(s.cost, cost, 1e-9 * std::abs(cost));
-  EXPECT_NEAR(model.score(problem, T, {}, 1), cost, 1e-9 * std::abs(cost));
+  double value;
+  Vector6d gradient;
+  model.score(problem, T, pairs, {}, 1, value, gradient);
+  EXPECT_NEAR(value, cost, 1e-9 * std::abs(cost));
+  EXPECT_LT((gradient - b).cwiseAbs().maxCoeff(), 1e-9 * (1 + b.cwiseAbs().maxCoeff()));
   EXPECT_LT(cost, 0);  // d1 < 0: a better fit is a lower score
 }
 

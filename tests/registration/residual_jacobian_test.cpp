@@ -2,8 +2,10 @@
 // model's batch linearisation equals the sum of its per-pair reference terms.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
+#include "recal/core/point_cloud.hpp"
 #include "recal/registration/ndt.hpp"
 #include "recal/registration/plane_to_plane.hpp"
 #include "recal/registration/point_to_plane.hpp"
@@ -183,6 +185,75 @@ TEST(ResidualJacobian, NdtGradientAndHessianMatchFiniteDifferences) {
     EXPECT_LT((H_numeric - H).cwiseAbs().maxCoeff(), 1e-4 * (1 + H.cwiseAbs().maxCoeff())) << H_numeric << "\n\n" << H;
     (void)gradient;
   }
+}
+
+TEST(ResidualJacobian, NdtModelScoreOverNeighbouringCellsHasTheGradientAndHessianItLinearises) {
+  // The whole score of a cloud, each point against every Gaussian near it (NdtVoxelMap::near): b and H of
+  // NdtModel::linearise against central differences of NdtModel::score, itself checked against its own gradient.
+  std::mt19937 rng(12);
+  std::normal_distribution<float> g(0, 0.04f);
+  PointCloud target, source;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3f centre(0.2f * static_cast<float>(c % 4), 0.2f * static_cast<float>(c / 4), 1.0f);
+    for (int k = 0; k < 150; ++k) target.push_back(centre + Eigen::Vector3f(g(rng), g(rng), 0.3f * g(rng)));
+    for (int k = 0; k < 40; ++k) source.push_back(centre + Eigen::Vector3f(g(rng), g(rng), 0.3f * g(rng)));
+  }
+  NdtOptions options;
+  options.resolution_m = 0.2;
+  const RegistrationProblem problem(source, target, ProblemAttributes{});
+  const NdtVoxelMap map(problem.target(), options);
+  const NdtModel model(map, options);
+  const NdtAssociator associator(problem, map);
+  const Eigen::Isometry3d T = make_pose_rpy(0.03, -0.02, 0.04, Eigen::Vector3d(0.02, -0.01, 0.015));
+  const double h = 1e-4;
+  // A Gaussian enters a point's sum when its mean comes within one cell edge, a step of about 1e-6 of the score
+  // there, which second differences magnify by 1 / h^2: the points whose cells change within the differences' reach
+  // are left out (unmatched).
+  std::vector<Eigen::Isometry3d> samples;  // every pose the differences below evaluate
+  for (int a = 0; a < 6; ++a) {
+    for (double d : {-kStep, kStep}) samples.push_back(se3_exp(d * unit(a)) * T);
+    for (int b = 0; b < 6; ++b) {
+      for (double da : {-h, h}) {
+        for (double db : {-h, h}) samples.push_back(se3_exp(da * unit(a) + db * unit(b)) * T);
+      }
+    }
+  }
+  Correspondences pairs;
+  associator.associate(T, 1, pairs);
+  std::size_t several = 0;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    NdtVoxelMap::NearCells cells, moved;
+    const std::size_t count = map.near(T * problem.source().point(i), true, cells);
+    bool stable = true;
+    for (const Eigen::Isometry3d& X : samples) {
+      const std::size_t n = map.near(X * problem.source().point(i), true, moved);
+      stable = stable && n == count && std::equal(cells.begin(), cells.begin() + count, moved.begin());
+    }
+    if (!stable) pairs.target[i] = kNoMatch;
+    several += stable && count > 1;
+  }
+  ASSERT_GT(several, source.size() / 4);  // the neighbour sum is exercised
+  LinearSystem system;
+  model.linearise(problem, T, pairs, {}, 1, system);
+  auto score = [&](const Eigen::Isometry3d& X) {
+    double value;
+    Vector6d gradient;
+    model.score(problem, X, pairs, {}, 1, value, gradient);
+    return value;
+  };
+  const Eigen::MatrixXd g_numeric =
+      numeric_jacobian(T, [&](const Eigen::Isometry3d& X) { return Eigen::VectorXd::Constant(1, score(X)); });
+  EXPECT_LT((g_numeric.transpose() - system.b).cwiseAbs().maxCoeff(), 1e-6 * system.b.cwiseAbs().maxCoeff());
+  EXPECT_NEAR(score(T), system.cost, 1e-12 * std::abs(system.cost));
+  Matrix6d H_numeric;
+  for (int a = 0; a < 6; ++a) {
+    for (int b = 0; b < 6; ++b) {
+      auto at = [&](double da, double db) { return score(se3_exp(da * unit(a) + db * unit(b)) * T); };
+      H_numeric(a, b) = (at(h, h) - at(h, -h) - at(-h, h) + at(-h, -h)) / (4 * h * h);
+    }
+  }
+  EXPECT_LT((H_numeric - system.H).cwiseAbs().maxCoeff(), 1e-4 * system.H.cwiseAbs().maxCoeff())
+      << H_numeric << "\n\n" << system.H;
 }
 
 }  // namespace

@@ -30,7 +30,9 @@ struct RegistrationPieces {
   const RobustKernel* kernel = nullptr;    ///< nullptr: plain least squares
   KernelScale kernel_scale;
   /// Whose H the degeneracy report analyses (nullptr: the model's own). Point-to-point ICP's H constrains every
-  /// translation by construction, so callers pass a point-to-plane model when the target has normals.
+  /// translation by construction, so callers pass a point-to-plane model when the target has normals; NDT's score
+  /// Hessian is weak far from the optimum whatever the geometry, so NDT passes the point-to-plane information of its
+  /// cells (NdtCellPlaneModel).
   const ResidualModel* degeneracy_model = nullptr;
 };
 

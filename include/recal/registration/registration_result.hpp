@@ -22,6 +22,10 @@ enum class RegistrationStatus {
   kDiverged,               ///< the estimate left the bound around the initial guess, or the solver failed
   kTooFewCorrespondences,  ///< not enough pairs to estimate a pose
   kDegenerate,             ///< stopped normally, but the data leaves some motion unconstrained (see degeneracy)
+  /// Stopped, but not at a minimum of the method's own cost: a model whose H is the exact Hessian of its cost (NDT)
+  /// found it flat or curving down in a direction the geometry constrains (a stop on a plateau or a saddle of the
+  /// score, far from its optimum).
+  kNotConverged,
 };
 
 std::string to_string(RegistrationStatus status);

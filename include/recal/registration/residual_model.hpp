@@ -69,6 +69,11 @@ class ResidualModel {
                       const LinearSystem& system, const Correspondences& pairs, const std::vector<double>& weights,
                       int num_threads, Eigen::Isometry3d& T_next) const;
 
+  /// Whether H is the exact Hessian of the cost (Newton, as NDT) rather than the Gauss-Newton J^T W J. The loop
+  /// then also requires H to pin down every direction at the pose returned, which holds at a minimum of the cost,
+  /// and reports kNotConverged where it does not while the geometry (degeneracy report) does.
+  virtual bool exact_hessian() const { return false; }
+
   /// Covariance of xi at the solution (centred frame). Default: sigma^2 H^+ with the residual variance
   /// sigma^2 = 2 cost / (num_residuals - 6) (Gauss-Newton / Laplace approximation). Directions the data does not
   /// constrain get no variance here: read them from the degeneracy report.
