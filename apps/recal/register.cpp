@@ -9,6 +9,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 #include "commands.hpp"
 #include "recal/core/error.hpp"
@@ -41,7 +42,9 @@ struct RegisterOptions {
   std::string kernel_scale = "adaptive";
   std::vector<std::string> rejectors;
   bool mutual = false;
-  double ndt_resolution_m = 0.1;
+  std::vector<double> ndt_resolutions_m = {0.1};  // several: coarse-to-fine levels, in the order given
+  int ndt_min_points = 5;
+  double ndt_step_m = 0.02;
   double translation_epsilon_m = 1e-5;
   double rotation_epsilon_deg = 1e-3;
   int threads = 1;
@@ -153,11 +156,17 @@ RegistrationSettings settings_from(const RegisterOptions& o, const LoadedCloud& 
   s.criteria.max_iterations = o.max_iterations;
   s.criteria.translation_epsilon_m = o.translation_epsilon_m;
   s.criteria.rotation_epsilon_deg = o.rotation_epsilon_deg;
-  s.ndt.resolution_m = o.ndt_resolution_m;
-  if (o.voxel_m > 0) {
-    ScheduleLevel level;
-    level.voxel_m = o.voxel_m;
-    s.schedule = {level};
+  s.ndt.resolution_m = o.ndt_resolutions_m.back();
+  s.ndt.min_points_per_voxel = o.ndt_min_points;
+  s.ndt.step_size_m = o.ndt_step_m;
+  const bool ndt_levels = s.method == RegistrationMethod::kNdt && o.ndt_resolutions_m.size() > 1;
+  if (o.voxel_m > 0 || ndt_levels) {
+    for (std::size_t k = 0; k < (ndt_levels ? o.ndt_resolutions_m.size() : 1); ++k) {
+      ScheduleLevel level;
+      level.voxel_m = o.voxel_m;
+      if (ndt_levels) level.ndt_resolution_m = o.ndt_resolutions_m[k];
+      s.schedule.push_back(level);
+    }
   }
   s.kernel = o.kernel;
   if (o.kernel_scale == "adaptive") {
@@ -333,7 +342,15 @@ Command add_register_command(CLI::App& parent) {
   app.add_option("--rejector", options->rejectors,
                  "Repeatable: distance:M, median:FACTOR, one-to-one, normal-angle:DEG, trimmed:FRACTION");
   app.add_flag("--mutual", options->mutual, "kd-tree: keep reciprocal nearest neighbours only");
-  app.add_option("--ndt-resolution", options->ndt_resolution_m, "NDT voxel edge [m]")
+  app.add_option("--ndt-resolution", options->ndt_resolutions_m,
+                 "NDT cell edge [m]; a comma-separated list runs coarse-to-fine levels in that order (0.1,0.05,0.02)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--ndt-min-points", options->ndt_min_points, "NDT: fewest points a cell needs for a Gaussian")
+      ->check(CLI::Range(3, 1000000))
+      ->capture_default_str();
+  app.add_option("--ndt-step", options->ndt_step_m, "NDT: longest line-search step (data displacement) [m]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--translation-epsilon", options->translation_epsilon_m, "Converged below this update [m]")

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "cli_expect.hpp"
 #include "recal/core/pose.hpp"
@@ -44,6 +45,27 @@ TEST(CliRegister, RegistersTheBunnyPairAndPrintsTheDocumentedKeys) {
   EXPECT_LT(translation_distance_m(T, testing::pcl_bun0_to_bun4()), 1.5e-3);
   EXPECT_LT(rad_to_deg(rotation_distance_rad(T, testing::pcl_bun0_to_bun4())), 1.5);
   EXPECT_GT(j["time_ms"].get<double>(), 0.0);
+}
+
+TEST(CliRegister, RunsNdtFromCoarseToFineCellsGivenAListOfResolutions) {
+  RECAL_SHARED_DATA_OR_SKIP(bun0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(bun4, "pcl_bunny/bun4.pcd");
+  const std::string pair = "register --source " + q(bun0) + " --target " + q(bun4) +
+                           " --method ndt --max-iterations 50 --max-correspondence-distance 1 --json --trace";
+  const auto r = run_cli(pair + " --ndt-resolution 0.1,0.05,0.02 --ndt-min-points 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "converged");
+  std::set<int> levels;
+  for (const json& t : j["trace"]) levels.insert(t["level"].get<int>());
+  EXPECT_EQ(levels, (std::set<int>{0, 1, 2}));
+  const Eigen::Isometry3d T = matrix_of(j["T_target_source"]);
+  EXPECT_LT(translation_distance_m(T, testing::pcl_bun0_to_bun4()), 1.5e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(T, testing::pcl_bun0_to_bun4())), 1.0);
+  // One level of 5 cm cells stops short of the 34 degree turn: computed, not trusted (exit 1), and not degenerate.
+  const auto one = run_cli(pair + " --ndt-resolution 0.05");
+  EXPECT_EQ(one.exit_code, 1) << one.err;
+  EXPECT_EQ(json::parse(one.out)["status"], "not_converged");
 }
 
 TEST(CliRegister, ReadsAnInitialGuessAsJsonOrNumbers) {
