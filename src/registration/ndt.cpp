@@ -320,18 +320,23 @@ bool NdtModel::update(const RegistrationProblem& problem, const Eigen::Isometry3
                       int num_threads, Eigen::Isometry3d& T_next) const {
   if (!system.H.allFinite() || !system.b.allFinite()) return false;
   T_next = T_centred;
-  // Newton direction with the Hessian made positive definite: in the normalised space (rotation as displacement at
-  // the length scale L) each eigenvalue is replaced by its magnitude, floored, so the direction always descends.
+  // Newton's direction H dxi = -g, solved in the normalised space (rotation as displacement at the length scale L)
+  // with the Hessian as it is; eigenvalues smaller in magnitude than 1e-6 of the largest are raised to that, sign
+  // kept. Where H is indefinite the direction may climb: it is then reversed.
   const Vector6d s = detail::tangent_scale(problem.length_scale_m());
   const Matrix6d Hn = s.asDiagonal() * system.H * s.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Matrix6d> solver(0.5 * (Hn + Hn.transpose()));
   if (solver.info() != Eigen::Success) return false;
-  Vector6d lambda = solver.eigenvalues().cwiseAbs();
-  const double largest = lambda.maxCoeff();
+  Vector6d lambda = solver.eigenvalues();
+  const double largest = lambda.cwiseAbs().maxCoeff();
   if (!(largest > 0)) return true;
-  lambda = lambda.cwiseMax(1e-6 * largest);
+  for (int k = 0; k < 6; ++k) {
+    if (std::abs(lambda(k)) < 1e-6 * largest) lambda(k) = std::copysign(1e-6 * largest, lambda(k));
+  }
   const Matrix6d& V = solver.eigenvectors();
-  const Vector6d newton_n = -(V * lambda.cwiseInverse().asDiagonal() * V.transpose()) * (s.asDiagonal() * system.b);
+  const Vector6d bn = s.asDiagonal() * system.b;
+  Vector6d newton_n = -(V * lambda.cwiseInverse().asDiagonal() * V.transpose()) * bn;
+  if (newton_n.dot(bn) > 0) newton_n = -newton_n;
   const double newton_length_m = newton_n.norm();
   if (!(newton_length_m > 0)) return true;
   // The unit direction: xi = alpha u moves the data by alpha [m] (normalised length).

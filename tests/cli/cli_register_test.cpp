@@ -62,8 +62,8 @@ TEST(CliRegister, RunsNdtFromCoarseToFineCellsGivenAListOfResolutions) {
   const Eigen::Isometry3d T = matrix_of(j["T_target_source"]);
   EXPECT_LT(translation_distance_m(T, testing::pcl_bun0_to_bun4()), 1.5e-3);
   EXPECT_LT(rad_to_deg(rotation_distance_rad(T, testing::pcl_bun0_to_bun4())), 1.0);
-  // One level of 5 cm cells stops short of the 34 degree turn: computed, not trusted (exit 1), and not degenerate.
-  const auto one = run_cli(pair + " --ndt-resolution 0.05");
+  // One level of 3 cm cells stops short of the 34 degree turn: computed, not trusted (exit 1), and not degenerate.
+  const auto one = run_cli(pair + " --ndt-resolution 0.03");
   EXPECT_EQ(one.exit_code, 1) << one.err;
   EXPECT_EQ(json::parse(one.out)["status"], "not_converged");
 }

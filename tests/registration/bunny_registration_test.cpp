@@ -118,14 +118,14 @@ TEST(BunnyRegistration, Bun0OntoBun4MatchesPclsGroundTruth) {
 TEST(BunnyRegistration, NdtThatWalksOffTheSparseBunnyReportsDiverged) {
   RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
   const PointCloud bunny = read_point_cloud(file);
-  // 15 degrees and 3 cm from the identity start, 3 cm cells. With a step bound of 10 cm of data displacement (on a
+  // 15 degrees and 3 cm from the identity start, 10 cm cells. With a step bound of 10 cm of data displacement (on a
   // bunny 6 cm in RMS radius, rotations of up to 90 degrees a step) the estimate swings onto another side of the
-  // sparse cloud and settles 77 degrees from the truth; nothing but the default bound stops it.
+  // sparse cloud and settles 52 degrees from the truth; nothing but the default bound stops it.
   const Eigen::Isometry3d motion =
       make_pose(Eigen::Vector3d(1, 2, -1).normalized(), deg_to_rad(15.0), Eigen::Vector3d(0.02, -0.015, 0.015));
   const PointCloud moved = transformed(bunny, motion.inverse());
   RegistrationSettings s = bunny_settings(RegistrationMethod::kNdt);
-  s.ndt.resolution_m = 0.03;
+  s.ndt.resolution_m = 0.1;
   s.criteria.max_iterations = 30;
   s.ndt.step_size_m = 0.1;
   const RegistrationResult guarded = register_clouds(moved, bunny, s);
@@ -138,13 +138,13 @@ TEST(BunnyRegistration, NdtThatWalksOffTheSparseBunnyReportsDiverged) {
   const RegistrationResult walked = register_clouds(moved, bunny, unbounded);
   EXPECT_NE(walked.status, RegistrationStatus::kDiverged);
   EXPECT_GT(rad_to_deg(rotation_distance_rad(walked.T_target_source, motion)), 45.0);
-  // The default step bound keeps the same start in its basin: it converges to the truth, and a bound the criteria
-  // set replaces the default one.
+  // The default step bound keeps the same start in its basin: it converges to the optimum of 10 cm cells (5 mm and
+  // 2 degrees from the truth on a 15 cm bunny), and a bound the criteria set replaces the default one.
   s.ndt.step_size_m = NdtOptions{}.step_size_m;
   const RegistrationResult good = register_clouds(moved, bunny, s);
   EXPECT_EQ(good.status, RegistrationStatus::kConverged);
-  EXPECT_LT(translation_distance_m(good.T_target_source, motion), 1e-3);
-  EXPECT_LT(rad_to_deg(rotation_distance_rad(good.T_target_source, motion)), 0.5);
+  EXPECT_LT(translation_distance_m(good.T_target_source, motion), 5e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(good.T_target_source, motion)), 2.0);
   s.criteria.max_rotation_from_initial_deg = 5.0;
   EXPECT_EQ(register_clouds(moved, bunny, s).status, RegistrationStatus::kDiverged);
 }
@@ -195,25 +195,46 @@ TEST(BunnyRegistration, NdtFromCoarseToFineCellsBringsBun0OntoBun4WithinItsGroun
   EXPECT_EQ(r.degeneracy.degenerate_dofs, 0);
 }
 
-TEST(BunnyRegistration, NdtThatStopsShortOfBun4SaysNotConvergedRatherThanDegenerate) {
+TEST(BunnyRegistration, NdtOnOneLevelOfCellsTurnsBun0AllTheWayOntoBun4) {
   RECAL_SHARED_DATA_OR_SKIP(file0, "pcl_bunny/bun0.pcd");
   RECAL_SHARED_DATA_OR_SKIP(file4, "pcl_bunny/bun4.pcd");
   const PointCloud bun0 = read_point_cloud(file0);
   const PointCloud bun4 = read_point_cloud(file4);
   const Eigen::Isometry3d truth = testing::pcl_bun0_to_bun4();
-  // One level of 3 or 5 cm cells from the identity: the score flattens out 8-16 degrees into the 34 degree turn.
-  // The bunny's geometry pins every direction down; the score does not, so this is no minimum.
-  for (double cell_m : {0.03, 0.05}) {
+  // From the identity, 34 degrees away, one level of 2.5, 5 or 10 cm cells ends where the same level ends when it
+  // starts at the truth: the optimum of that level's score, whose offset from the truth grows with the cells
+  // (2.6 mm / 1.9, 3.3 mm / 2.1 and 6.8 mm / 5.8 degrees).
+  for (double cell_m : {0.025, 0.05, 0.1}) {
     RegistrationSettings s = bunny_settings(RegistrationMethod::kNdt);
     s.max_correspondence_distance_m = 1.0;
     s.criteria.max_iterations = 50;
     s.ndt.resolution_m = cell_m;
-    const RegistrationResult r = register_clouds(bun0, bun4, s);
-    ASSERT_GT(rad_to_deg(rotation_distance_rad(r.T_target_source, truth)), 20.0) << cell_m;
-    EXPECT_EQ(r.status, RegistrationStatus::kNotConverged) << cell_m << " " << to_string(r.status);
-    EXPECT_EQ(r.degeneracy.degenerate_dofs, 0) << cell_m;
-    EXPECT_FALSE(r.ok()) << cell_m;
+    const RegistrationResult from_identity = register_clouds(bun0, bun4, s);
+    const RegistrationResult from_truth = register_clouds(bun0, bun4, s, truth);
+    EXPECT_EQ(from_identity.status, RegistrationStatus::kConverged) << cell_m;
+    EXPECT_LT(translation_distance_m(from_identity.T_target_source, from_truth.T_target_source), 1e-4) << cell_m;
+    EXPECT_LT(rad_to_deg(rotation_distance_rad(from_identity.T_target_source, from_truth.T_target_source)), 0.01)
+        << cell_m;
+    EXPECT_LT(rad_to_deg(rotation_distance_rad(from_identity.T_target_source, truth)), 6.0) << cell_m;
   }
+}
+
+TEST(BunnyRegistration, NdtThatStopsShortOfBun4SaysNotConvergedRatherThanDegenerate) {
+  RECAL_SHARED_DATA_OR_SKIP(file0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(file4, "pcl_bunny/bun4.pcd");
+  const PointCloud bun0 = read_point_cloud(file0);
+  const PointCloud bun4 = read_point_cloud(file4);
+  // One level of 3 cm cells from the identity: the score flattens out 11 degrees into the 34 degree turn. The
+  // bunny's geometry pins every direction down; the score does not, so this is no minimum.
+  RegistrationSettings s = bunny_settings(RegistrationMethod::kNdt);
+  s.max_correspondence_distance_m = 1.0;
+  s.criteria.max_iterations = 50;
+  s.ndt.resolution_m = 0.03;
+  const RegistrationResult r = register_clouds(bun0, bun4, s);
+  ASSERT_GT(rad_to_deg(rotation_distance_rad(r.T_target_source, testing::pcl_bun0_to_bun4())), 20.0);
+  EXPECT_EQ(r.status, RegistrationStatus::kNotConverged) << to_string(r.status);
+  EXPECT_EQ(r.degeneracy.degenerate_dofs, 0);
+  EXPECT_FALSE(r.ok());
 }
 
 }  // namespace

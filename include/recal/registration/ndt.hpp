@@ -21,8 +21,9 @@
 // smoothly as it crosses a cell border (single-cell scoring leaves steps in the score there); `search_neighbours =
 // false` scores a point against its own cell only, as the basic algorithm does.
 //
-// Step: Newton's direction -H^-1 g, where H is made positive definite (each eigenvalue replaced by its
-// magnitude, in the scale-normalised tangent space, floored at 1e-6 of the largest), then a More-Thuente line search
+// Step: Newton's direction -H^-1 g (solved in the scale-normalised tangent space, eigenvalues of H kept with their
+// sign and floored in magnitude at 1e-6 of the largest), reversed where an indefinite H makes it climb, then a
+// More-Thuente line search
 // (line_search.hpp) along exp(alpha u) T with u that direction normalised to unit displacement [m]: alpha starts at
 // the Newton step's length and never exceeds step_size_m. exp(alpha u) is a one-parameter subgroup, so the line
 // search's slope at alpha is the exact gradient there projected on u. The line search scores the points that the
@@ -147,7 +148,7 @@ class NdtModel final : public ResidualModel {
   /// H, b and cost of the score over the matched source points (cost = score, negative; lower is better).
   void linearise(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred, const Correspondences& pairs,
                  const std::vector<double>& weights, int num_threads, LinearSystem& system) const override;
-  /// The Newton direction (Hessian made positive definite) and a More-Thuente line search along it, bounded by
+  /// The Newton direction (reversed where it climbs) and a More-Thuente line search along it, bounded by
   /// step_size_m, on the score of the matched points. No step when the line search finds no lower score.
   bool update(const RegistrationProblem& problem, const Eigen::Isometry3d& T_centred, const LinearSystem& system,
               const Correspondences& pairs, const std::vector<double>& weights, int num_threads,
