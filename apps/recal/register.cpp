@@ -43,8 +43,8 @@ struct RegisterOptions {
   std::vector<std::string> rejectors;
   bool mutual = false;
   std::vector<double> ndt_resolutions_m = {0.1};  // several: coarse-to-fine levels, in the order given
-  int ndt_min_points = 5;
-  double ndt_step_m = 0.02;
+  int ndt_min_points = NdtOptions{}.min_points_per_voxel;
+  double ndt_step_m = NdtOptions{}.step_size_m;
   double translation_epsilon_m = 1e-5;
   double rotation_epsilon_deg = 1e-3;
   int threads = 1;

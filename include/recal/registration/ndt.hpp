@@ -3,9 +3,9 @@
 // transform", ch. 6): the target becomes a grid of voxel Gaussians, and the pose that maximises the likelihood of
 // the transformed source points under them is found by Newton's method with a More-Thuente line search.
 //
-// Cells: a voxel grid of edge r; a cell with at least min_points_per_voxel points gets the
-// mean and sample covariance of its points (eqs. (6.1)-(6.2), the study's eq. (15)); eigenvalues below
-// min_eigenvalue_ratio of the largest are raised to it, so flat and linear cells stay invertible.
+// Cells: a voxel grid of edge r; a cell with at least min_points_per_voxel points gets the mean and sample covariance
+// of its points (eqs. (6.1)-(6.2), the study's eq. (15)); eigenvalues below min_eigenvalue_ratio of the largest are
+// raised to it, so flat and linear cells stay invertible.
 //
 // Score (sec. 6.1.1, eqs. (6.7)-(6.9)): the point density near a cell is a mixture of its Gaussian and a uniform
 // outlier density, p(x) = c1 exp(-x^T S^-1 x / 2) + c2, with c2 = p_o / r^3 (outlier ratio p_o over a cell) and
@@ -16,18 +16,17 @@
 //   f(T) = sum_k sum_{cells c near T x_k} d1 exp(-d2 q^T S_c^-1 q / 2),   q = T x_k - mu_c,
 // with its exact gradient and Hessian (eqs. (6.12)-(6.13)); the derivatives of the transformed point, first and
 // second order, are those of the perturbation T <- exp(xi) T (xi = [w; v], rotation [rad], translation [m]) where
-// Magnusson differentiates Euler angles. The cells near a point are, by default, every cell of the
-// 3 x 3 x 3 block around it whose mean lies within one cell edge of it, so that the score of a point changes
-// smoothly as it crosses a cell border (single-cell scoring leaves steps in the score there); `search_neighbours =
-// false` scores a point against its own cell only, as the basic algorithm does.
+// Magnusson differentiates Euler angles. The cells near a point are, by default, every cell of the 3 x 3 x 3 block
+// around it whose mean lies within one cell edge of it, so that the score of a point changes smoothly as it crosses
+// a cell border (single-cell scoring leaves steps in the score there); `search_neighbours = false` scores a point
+// against its own cell only, as the basic algorithm does.
 //
 // Step: Newton's direction -H^-1 g (solved in the scale-normalised tangent space, eigenvalues of H kept with their
 // sign and floored in magnitude at 1e-6 of the largest), reversed where an indefinite H makes it climb, then a
-// More-Thuente line search
-// (line_search.hpp) along exp(alpha u) T with u that direction normalised to unit displacement [m]: alpha starts at
-// the Newton step's length and never exceeds step_size_m. exp(alpha u) is a one-parameter subgroup, so the line
-// search's slope at alpha is the exact gradient there projected on u. The line search scores the points that the
-// iteration's association matched, each against the cells near it at the trial pose.
+// More-Thuente line search (line_search.hpp) along exp(alpha u) T with u that direction scaled to unit displacement
+// [m]: alpha starts at the Newton step's length and never exceeds step_size_m. exp(alpha u) is a one-parameter
+// subgroup, so the line search's slope at alpha is the exact gradient there projected on u. The line search scores
+// the points that the iteration's association matched, each against the cells near it at the trial pose.
 //
 // Thread-safety: NdtVoxelMap is immutable after construction; NdtAssociator and NdtModel keep scratch memory and
 // serve one registration at a time. Results are bitwise identical for any num_threads.
