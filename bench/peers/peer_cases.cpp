@@ -82,6 +82,7 @@ PeerCase bun0_bun4(const std::filesystem::path& shared_data) {
   c.truth_T_target_source = to_pose_checked(truth, "bun0_to_bun4 ground truth", 1e-5);
   c.max_correspondence_distance_m = 0.05;
   c.ndt_resolution_m = 0.05;  // a third of the bunny: cells hold the 6 points NDT needs
+  c.ndt_coarse_to_fine_m = {0.1, 0.05, 0.02};
   return c;
 }
 
@@ -98,6 +99,7 @@ PeerCase bunny_motion(const std::filesystem::path& shared_data) {
                               (c.truth_T_target_source.inverse().cast<float>() * viewpoint));
   c.max_correspondence_distance_m = 0.05;
   c.ndt_resolution_m = 0.05;  // a third of the bunny: cells hold the 6 points NDT needs
+  c.ndt_coarse_to_fine_m = {0.1, 0.05, 0.02};
   return c;
 }
 

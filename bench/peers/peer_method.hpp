@@ -29,6 +29,8 @@ struct PeerCase {
   Eigen::Isometry3d truth_T_target_source = Eigen::Isometry3d::Identity();
   double max_correspondence_distance_m = 0.05;  ///< every point method's association gate
   double ndt_resolution_m = 0.1;                ///< NDT cell edge (PCL and recal)
+  /// Cell edges of an extra recal NDT row that runs them coarse to fine (empty: no such row).
+  std::vector<double> ndt_coarse_to_fine_m;
 };
 
 /// The iteration budget and stopping rule, the same for every method of a run.
