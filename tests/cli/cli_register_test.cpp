@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "cli_expect.hpp"
 #include "recal/core/pose.hpp"
@@ -25,14 +26,6 @@ Eigen::Isometry3d matrix_of(const json& rows) {
   return Eigen::Isometry3d(M);
 }
 
-Eigen::Isometry3d bun0_to_bun4() {
-  Eigen::Matrix4d M;
-  M << 0.825336, 0, -0.564642, 0.037267, 0, 1, 0, 0, 0.564642, 0, 0.825336, 0.038325, 0, 0, 0, 1;
-  Eigen::Isometry3d T(M);
-  T.linear() = nearest_rotation(T.linear());
-  return T;
-}
-
 TEST(CliRegister, RegistersTheBunnyPairAndPrintsTheDocumentedKeys) {
   RECAL_SHARED_DATA_OR_SKIP(bun0, "pcl_bunny/bun0.pcd");
   RECAL_SHARED_DATA_OR_SKIP(bun4, "pcl_bunny/bun4.pcd");
@@ -49,9 +42,30 @@ TEST(CliRegister, RegistersTheBunnyPairAndPrintsTheDocumentedKeys) {
   EXPECT_EQ(j["covariance_6x6"].size(), 6u);
   EXPECT_EQ(j["trace"].size(), j["iterations"].get<std::size_t>());
   const Eigen::Isometry3d T = matrix_of(j["T_target_source"]);
-  EXPECT_LT(translation_distance_m(T, bun0_to_bun4()), 1.5e-3);
-  EXPECT_LT(rad_to_deg(rotation_distance_rad(T, bun0_to_bun4())), 1.5);
+  EXPECT_LT(translation_distance_m(T, testing::pcl_bun0_to_bun4()), 1.5e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(T, testing::pcl_bun0_to_bun4())), 1.5);
   EXPECT_GT(j["time_ms"].get<double>(), 0.0);
+}
+
+TEST(CliRegister, RunsNdtFromCoarseToFineCellsGivenAListOfResolutions) {
+  RECAL_SHARED_DATA_OR_SKIP(bun0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(bun4, "pcl_bunny/bun4.pcd");
+  const std::string pair = "register --source " + q(bun0) + " --target " + q(bun4) +
+                           " --method ndt --max-iterations 50 --max-correspondence-distance 1 --json --trace";
+  const auto r = run_cli(pair + " --ndt-resolution 0.1,0.05,0.02 --ndt-min-points 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "converged");
+  std::set<int> levels;
+  for (const json& t : j["trace"]) levels.insert(t["level"].get<int>());
+  EXPECT_EQ(levels, (std::set<int>{0, 1, 2}));
+  const Eigen::Isometry3d T = matrix_of(j["T_target_source"]);
+  EXPECT_LT(translation_distance_m(T, testing::pcl_bun0_to_bun4()), 1.5e-3);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(T, testing::pcl_bun0_to_bun4())), 1.0);
+  // One level of 3 cm cells stops short of the 34 degree turn: computed, not trusted (exit 1), and not degenerate.
+  const auto one = run_cli(pair + " --ndt-resolution 0.03");
+  EXPECT_EQ(one.exit_code, 1) << one.err;
+  EXPECT_EQ(json::parse(one.out)["status"], "not_converged");
 }
 
 TEST(CliRegister, ReadsAnInitialGuessAsJsonOrNumbers) {
