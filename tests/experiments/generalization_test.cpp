@@ -1,0 +1,50 @@
+// `generalization` quick: on data the built-in scenes did not make, the verdict accepts what is right, refuses what the
+// geometry cannot pin, and accepts nothing wrong. A change that brings back the gates tuned on the simulator (real
+// frames without IR refused as coarse_failed, benches refused as degenerate) fails here.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "recal/experiments/csv.hpp"
+#include "recal/experiments/experiment.hpp"
+#include "support/test_data.hpp"
+
+namespace recal::experiments {
+namespace {
+
+TEST(GeneralizationExperiment, QuickRunAcceptsWhatIsRightRefusesWhatCannotBePinnedAndNothingWrong) {
+  RECAL_SHARED_DATA_OR_SKIP(data, "7scenes_tsdf_fusion_sample");
+  testing::TempDir dir;
+  ExperimentOptions options;
+  options.out_dir = dir.path();
+  options.data_dir = data.parent_path();
+  options.quick = true;
+  options.num_threads = 2;
+  const ExperimentOutput out = run_experiment("generalization", options);
+  const CsvTable csv = read_csv(out.directory / "generalization.csv");
+  std::set<std::string> families;
+  for (const auto& row : csv.rows) {
+    const std::string family = row[csv.column("family")];
+    const std::string what = family + ", " + row[csv.column("case")] + ", " + row[csv.column("keypoints")] + ": " +
+                             row[csv.column("reason")] + ": " + row[csv.column("explanation")];
+    families.insert(family);
+    EXPECT_EQ(row[csv.column("accepted_wrong")], "0") << what;
+    if (family == "degenerate cells") {
+      EXPECT_EQ(row[csv.column("reason")], "degenerate") << what;
+    }
+    // Real frames re-seen from a bumped camera, with IR and with depth alone, and unmoved cells: accepted, right,
+    // and within the verdict's own 95 % bound.
+    if (family.rfind("re-seen ", 0) == 0 || family == "unmoved cells") {
+      EXPECT_EQ(row[csv.column("success")], "1") << what;
+      EXPECT_EQ(row[csv.column("within_bound")], "1") << what;
+    }
+  }
+  for (const char* family : {"re-seen 7-Scenes", "re-seen TUM fr1/xyz", "re-seen Redwood living room",
+                             "re-seen Azure Kinect", "procedural cells", "unmoved cells", "degenerate cells",
+                             "rearranged benches", "dataset pairs"}) {
+    EXPECT_TRUE(families.count(family)) << family;
+  }
+}
+
+}  // namespace
+}  // namespace recal::experiments
