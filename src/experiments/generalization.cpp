@@ -77,9 +77,9 @@ struct Run {
     return result.accepted && within();
   }
   bool accepted_wrong() const { return result.accepted && !within(); }
-  bool within_bound() const {
-    return workspace_error_m <= result.translation_bound_m && rotation_error_deg <= result.rotation_bound_deg;
-  }
+  // Each bound holds 95 % of the errors on its own; both at once, about 90 %.
+  bool translation_within_bound() const { return workspace_error_m <= result.translation_bound_m; }
+  bool rotation_within_bound() const { return rotation_error_deg <= result.rotation_bound_deg; }
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -363,7 +363,9 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
         "the frames have IR or colour, and again with depth alone. Success: accepted within the family's "
         "tolerance (5 mm / 0.25 deg; unmoved cells 0.3 mm; 7-Scenes pairs 15 mm / 0.75 deg, its truth being good to "
         "about 1 cm), or, for degenerate cells, refused as `degenerate`. Within the bound: the true error at the "
-        "workspace's centre and the rotation error within the verdict's reported 95 % bounds. The run took " +
+        "workspace's centre within the verdict's reported 95 % translation bound, and the rotation error within its "
+        "95 % rotation bound (each on its own; the dataset pairs' truth is itself off by more than the bounds, so "
+        "there the share says nothing about them). The run took " +
         fixed_text(wall_s, 0) + " s wall.\n\n";
 
   std::vector<std::vector<std::string>> table;
@@ -375,7 +377,8 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
         if (r.family == family.name && r.ir == ir) rows.push_back(&r);
       }
       if (rows.empty()) continue;
-      std::size_t success = 0, wrong = 0, rejected = 0, rejected_right = 0, accepted = 0, in_bound = 0;
+      std::size_t success = 0, wrong = 0, rejected = 0, rejected_right = 0, accepted = 0, t_in_bound = 0,
+                  r_in_bound = 0;
       std::vector<double> t, rot, time;
       std::map<std::string, std::size_t> reasons;
       for (const Run* r : rows) {
@@ -386,7 +389,8 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
         time.push_back(r->result.timings.total_ms);
         if (r->result.accepted) {
           ++accepted;
-          in_bound += r->within_bound();
+          t_in_bound += r->translation_within_bound();
+          r_in_bound += r->rotation_within_bound();
           t.push_back(r->translation_error_m);
           rot.push_back(r->rotation_error_deg);
         } else {
@@ -398,10 +402,11 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
         reason_text += (reason_text.empty() ? "" : ", ") + reason + " " + std::to_string(n);
         all_reasons[reason] += n;
       }
-      table.push_back({family.name, ir ? "IR" : "depth only", expectation_text(rows.front()->expectation),
+      table.push_back({family.name, ir ? "IR or colour" : "depth only", expectation_text(rows.front()->expectation),
                        std::to_string(rows.size()), percent(success, rows.size()),
                        wrong ? "**" + std::to_string(wrong) + "**" : "0", std::to_string(rejected_right),
-                       reason_text.empty() ? "-" : reason_text, accepted ? percent(in_bound, accepted) : "-",
+                       reason_text.empty() ? "-" : reason_text,
+                       accepted ? percent(t_in_bound, accepted) + " / " + percent(r_in_bound, accepted) : "-",
                        t.empty() ? "-" : mm_text(percentile(t, 50), 3) + " / " + mm_text(percentile(t, 100), 3),
                        rot.empty() ? "-" : fixed_text(percentile(rot, 50), 4) + " / " + fixed_text(percentile(rot, 100), 4),
                        fixed_text(percentile(time, 50), 1) + " / " + fixed_text(percentile(time, 95), 1)});
@@ -409,7 +414,8 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   }
   md += "## Per family\n\n";
   md += markdown_table({"family", "keypoints", "expected", "runs", "success", "accepted and wrong",
-                        "rejected although right", "rejections by reason", "accepted within the 95 % bound",
+                        "rejected although right", "rejections by reason",
+                        "accepted within the 95 % bound: translation / rotation",
                         "t error median / max [mm]", "R error median / max [deg]", "time median / p95 [ms]"},
                        table);
 
@@ -417,7 +423,7 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   table.clear();
   for (const Run& r : runs) {
     if (!r.accepted_wrong()) continue;
-    table.push_back({r.family, r.id, r.ir ? "IR" : "depth only", mm_text(r.translation_error_m, 2),
+    table.push_back({r.family, r.id, r.ir ? "IR or colour" : "depth only", mm_text(r.translation_error_m, 2),
                      fixed_text(r.rotation_error_deg, 3), to_string(r.result.mode), to_string(r.result.coarse_source),
                      r.result.explanation});
   }
@@ -430,7 +436,7 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   table.clear();
   for (const Run& r : runs) {
     if (r.result.accepted || !r.within() || r.expectation == Expectation::kDegenerate) continue;
-    table.push_back({r.family, r.id, r.ir ? "IR" : "depth only", mm_text(r.translation_error_m, 2),
+    table.push_back({r.family, r.id, r.ir ? "IR or colour" : "depth only", mm_text(r.translation_error_m, 2),
                      fixed_text(r.rotation_error_deg, 3), to_string(r.result.reason), r.result.explanation});
   }
   md += table.empty() ? "None.\n"
@@ -477,16 +483,18 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
   CsvTable csv;
   csv.header = {"family", "case", "keypoints", "expected", "accepted", "reason", "success", "accepted_wrong",
                 "true_translation_m", "true_rotation_deg", "translation_error_m", "rotation_error_deg",
-                "workspace_error_m", "translation_bound_m", "rotation_bound_deg", "within_bound", "mode",
+                "workspace_error_m", "translation_bound_m", "rotation_bound_deg", "translation_within_bound",
+                "rotation_within_bound", "mode",
                 "coarse_source", "wide_stage", "second_search_distance_m", "second_search_consistent_share", "agreeing_patches", "total_ms",
                 "reference_ms", "explanation"};
   for (const Run& r : runs) {
     const RecalibrationResult& x = r.result;
-    csv.add_row({r.family, r.id, r.ir ? "ir" : "depth", expectation_text(r.expectation), x.accepted ? "1" : "0",
+    csv.add_row({r.family, r.id, r.ir ? "keypoints" : "depth", expectation_text(r.expectation), x.accepted ? "1" : "0",
                  to_string(x.reason), r.success() ? "1" : "0", r.accepted_wrong() ? "1" : "0",
                  csv_number(r.truth.translation().norm()), csv_number(rad_to_deg(rotation_angle_rad(r.truth))),
                  csv_number(r.translation_error_m), csv_number(r.rotation_error_deg), csv_number(r.workspace_error_m),
-                 csv_number(x.translation_bound_m), csv_number(x.rotation_bound_deg), r.within_bound() ? "1" : "0",
+                 csv_number(x.translation_bound_m), csv_number(x.rotation_bound_deg),
+                 r.translation_within_bound() ? "1" : "0", r.rotation_within_bound() ? "1" : "0",
                  to_string(x.mode), to_string(x.coarse_source), x.wide_stage ? "1" : "0", csv_number(x.second_search_distance_m),
                  csv_number(x.second_search_consistent_share), std::to_string(x.agreeing_patches), csv_number(x.timings.total_ms),
                  csv_number(r.reference_ms), x.explanation});

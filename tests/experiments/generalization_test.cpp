@@ -36,7 +36,7 @@ TEST(GeneralizationExperiment, QuickRunAcceptsWhatIsRightRefusesWhatCannotBePinn
     // and within the verdict's own 95 % bound.
     if (family.rfind("re-seen ", 0) == 0 || family == "unmoved cells") {
       EXPECT_EQ(row[csv.column("success")], "1") << what;
-      EXPECT_EQ(row[csv.column("within_bound")], "1") << what;
+      EXPECT_EQ(row[csv.column("translation_within_bound")], "1") << what;
     }
   }
   for (const char* family : {"re-seen 7-Scenes", "re-seen TUM fr1/xyz", "re-seen Redwood living room",
