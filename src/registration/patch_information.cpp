@@ -3,6 +3,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 #include "recal/core/error.hpp"
 
@@ -140,6 +142,44 @@ void scale_normal_noise_to_neighbours(ReferencePatches& patches) {
 
 }  // namespace
 
+namespace {
+
+// A plane through the points at `pixels` (PCA), when they are enough and flat enough; unset otherwise.
+std::optional<PatchPlane> fit_plane(const PointCloud& organized, const std::vector<std::size_t>& pixels,
+                                    double min_points, const DepthNoiseModel& noise, const PatchOptions& options) {
+  if (pixels.size() < 3 || static_cast<double>(pixels.size()) < min_points) return std::nullopt;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();
+  for (const std::size_t i : pixels) {
+    const Eigen::Vector3d p = organized.points[i].cast<double>();
+    sum += p;
+    sum_outer += p * p.transpose();
+  }
+  const double count = static_cast<double>(pixels.size());
+  const Eigen::Vector3d centroid = sum / count;
+  const Eigen::Matrix3d scatter = sum_outer / count - centroid * centroid.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(0.5 * (scatter + scatter.transpose()));
+  const Eigen::Vector3d lambda = pca.eigenvalues().cwiseMax(0.0);  // ascending
+  const double sigma_m = noise.sigma_m(centroid.z());
+  const double rms_limit_m = std::max(options.min_plane_rms_floor_m, options.max_plane_rms_sigmas * sigma_m);
+  if (!(lambda(1) > 0) || lambda(0) > rms_limit_m * rms_limit_m) return std::nullopt;
+  PatchPlane plane;
+  plane.planar = true;
+  plane.centroid = centroid;
+  plane.normal = pca.eigenvectors().col(0);
+  if (plane.normal.dot(centroid) > 0) plane.normal = -plane.normal;  // towards the camera at the origin
+  // Cov(n) of a least-squares plane: lambda_0 / m per unit of in-plane spread along each in-plane axis. The
+  // out-of-plane spread is at least the sensor's noise, so a plane fitted to a noise-free render is not taken as
+  // exact.
+  const double out_of_plane = std::max(lambda(0), sigma_m * sigma_m);
+  const Eigen::Vector3d e1 = pca.eigenvectors().col(1), e2 = pca.eigenvectors().col(2);
+  plane.normal_covariance = out_of_plane / count * (e1 * e1.transpose() / lambda(1) + e2 * e2.transpose() / lambda(2));
+  plane.difference_variance_m2 = 2 * sigma_m * sigma_m;
+  return plane;
+}
+
+}  // namespace
+
 ReferencePatches fit_reference_patches(const PointCloud& organized, const DepthNoiseModel& noise,
                                        const PatchOptions& options) {
   if (!organized.organized()) throw Error("patch information: the reference cloud must be organized", ErrorKind::kUsage);
@@ -152,46 +192,40 @@ ReferencePatches fit_reference_patches(const PointCloud& organized, const DepthN
   patches.patches_x = (width + P - 1) / P;
   patches.patches_y = (height + P - 1) / P;
   patches.planes.resize(static_cast<std::size_t>(patches.patches_x) * static_cast<std::size_t>(patches.patches_y));
+  patches.on_plane.assign(organized.size(), 0);
+  std::vector<std::size_t> valid, front;
   for (int py = 0; py < patches.patches_y; ++py) {
     for (int px = 0; px < patches.patches_x; ++px) {
       const int u0 = px * P, v0 = py * P, u1 = std::min(width, u0 + P), v1 = std::min(height, v0 + P);
-      std::size_t m = 0;
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();
+      valid.clear();
+      float nearest_m = std::numeric_limits<float>::infinity();
       for (int v = v0; v < v1; ++v) {
         for (int u = u0; u < u1; ++u) {
           const std::size_t i = static_cast<std::size_t>(v) * organized.width + static_cast<std::size_t>(u);
-          if (!organized.is_valid(i)) continue;
-          const Eigen::Vector3d p = organized.points[i].cast<double>();
-          if (!p.allFinite()) continue;
-          ++m;
-          sum += p;
-          sum_outer += p * p.transpose();
+          if (!organized.is_valid(i) || !organized.points[i].allFinite()) continue;
+          valid.push_back(i);
+          nearest_m = std::min(nearest_m, organized.points[i].z());
         }
       }
       const double pixels = static_cast<double>((u1 - u0) * (v1 - v0));
-      if (m < 3 || static_cast<double>(m) < options.min_valid_fraction * pixels) continue;
-      const double count = static_cast<double>(m);
-      const Eigen::Vector3d centroid = sum / count;
-      const Eigen::Matrix3d scatter = sum_outer / count - centroid * centroid.transpose();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(0.5 * (scatter + scatter.transpose()));
-      const Eigen::Vector3d lambda = pca.eigenvalues().cwiseMax(0.0);  // ascending
-      const double sigma_m = noise.sigma_m(centroid.z());
-      const double rms_limit_m = std::max(options.min_plane_rms_floor_m, options.max_plane_rms_sigmas * sigma_m);
-      if (!(lambda(1) > 0) || lambda(0) > rms_limit_m * rms_limit_m) continue;
-      PatchPlane& plane = patches.planes[static_cast<std::size_t>(py * patches.patches_x + px)];
-      plane.planar = true;
-      plane.centroid = centroid;
-      plane.normal = pca.eigenvectors().col(0);
-      if (plane.normal.dot(centroid) > 0) plane.normal = -plane.normal;  // towards the camera at the origin
-      // Cov(n) of a least-squares plane: lambda_0 / m per unit of in-plane spread along each in-plane axis. The
-      // out-of-plane spread is at least the sensor's noise, so a plane fitted to a noise-free render is not
-      // taken as exact.
-      const double out_of_plane = std::max(lambda(0), sigma_m * sigma_m);
-      const Eigen::Vector3d e1 = pca.eigenvectors().col(1), e2 = pca.eigenvectors().col(2);
-      plane.normal_covariance =
-          out_of_plane / count * (e1 * e1.transpose() / lambda(1) + e2 * e2.transpose() / lambda(2));
-      plane.difference_variance_m2 = 2 * sigma_m * sigma_m;
+      std::optional<PatchPlane> plane = fit_plane(organized, valid, options.min_valid_fraction * pixels, noise, options);
+      const std::vector<std::size_t>* members = &valid;
+      if (!plane && !valid.empty()) {
+        // A patch across a depth edge (a table leg before the floor, a box's side before the wall): the surface in
+        // front, when it fills enough of the patch, is a plane of its own. Its pixels alone count for it.
+        const double band_m = std::max(0.02, 5 * noise.sigma_m(nearest_m));
+        front.clear();
+        for (const std::size_t i : valid) {
+          if (organized.points[i].z() <= nearest_m + band_m) front.push_back(i);
+        }
+        if (front.size() < valid.size()) {
+          plane = fit_plane(organized, front, options.min_front_fraction * pixels, noise, options);
+          members = &front;
+        }
+      }
+      if (!plane) continue;
+      patches.planes[static_cast<std::size_t>(py * patches.patches_x + px)] = *plane;
+      for (const std::size_t i : *members) patches.on_plane[i] = 1;
     }
   }
   scale_normal_noise_to_neighbours(patches);
@@ -205,7 +239,7 @@ PatchAnalysis analyse_patches(const ReferencePatches& patches, const std::vector
   std::vector<PatchSums> sums(patches.planes.size());
   for (const PosedSample& s : samples) {
     const std::size_t k = patches.patch_of_pixel(s.pixel);
-    if (k >= sums.size() || !patches.planes[k].planar) continue;
+    if (k >= sums.size() || !patches.planes[k].planar || !patches.on_plane[s.pixel]) continue;
     PatchSums& patch = sums[k];
     ++patch.compared;
     if (!s.consistent) continue;

@@ -155,10 +155,11 @@ TEST(AdversarialGeometry, FlatEmptyTableSlideIsRejectedAsDegenerate) {
 // moved". Only the bench's edges and the floor tell the truth.
 TEST(AdversarialGeometry, IdenticalBoxesMovedByOnePeriodAreNeverAcceptedWrong) {
   const Outcome o = recalibrate(identical_boxes(), "camera-bump", "tx=0.2", 3);
-  // kDegenerate: what recal answers today (it finds the unmoved pose, and the fine stage then reports the turn
-  // about the vertical as unconstrained); the others are what a disagreement check would say.
-  expect_never_wrong(o, {RejectReason::kDegenerate, RejectReason::kCoarseFailed, RejectReason::kNotConverged,
-                         RejectReason::kDisagreement, RejectReason::kLowOverlap, RejectReason::kMotionTooLarge});
+  // recal finds the unmoved pose; the boxes that agree there pin the turn about the vertical weakly (kUncertain or
+  // kDegenerate); the others are what a disagreement check would say.
+  expect_never_wrong(o, {RejectReason::kDegenerate, RejectReason::kUncertain, RejectReason::kCoarseFailed,
+                         RejectReason::kNotConverged, RejectReason::kDisagreement, RejectReason::kLowOverlap,
+                         RejectReason::kMotionTooLarge});
 }
 
 // A small bump among identical boxes: nothing ambiguous about it, the repetition must not confuse the coarse stage.

@@ -13,7 +13,9 @@
 //     relative threshold had to be set high enough to refuse that, which also refused benches whose length is
 //     pinned only by a few object faces.
 // Here the reference image is cut into square patches and each patch is one measurement:
-//   plane      PCA of the patch's reference points: centroid c, normal n (smallest eigenvector), and the
+//   plane      PCA of the patch's reference points (of the surface in front where the patch crosses a depth
+//              edge, so that a table leg or a box's side seen before the floor still counts): centroid c, normal n
+//              (smallest eigenvector), and the
 //              covariance of n from the fit, Cov(n) = lambda_0 / m sum_{k=1,2} e_k e_k^T / lambda_k (the normal of
 //              a least-squares plane through m points with in-plane spreads lambda_k and out-of-plane lambda_0),
 //              scaled by how much more neighbouring patches of one surface actually differ (the sensor's noise is
@@ -61,6 +63,9 @@ namespace recal {
 struct PatchOptions {
   int patch_px = 8;                    ///< patch edge in reference pixels
   double min_valid_fraction = 0.6;     ///< of a patch's pixels that must have a reference point
+  /// A patch across a depth edge that is no plane as a whole: the surface in front of the edge is its plane when it
+  /// covers at least this share of the patch (a table leg, a box's side before the wall).
+  double min_front_fraction = 0.25;
   /// A patch is a plane when its points' RMS distance from the fitted plane is at most this many depth-noise
   /// sigmas at its depth (edges, corners and clutter are not; they still count in the registration itself).
   double max_plane_rms_sigmas = 2.5;
@@ -88,6 +93,9 @@ struct ReferencePatches {
   /// one surface (at least 1); every patch's normal_covariance includes it.
   double normal_noise_scale = 1.0;
   std::vector<PatchPlane> planes;      ///< row-major, patches_y x patches_x
+  /// Per reference pixel: 1 where the pixel belongs to its patch's plane (all of a flat patch's valid pixels; the
+  /// front surface's of a patch across a depth edge).
+  std::vector<std::uint8_t> on_plane;
 
   std::size_t patch_of_pixel(std::size_t pixel) const {
     const std::size_t u = pixel % static_cast<std::size_t>(width), v = pixel / static_cast<std::size_t>(width);
