@@ -51,7 +51,8 @@ double systematic_variance(const std::vector<PatchMeasurement>& patches) {
   if (patches.empty() || median_ratio(0.0) <= kChiSquare1Median) return 0.0;
   double low = 0.0, high = 0.0;
   for (const PatchMeasurement& p : patches) high = std::max(high, p.r * p.r);
-  for (int iteration = 0; iteration < 60 && high - low > 1e-14; ++iteration) {  // the ratio falls as extra grows
+  // The ratio falls as extra grows; bisect to 0.1 % of the variance (about 10 steps), far finer than it matters.
+  for (int iteration = 0; iteration < 60 && high - low > 1e-3 * high; ++iteration) {
     const double middle = 0.5 * (low + high);
     (median_ratio(middle) > kChiSquare1Median ? low : high) = middle;
   }
@@ -192,7 +193,7 @@ ReferencePatches fit_reference_patches(const PointCloud& organized, const DepthN
   patches.patches_x = (width + P - 1) / P;
   patches.patches_y = (height + P - 1) / P;
   patches.planes.resize(static_cast<std::size_t>(patches.patches_x) * static_cast<std::size_t>(patches.patches_y));
-  patches.on_plane.assign(organized.size(), 0);
+  patches.plane_of_pixel.assign(organized.size(), -1);
   std::vector<std::size_t> valid, front;
   for (int py = 0; py < patches.patches_y; ++py) {
     for (int px = 0; px < patches.patches_x; ++px) {
@@ -224,8 +225,9 @@ ReferencePatches fit_reference_patches(const PointCloud& organized, const DepthN
         }
       }
       if (!plane) continue;
-      patches.planes[static_cast<std::size_t>(py * patches.patches_x + px)] = *plane;
-      for (const std::size_t i : *members) patches.on_plane[i] = 1;
+      const int index = py * patches.patches_x + px;
+      patches.planes[static_cast<std::size_t>(index)] = *plane;
+      for (const std::size_t i : *members) patches.plane_of_pixel[i] = index;
     }
   }
   scale_normal_noise_to_neighbours(patches);
@@ -238,8 +240,8 @@ PatchAnalysis analyse_patches(const ReferencePatches& patches, const std::vector
   analysis.agreeing.assign(patches.planes.size(), 0);
   std::vector<PatchSums> sums(patches.planes.size());
   for (const PosedSample& s : samples) {
-    const std::size_t k = patches.patch_of_pixel(s.pixel);
-    if (k >= sums.size() || !patches.planes[k].planar || !patches.on_plane[s.pixel]) continue;
+    if (s.pixel >= patches.plane_of_pixel.size() || patches.plane_of_pixel[s.pixel] < 0) continue;
+    const std::size_t k = static_cast<std::size_t>(patches.plane_of_pixel[s.pixel]);
     PatchSums& patch = sums[k];
     ++patch.compared;
     if (!s.consistent) continue;
@@ -276,6 +278,7 @@ PatchAnalysis analyse_patches(const ReferencePatches& patches, const std::vector
   Vector6d g = Vector6d::Zero();
   const double k2 = options.agreement_sigmas * options.agreement_sigmas;
   std::vector<std::pair<std::size_t, Matrix6d>> contributions;  // per agreeing patch
+  contributions.reserve(measured.size());
   // The normals' noise adds sum w Cov(J) on average, and scatters about that by about sqrt(2 / patches) of it (a
   // chi-square sum): subtracting three of those scatters more than the average leaves what is left information
   // beyond the noise's reach (a bare plane's free directions clamp to zero instead of keeping a chance remainder).

@@ -93,15 +93,9 @@ struct ReferencePatches {
   /// one surface (at least 1); every patch's normal_covariance includes it.
   double normal_noise_scale = 1.0;
   std::vector<PatchPlane> planes;      ///< row-major, patches_y x patches_x
-  /// Per reference pixel: 1 where the pixel belongs to its patch's plane (all of a flat patch's valid pixels; the
-  /// front surface's of a patch across a depth edge).
-  std::vector<std::uint8_t> on_plane;
-
-  std::size_t patch_of_pixel(std::size_t pixel) const {
-    const std::size_t u = pixel % static_cast<std::size_t>(width), v = pixel / static_cast<std::size_t>(width);
-    return (v / static_cast<std::size_t>(patch_px)) * static_cast<std::size_t>(patches_x) +
-           u / static_cast<std::size_t>(patch_px);
-  }
+  /// Per reference pixel: the index of the patch whose plane it belongs to, or -1 (every valid pixel of a flat
+  /// patch; only the front surface's of a patch across a depth edge; none of a patch that is no plane).
+  std::vector<std::int32_t> plane_of_pixel;
 };
 
 /// Fits the patches of an organized reference cloud; `noise` gives the planarity limit per depth. Throws
