@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Configures (once) and builds recal. Usage: scripts/build.sh [build-dir] [extra cmake -D options ...]
-# RECAL_BUILD_TYPE chooses the build type (default Release); RECAL_JOBS the parallelism (default: all cores).
+# RECAL_BUILD_TYPE chooses the build type (default Release); RECAL_JOBS the parallelism (default: all cores);
+# RECAL_TARGET one target to build (default: all, tests and benchmarks included).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${1:-build}
@@ -12,4 +13,5 @@ if [[ ! -f "$build_dir/CMakeCache.txt" || ( ! -f "$build_dir/Makefile" && ! -f "
 elif [[ $# -gt 0 ]]; then
   cmake "$build_dir" "$@" >/dev/null
 fi
-cmake --build "$build_dir" -j "$jobs"
+target=${RECAL_TARGET:-}
+cmake --build "$build_dir" -j "$jobs" ${target:+--target "$target"}

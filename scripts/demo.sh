@@ -3,5 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/deps.sh
-./scripts/build.sh build >/dev/null
+# Only the CLI the demo runs: the tests and benchmarks are the test command's to build.
+RECAL_TARGET=recal ./scripts/build.sh build >/dev/null
 exec ./build/apps/recal/recal demo "$@"
