@@ -21,8 +21,6 @@ nlohmann::json vector_to_json(const Eigen::Vector3d& v) { return nlohmann::json:
 }  // namespace
 
 nlohmann::json to_json(const RecalibrationResult& r) {
-  nlohmann::json directions = nlohmann::json::array();
-  for (const DegenerateDirection& d : r.fine.degeneracy.directions) directions.push_back(d.description);
   const ConsistencyCounts& c = r.consistency;
   return {
       {"status", r.accepted ? "accepted" : "rejected"},
@@ -51,8 +49,8 @@ nlohmann::json to_json(const RecalibrationResult& r) {
         {"agreeing_patches", r.agreeing_patches},
         {"systematic_sigma_m", r.systematic_sigma_m},
         {"refinement_steps", r.refinement_steps},
-        {"degenerate_dofs", r.fine.degeneracy.degenerate_dofs},
-        {"degenerate_directions", directions},
+        {"without_one_surface_bound_m", r.without_one_surface_bound_m},
+        {"without_one_surface_bound_deg", r.without_one_surface_bound_deg},
         {"depth_agreement", c.agreement()},
         {"tile_agreement", c.tile_agreement()},
         {"compared_points", c.compared},

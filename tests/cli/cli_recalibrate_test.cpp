@@ -39,7 +39,8 @@ TEST(CliRecalibrate, AcceptsABumpAndWritesTheCalibrationWithHistory) {
                           "rotation_change_deg", "confidence", "timings_ms"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  for (const char* key : {"fitness", "inlier_rmse_m", "covariance_6x6", "degenerate_dofs"}) {
+  for (const char* key : {"fitness", "inlier_rmse_m", "covariance_6x6", "translation_bound_m", "rotation_bound_deg",
+                          "weakest_translation_world", "tolerance", "agreeing_patches"}) {
     EXPECT_TRUE(j["confidence"].contains(key)) << key;
   }
   EXPECT_NEAR(j["translation_change_m"].get<double>(), 0.10, 0.002);

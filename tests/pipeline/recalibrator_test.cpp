@@ -38,7 +38,10 @@ TEST_P(AcceptedScenario, IsAcceptedAndCorrect) {
   // The new extrinsic is the true pose of the current camera in the (bench) world frame.
   const Eigen::Isometry3d& true_pose = s.scenario.current.frames[0].truth.T_world_camera;
   EXPECT_LT(translation_distance_m(r.T_world_camera, true_pose), 0.001);
-  EXPECT_EQ(r.fine.degeneracy.degenerate_dofs, 0);
+  // Pinned to the tolerance in every direction, by more than one surface.
+  EXPECT_LE(r.translation_bound_m, r.tolerance.translation_m);
+  EXPECT_LE(r.rotation_bound_deg, r.tolerance.rotation_deg);
+  EXPECT_LE(r.without_one_surface_bound_m, 3 * r.tolerance.translation_m);
 }
 
 INSTANTIATE_TEST_SUITE_P(
