@@ -490,9 +490,8 @@ class Recalibrator::Attempt {
   // Gauss-Newton on the agreeing patches until the step is small against the pose's own uncertainty (a third of a
   // sigma in the Mahalanobis sense, so along a weakly pinned direction the pose moves until it has settled there,
   // not merely until a step is below a fixed length). Each step compares the frame again, so which points land on
-  // which patch changes a little and the steps jitter at the level of the pose's own noise: after the last step,
-  // one still within a sigma means the pose has settled. A refinement, not a search: a step beyond a centimetre or
-  // a degree is not taken.
+  // which patch changes a little and the steps jitter at the level of the pose's own noise: a step within a sigma is
+  // the last. A refinement, not a search: a step beyond a centimetre or a degree is not taken.
   void refine_on_patches() {
     const auto stage = Clock::now();
     constexpr int kMaxSteps = 3;
@@ -502,14 +501,20 @@ class Recalibrator::Attempt {
     const double pinned_sigma_m = tolerance_used().translation_m / kBound95;
     for (int step = 0;; ++step) {
       const Vector6d xi = analysis.step(pinned_sigma_m);
-      if (xi.dot(analysis.information * xi) < 1.0 / 9.0) {
+      const double mahalanobis_sq = xi.dot(analysis.information * xi);
+      if (mahalanobis_sq < 1.0 / 9.0) {
         result_.refinement_converged = true;
         break;
       }
-      if (step == kMaxSteps) {
-        result_.refinement_converged = xi.dot(analysis.information * xi) < 1.0;
+      // Within a sigma: the step is taken, and the depth counts of the pose it started from stand (moving by less
+      // than the pose's own uncertainty changes them by nothing the verdict could see).
+      if (mahalanobis_sq < 1.0 && settled(result_.fine.status)) {
+        T = se3_exp(xi) * T;
+        ++result_.refinement_steps;
+        result_.refinement_converged = true;
         break;
       }
+      if (step == kMaxSteps) break;
       if (!settled(result_.fine.status) || xi.tail<3>().norm() > 0.01 || xi.head<3>().norm() > deg_to_rad(1.0)) {
         break;
       }
