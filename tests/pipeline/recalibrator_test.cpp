@@ -213,5 +213,34 @@ TEST(Recalibrator, InitialGuessAndGravity) {
   EXPECT_LT(rotation_error_deg(from_gravity.T_reference_current, s.truth()), 0.05);
 }
 
+// A depth camera without IR (or a recording whose IR was not kept): the frames of a 5 cm / 3 deg bump with their IR
+// dropped have no keypoints at all, and the wider basin with its second search finds the pose.
+TEST(Recalibrator, AFrameWithoutIrBumped5CmAnd3DegIsAcceptedFromDepthAlone) {
+  const sim::ScenarioResult s = sim::make_scenario("camera-bump", "tx=0.03,ty=-0.03,tz=0.025,rx_deg=1.5,rz_deg=2.6", 2);
+  std::vector<Frame> reference = testing::frames_of(s.reference);
+  for (Frame& f : reference) f.ir.reset();
+  Frame current = s.current.frames.front().frame;
+  current.ir.reset();
+  const ReferenceModel model(s.reference.calibration, reference, ReferenceOptions{});
+  ASSERT_FALSE(model.has_keypoints());
+  const RecalibrationResult r = Recalibrator(model).recalibrate(current);
+  EXPECT_EQ(r.coarse_source, CoarseSource::kIdentity);
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_LT(translation_error_m(r.T_reference_current, s.T_reference_current), 0.001);
+  EXPECT_LT(rotation_error_deg(r.T_reference_current, s.T_reference_current), 0.05);
+}
+
+// Nothing moved (the monitor started a recalibration for a person walking by): the change found is within the
+// pose's own uncertainty, so the calibration is kept exactly as it was.
+TEST(Recalibrator, AnUnmovedCellKeepsItsCalibration) {
+  const auto s = make_pipeline_scenario("people", "", 3);
+  ASSERT_LT(s.truth().translation().norm(), 1e-9);
+  const RecalibrationResult r = Recalibrator(*s.reference).recalibrate(s.current());
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_TRUE(r.unchanged) << r.explanation;
+  EXPECT_EQ(r.T_reference_current.matrix(), Eigen::Matrix4d::Identity());
+  EXPECT_EQ(r.T_world_camera.matrix(), s.reference->calibration().T_world_camera.matrix());
+}
+
 }  // namespace
 }  // namespace recal

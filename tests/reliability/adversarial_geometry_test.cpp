@@ -87,7 +87,7 @@ struct Outcome {
 };
 
 Outcome recalibrate(const json& cell, const std::string& scenario, const std::string& variant, std::uint64_t seed,
-                    bool person_in_current = false) {
+                    bool person_in_current = false, bool keypoints = true) {
   const sim::Scene scene = sim::scene_from_json(cell, cell["name"].get<std::string>());
   sim::ScenarioSpec spec = sim::scenario_spec(scenario, variant, seed);
   spec.people_reference = false;
@@ -96,7 +96,9 @@ Outcome recalibrate(const json& cell, const std::string& scenario, const std::st
   std::vector<Frame> reference;
   for (const auto& f : s.reference.frames) reference.push_back(f.frame);
   const ReferenceModel model(s.reference.calibration, reference, ReferenceOptions{});
-  Outcome o{Recalibrator(model).recalibrate(s.current.frames[0].frame), s.T_reference_current, 0};
+  RecalibrationOptions options;
+  options.use_keypoints = keypoints;
+  Outcome o{Recalibrator(model, options).recalibrate(s.current.frames[0].frame), s.T_reference_current, 0};
   const auto& mask = s.current.frames[0].people_mask.pixels;
   o.person_fraction = static_cast<double>(std::count_if(mask.begin(), mask.end(), [](auto v) { return v != 0; })) /
                       static_cast<double>(std::max<std::size_t>(1, mask.size()));
@@ -160,6 +162,15 @@ TEST(AdversarialGeometry, IdenticalBoxesMovedByOnePeriodAreNeverAcceptedWrong) {
   expect_never_wrong(o, {RejectReason::kDegenerate, RejectReason::kUncertain, RejectReason::kCoarseFailed,
                          RejectReason::kNotConverged, RejectReason::kDisagreement, RejectReason::kLowOverlap,
                          RejectReason::kMotionTooLarge});
+}
+
+// The same period without keypoints: only the depth searches (the wider basin, and the dense stage alone) and the
+// verdict stand between the repetition and a wrong pose.
+TEST(AdversarialGeometry, IdenticalBoxesMovedByOnePeriodWithoutKeypointsAreNeverAcceptedWrong) {
+  const Outcome o = recalibrate(identical_boxes(), "camera-bump", "tx=0.2", 3, false, false);
+  expect_never_wrong(o, {RejectReason::kDegenerate, RejectReason::kUncertain, RejectReason::kCoarseFailed,
+                         RejectReason::kNotConverged, RejectReason::kDisagreement, RejectReason::kLowOverlap,
+                         RejectReason::kAmbiguous, RejectReason::kMotionTooLarge});
 }
 
 // A small bump among identical boxes: nothing ambiguous about it, the repetition must not confuse the coarse stage.
