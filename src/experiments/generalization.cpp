@@ -57,10 +57,20 @@ struct Family {
   std::function<Case(std::size_t)> make;
 };
 
-// One run of a case through the Recalibrator, with or without IR.
+// The tolerances the verdict is run at: the library's default (a cell that needs 1 mm / 0.05 deg), and the accuracy
+// the families' success is judged by (a cell that needs 5 mm / 0.25 deg, set in calibration.json).
+const PoseTolerance kDefaultTolerance{};
+const PoseTolerance kCellTolerance{0.005, 0.25};
+
+std::string tolerance_text(const PoseTolerance& t) {
+  return mm_text(t.translation_m, 0) + " mm / " + fixed_text(t.rotation_deg, 2) + " deg";
+}
+
+// One run of a case through the Recalibrator, with or without IR, at one tolerance.
 struct Run {
   std::string family, id;
   bool ir = false;
+  PoseTolerance tolerance;
   Expectation expectation = Expectation::kRight;
   double max_translation_error_m = 0, max_rotation_error_deg = 0;
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
@@ -310,7 +320,8 @@ Frame without_ir(Frame frame) {
 
 bool has_keypoint_image(const Frame& frame) { return frame.ir.has_value() || frame.color.has_value(); }
 
-Run run_case(const Case& c, bool ir, int num_threads) {
+// The case with or without IR, one reference model, the verdict at each tolerance.
+std::vector<Run> run_case(const Case& c, bool ir, int num_threads) {
   Run run;
   run.family = c.family;
   run.id = c.id;
@@ -330,15 +341,21 @@ Run run_case(const Case& c, bool ir, int num_threads) {
   const auto start = Clock::now();
   const ReferenceModel model(c.calibration, reference, reference_options);
   run.reference_ms = ms_since(start);
-  RecalibrationOptions options;
-  options.num_threads = num_threads;
-  run.result = Recalibrator(model, options).recalibrate(current);
-  run.translation_error_m = translation_distance_m(run.result.T_reference_current, c.truth);
-  run.rotation_error_deg = rad_to_deg(rotation_distance_rad(run.result.T_reference_current, c.truth));
-  const Eigen::Isometry3d error = run.result.T_reference_current * c.truth.inverse();
-  const Eigen::Vector3d& point = run.result.uncertainty.point;
-  run.workspace_error_m = (error * point - point).norm();
-  return run;
+  std::vector<Run> runs;
+  for (const PoseTolerance& tolerance : {kDefaultTolerance, kCellTolerance}) {
+    RecalibrationOptions options;
+    options.num_threads = num_threads;
+    options.verdict.tolerance = tolerance;
+    run.tolerance = tolerance;
+    run.result = Recalibrator(model, options).recalibrate(current);
+    run.translation_error_m = translation_distance_m(run.result.T_reference_current, c.truth);
+    run.rotation_error_deg = rad_to_deg(rotation_distance_rad(run.result.T_reference_current, c.truth));
+    const Eigen::Isometry3d error = run.result.T_reference_current * c.truth.inverse();
+    const Eigen::Vector3d& point = run.result.uncertainty.point;
+    run.workspace_error_m = (error * point - point).norm();
+    runs.push_back(run);
+  }
+  return runs;
 }
 
 std::string percent(std::size_t part, std::size_t whole) {
@@ -360,7 +377,9 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   md += std::to_string(runs.size()) + " recalibrations (seed " + std::to_string(options.seed) +
         (options.quick ? ", quick" : "") +
         "): each case through the Recalibrator's defaults (auto mode, NICP, one thread), with IR keypoints where "
-        "the frames have IR or colour, and again with depth alone. Success: accepted within the family's "
+        "the frames have IR or colour, and again with depth alone; each with the verdict at the default tolerance "
+        "(a cell that needs " + tolerance_text(kDefaultTolerance) + ") and at " + tolerance_text(kCellTolerance) +
+        " (a cell that needs what success is judged by). Success: accepted within the family's "
         "tolerance (5 mm / 0.25 deg; unmoved cells 0.3 mm; 7-Scenes pairs 15 mm / 0.75 deg, its truth being good to "
         "about 1 cm), or, for degenerate cells, refused as `degenerate`. Within the bound: the true error at the "
         "workspace's centre within the verdict's reported 95 % translation bound, and the rotation error within its "
@@ -372,9 +391,12 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   std::map<std::string, std::size_t> all_reasons;
   for (const Family& family : families) {
     for (const bool ir : {true, false}) {
+    for (const PoseTolerance& tolerance : {kDefaultTolerance, kCellTolerance}) {
       std::vector<const Run*> rows;
       for (const Run& r : runs) {
-        if (r.family == family.name && r.ir == ir) rows.push_back(&r);
+        if (r.family == family.name && r.ir == ir && r.tolerance.translation_m == tolerance.translation_m) {
+          rows.push_back(&r);
+        }
       }
       if (rows.empty()) continue;
       std::size_t success = 0, wrong = 0, rejected = 0, rejected_right = 0, accepted = 0, t_in_bound = 0,
@@ -402,8 +424,8 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
         reason_text += (reason_text.empty() ? "" : ", ") + reason + " " + std::to_string(n);
         all_reasons[reason] += n;
       }
-      table.push_back({family.name, ir ? "IR or colour" : "depth only", expectation_text(rows.front()->expectation),
-                       std::to_string(rows.size()), percent(success, rows.size()),
+      table.push_back({family.name, ir ? "IR or colour" : "depth only", tolerance_text(tolerance),
+                       expectation_text(rows.front()->expectation), std::to_string(rows.size()), percent(success, rows.size()),
                        wrong ? "**" + std::to_string(wrong) + "**" : "0", std::to_string(rejected_right),
                        reason_text.empty() ? "-" : reason_text,
                        accepted ? percent(t_in_bound, accepted) + " / " + percent(r_in_bound, accepted) : "-",
@@ -411,9 +433,10 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
                        rot.empty() ? "-" : fixed_text(percentile(rot, 50), 4) + " / " + fixed_text(percentile(rot, 100), 4),
                        fixed_text(percentile(time, 50), 1) + " / " + fixed_text(percentile(time, 95), 1)});
     }
+    }
   }
   md += "## Per family\n\n";
-  md += markdown_table({"family", "keypoints", "expected", "runs", "success", "accepted and wrong",
+  md += markdown_table({"family", "keypoints", "tolerance", "expected", "runs", "success", "accepted and wrong",
                         "rejected although right", "rejections by reason",
                         "accepted within the 95 % bound: translation / rotation",
                         "t error median / max [mm]", "R error median / max [deg]", "time median / p95 [ms]"},
@@ -423,12 +446,12 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   table.clear();
   for (const Run& r : runs) {
     if (!r.accepted_wrong()) continue;
-    table.push_back({r.family, r.id, r.ir ? "IR or colour" : "depth only", mm_text(r.translation_error_m, 2),
-                     fixed_text(r.rotation_error_deg, 3), to_string(r.result.mode), to_string(r.result.coarse_source),
-                     r.result.explanation});
+    table.push_back({r.family, r.id, r.ir ? "IR or colour" : "depth only", tolerance_text(r.tolerance),
+                     mm_text(r.translation_error_m, 2), fixed_text(r.rotation_error_deg, 3), to_string(r.result.mode),
+                     to_string(r.result.coarse_source), r.result.explanation});
   }
   md += table.empty() ? "None.\n"
-                      : markdown_table({"family", "case", "keypoints", "t error [mm]", "R error [deg]", "mode",
+                      : markdown_table({"family", "case", "keypoints", "tolerance", "t error [mm]", "R error [deg]", "mode",
                                         "coarse", "explanation"},
                                        table);
 
@@ -436,11 +459,12 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   table.clear();
   for (const Run& r : runs) {
     if (r.result.accepted || !r.within() || r.expectation == Expectation::kDegenerate) continue;
-    table.push_back({r.family, r.id, r.ir ? "IR or colour" : "depth only", mm_text(r.translation_error_m, 2),
-                     fixed_text(r.rotation_error_deg, 3), to_string(r.result.reason), r.result.explanation});
+    table.push_back({r.family, r.id, r.ir ? "IR or colour" : "depth only", tolerance_text(r.tolerance),
+                     mm_text(r.translation_error_m, 2), fixed_text(r.rotation_error_deg, 3), to_string(r.result.reason),
+                     r.result.explanation});
   }
   md += table.empty() ? "None.\n"
-                      : markdown_table({"family", "case", "keypoints", "t error [mm]", "R error [deg]", "reason",
+                      : markdown_table({"family", "case", "keypoints", "tolerance", "t error [mm]", "R error [deg]", "reason",
                                         "explanation"},
                                        table);
   return md;
@@ -469,9 +493,10 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
   const auto start = Clock::now();
   run_cases(cases.size(), options.num_threads, progress, [&](std::size_t k) {
     const Case c = families[cases[k].first].make(cases[k].second);
-    const bool ir = has_keypoint_image(c.current);
-    if (ir) results[k].push_back(run_case(c, true, 1));
-    results[k].push_back(run_case(c, false, 1));
+    for (const bool ir : {true, false}) {
+      if (ir && !has_keypoint_image(c.current)) continue;
+      for (Run& run : run_case(c, ir, 1)) results[k].push_back(std::move(run));
+    }
   });
   const double wall_s = ms_since(start) / 1e3;
   std::vector<Run> runs;
@@ -481,7 +506,7 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
   output.directory = directory;
   output.cases = runs.size();
   CsvTable csv;
-  csv.header = {"family", "case", "keypoints", "expected", "accepted", "reason", "success", "accepted_wrong",
+  csv.header = {"family", "case", "keypoints", "tolerance_m", "tolerance_deg", "expected", "accepted", "reason", "success", "accepted_wrong",
                 "true_translation_m", "true_rotation_deg", "translation_error_m", "rotation_error_deg",
                 "workspace_error_m", "translation_bound_m", "rotation_bound_deg", "translation_within_bound",
                 "rotation_within_bound", "mode",
@@ -489,7 +514,8 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
                 "reference_ms", "explanation"};
   for (const Run& r : runs) {
     const RecalibrationResult& x = r.result;
-    csv.add_row({r.family, r.id, r.ir ? "keypoints" : "depth", expectation_text(r.expectation), x.accepted ? "1" : "0",
+    csv.add_row({r.family, r.id, r.ir ? "keypoints" : "depth", csv_number(r.tolerance.translation_m),
+                 csv_number(r.tolerance.rotation_deg), expectation_text(r.expectation), x.accepted ? "1" : "0",
                  to_string(x.reason), r.success() ? "1" : "0", r.accepted_wrong() ? "1" : "0",
                  csv_number(r.truth.translation().norm()), csv_number(rad_to_deg(rotation_angle_rad(r.truth))),
                  csv_number(r.translation_error_m), csv_number(r.rotation_error_deg), csv_number(r.workspace_error_m),

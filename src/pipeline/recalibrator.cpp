@@ -136,6 +136,15 @@ RegistrationSettings wide_settings(const RecalibrationOptions& options, double n
   return s;
 }
 
+// The geometric coarse stage: FPFH + RANSAC (registration/global_registration.hpp) on 3 cm voxels of both clouds,
+// coarse by design (about a voxel and a few degrees) and refined by the wider basin and the dense stage after it.
+GlobalRegistrationOptions global_settings(const RecalibrationOptions& options) {
+  GlobalRegistrationOptions g;
+  g.voxel_m = 0.03f;
+  g.num_threads = options.num_threads;
+  return g;
+}
+
 }  // namespace
 
 std::string to_string(MotionMode mode) {
@@ -160,6 +169,7 @@ std::string to_string(CoarseSource source) {
     case CoarseSource::kInitialGuess: return "initial-guess";
     case CoarseSource::kGravity: return "gravity";
     case CoarseSource::kIdentity: return "identity";
+    case CoarseSource::kGeometry: return "geometry";
   }
   return "?";
 }
@@ -186,6 +196,11 @@ struct Recalibrator::WideTargets {
   std::optional<PreparedTarget> workspace;
 };
 
+struct Recalibrator::ReferenceFeatures {
+  FeatureCloud whole;
+  std::optional<FeatureCloud> workspace;
+};
+
 const Recalibrator::WideTargets& Recalibrator::wide_targets() const {
   std::call_once(wide_once_, [this] {
     auto targets = std::make_shared<WideTargets>(WideTargets{PreparedTarget(reference_.cloud(), wide_), std::nullopt});
@@ -195,12 +210,25 @@ const Recalibrator::WideTargets& Recalibrator::wide_targets() const {
   return *wide_targets_;
 }
 
+const Recalibrator::ReferenceFeatures& Recalibrator::reference_features() const {
+  std::call_once(features_once_, [this] {
+    auto features = std::make_shared<ReferenceFeatures>(
+        ReferenceFeatures{prepare_feature_cloud(reference_.cloud(), Eigen::Vector3f::Zero(), global_), std::nullopt});
+    if (reference_.has_workspace()) {
+      features->workspace = prepare_feature_cloud(reference_.workspace_cloud(), Eigen::Vector3f::Zero(), global_);
+    }
+    reference_features_ = std::move(features);
+  });
+  return *reference_features_;
+}
+
 Recalibrator::Recalibrator(const ReferenceModel& reference, RecalibrationOptions options)
     : reference_(reference),
       options_(std::move(options)),
       fine_(fine_settings(options_, reference.calibration().camera, reference.difference_noise_m())),
       whole_target_(reference.cloud(), fine_),
-      wide_(wide_settings(options_, reference.difference_noise_m())) {
+      wide_(wide_settings(options_, reference.difference_noise_m())),
+      global_(global_settings(options_)) {
   options_.consistency.noise = reference.calibration().depth_noise;
   if (reference.has_workspace()) {
     workspace_target_.emplace(reference.workspace_cloud(), fine_);
@@ -221,11 +249,58 @@ class Recalibrator::Attempt {
     coarse();
     set_noise_yardstick();
     choose_mode();
+    const RecalibrationResult before_search = result_;
+    search_and_judge();
+    // Nothing estimated the motion and the search from the identity (or gravity) found no pose the verdict
+    // trusts: the geometry of both frames alone (FPFH + RANSAC) may still say where the camera went.
+    if (!result_.accepted && unestimated() && geometry_may_help(result_.reason)) {
+      const auto stage = Clock::now();
+      const std::optional<Eigen::Isometry3d> estimate = coarse_from_geometry();
+      const double coarse_ms = ms_since(stage);
+      if (estimate) {
+        const RecalibrationTimings spent = result_.timings;
+        result_ = before_search;
+        result_.timings = spent;
+        result_.geometry_status = GlobalRegistrationStatus::kSuccess;
+        result_.coarse_source = CoarseSource::kGeometry;
+        result_.T_reference_current_coarse = initial_ = *estimate;
+        search_and_judge();
+      }
+      result_.timings.coarse_ms += coarse_ms;
+      result_.timings.total_ms = ms_since(start_);
+    }
+    return result_;
+  }
+
+  // From the coarse pose: the dense stage (after the wider basin where no independent estimate exists), the patch
+  // refinement, the second search where the start was not an estimate, the verdict.
+  void search_and_judge() {
     fine();
     if (result_.fine.status != RegistrationStatus::kTooFewCorrespondences) refine_on_patches();
+    // Keypoints are an estimate independent of the depth; the frames' own geometry is not (it shares their
+    // repetitions), so after it, as after the identity, a second search from the identity start checks for a rival.
     if (settled(result_.fine.status) && result_.coarse_source != CoarseSource::kKeypoints) search_again();
     judge();
-    return result_;
+  }
+
+  // A rejection a better start could turn around: not one the frames themselves cause (too few points, a
+  // degenerate scene, noise beyond the sensor's), nor two poses that both explain them (a third opinion from the
+  // same depth cannot say which: a pegboard's holes repeat every few centimetres).
+  static bool geometry_may_help(RejectReason reason) {
+    return reason == RejectReason::kCoarseFailed || reason == RejectReason::kNotConverged ||
+           reason == RejectReason::kDisagreement || reason == RejectReason::kLowOverlap;
+  }
+
+  // Global registration of the current cloud onto the reference's (registration/global_registration.hpp), both
+  // seen from their own camera at the origin; the estimate when RANSAC finds a significant consensus.
+  std::optional<Eigen::Isometry3d> coarse_from_geometry() {
+    const Recalibrator::ReferenceFeatures& features = r_.reference_features();
+    const FeatureCloud& reference = bench() ? *features.workspace : features.whole;
+    const FeatureCloud current = prepare_feature_cloud(cloud_, Eigen::Vector3f::Zero(), r_.global_);
+    const GlobalRegistrationResult global = register_global(current, reference, r_.global_);
+    result_.geometry_status = global.status;
+    if (!global.success()) return std::nullopt;
+    return global.T_target_source;
   }
 
  private:
@@ -429,12 +504,13 @@ class Recalibrator::Attempt {
   bool unestimated() const {
     return result_.coarse_source == CoarseSource::kIdentity || result_.coarse_source == CoarseSource::kGravity;
   }
+
   const PreparedTarget& fine_target() const { return bench() ? *r_.workspace_target_ : r_.whole_target_; }
 
   void fine() {
     const auto stage = Clock::now();
-    initial_start_ = initial_;
-    if (result_.coarse_source != CoarseSource::kKeypoints) {
+    if (result_.coarse_source != CoarseSource::kGeometry) initial_start_ = initial_;
+    if (result_.coarse_source != CoarseSource::kKeypoints) {  // identity, gravity, a guess, geometry
       const Recalibrator::WideTargets& wide = r_.wide_targets();
       const RegistrationResult basin =
           register_clouds(cloud_, bench() ? *wide.workspace : wide.whole, r_.wide_, initial_);
@@ -695,7 +771,7 @@ class Recalibrator::Attempt {
   PointCloud cloud_;
   std::size_t valid_ = 0;
   Eigen::Isometry3d initial_ = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d initial_start_ = Eigen::Isometry3d::Identity();  // where the searches started
+  Eigen::Isometry3d initial_start_ = Eigen::Isometry3d::Identity();  // where the first search started
   std::vector<std::optional<KeypointFrame>> current_keypoints_;
   KeypointRegistrationResult whole_frame_keypoints_;
   std::string whole_frame_detector_;

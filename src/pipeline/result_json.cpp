@@ -62,6 +62,7 @@ nlohmann::json to_json(const RecalibrationResult& r) {
         {"keypoint_status", to_string(r.keypoint_status)},
         {"keypoint_inliers", r.keypoint_inliers},
         {"keypoint_detector", r.keypoint_detector},
+        {"geometry_status", to_string(r.geometry_status)},
         {"T_reference_current", pose_to_json(r.T_reference_current_coarse)}}},
       {"fine",
        {{"status", to_string(r.fine.status)},

@@ -25,15 +25,16 @@ TEST(GeneralizationExperiment, QuickRunAcceptsWhatIsRightRefusesWhatCannotBePinn
   std::set<std::string> families;
   for (const auto& row : csv.rows) {
     const std::string family = row[csv.column("family")];
-    const std::string what = family + ", " + row[csv.column("case")] + ", " + row[csv.column("keypoints")] + ": " +
-                             row[csv.column("reason")] + ": " + row[csv.column("explanation")];
+    const std::string what = family + ", " + row[csv.column("case")] + ", " + row[csv.column("keypoints")] +
+                             ", tolerance " + row[csv.column("tolerance_m")] + " m: " + row[csv.column("reason")] +
+                             ": " + row[csv.column("explanation")];
     families.insert(family);
     EXPECT_EQ(row[csv.column("accepted_wrong")], "0") << what;
     if (family == "degenerate cells") {
       EXPECT_EQ(row[csv.column("reason")], "degenerate") << what;
     }
-    // Real frames re-seen from a bumped camera, with IR and with depth alone, and unmoved cells: accepted, right,
-    // and within the verdict's own 95 % bound.
+    // Real frames re-seen from a bumped camera, with IR and with depth alone, and unmoved cells, at the default
+    // tolerance and at a cell's 5 mm / 0.25 deg: accepted, right, and within the verdict's own 95 % bound.
     if (family.rfind("re-seen ", 0) == 0 || family == "unmoved cells") {
       EXPECT_EQ(row[csv.column("success")], "1") << what;
       EXPECT_EQ(row[csv.column("translation_within_bound")], "1") << what;

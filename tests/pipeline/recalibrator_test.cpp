@@ -4,6 +4,7 @@
 #include "recal/features/feature_config.hpp"
 #include "recal/pipeline/recalibrator.hpp"
 #include "recal/sim/builtin_scenes.hpp"
+#include "recal/sim/procedural_cell.hpp"
 #include "recal/sim/random.hpp"
 #include "scenario_fixture.hpp"
 
@@ -225,6 +226,29 @@ TEST(Recalibrator, AFrameWithoutIrBumped5CmAnd3DegIsAcceptedFromDepthAlone) {
   ASSERT_FALSE(model.has_keypoints());
   const RecalibrationResult r = Recalibrator(model).recalibrate(current);
   EXPECT_EQ(r.coarse_source, CoarseSource::kIdentity);
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_LT(translation_error_m(r.T_reference_current, s.T_reference_current), 0.001);
+  EXPECT_LT(rotation_error_deg(r.T_reference_current, s.T_reference_current), 0.05);
+}
+
+// Beyond the wider basin's reach without IR: procedural cell 1038 (a bench with 4 objects and a person, camera
+// 0.95 m up) bumped 15 cm / 8.6 deg. The search from the identity fails, the frames' own geometry (FPFH + RANSAC)
+// gives the start, and the dense stage with its second search from the identity start confirms it.
+TEST(Recalibrator, ALargeBumpWithoutIrIsFoundFromTheFramesGeometry) {
+  const std::uint64_t seed = 1038;
+  sim::CellEvents events;
+  events.seed = seed;
+  events.camera_motion = sim::random_bump({0.0, 0.20, 0.0, deg_to_rad(10.0)}, seed);
+  const sim::ScenarioResult s = sim::cell_scenario(sim::procedural_cell(sim::CellFamily::kWorkCell, seed), events);
+  ASSERT_GT(s.T_reference_current.translation().norm(), 0.10);
+  std::vector<Frame> reference = testing::frames_of(s.reference);
+  for (Frame& f : reference) f.ir.reset();
+  Frame current = s.current.frames.front().frame;
+  current.ir.reset();
+  const ReferenceModel model(s.reference.calibration, reference, ReferenceOptions{});
+  const RecalibrationResult r = Recalibrator(model).recalibrate(current);
+  EXPECT_EQ(r.coarse_source, CoarseSource::kGeometry) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_EQ(r.geometry_status, GlobalRegistrationStatus::kSuccess);
   ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
   EXPECT_LT(translation_error_m(r.T_reference_current, s.T_reference_current), 0.001);
   EXPECT_LT(rotation_error_deg(r.T_reference_current, s.T_reference_current), 0.05);

@@ -31,6 +31,7 @@
 #include "recal/core/frame.hpp"
 #include "recal/pipeline/depth_consistency.hpp"
 #include "recal/pipeline/reference_model.hpp"
+#include "recal/registration/global_registration.hpp"
 #include "recal/registration/registration.hpp"
 
 namespace recal {
@@ -40,7 +41,10 @@ std::string to_string(MotionMode mode);
 /// "auto", "camera-moved", "bench-moved"; throws recal::Error (kUsage) otherwise.
 MotionMode parse_motion_mode(const std::string& name);
 
-enum class CoarseSource { kKeypoints, kInitialGuess, kGravity, kIdentity };
+/// Where the dense stage started: IR (or colour) keypoints, the user's guess, gravity (roll and pitch), the identity,
+/// or the frames' geometry (FPFH + RANSAC, when the search from the identity or gravity found no pose the verdict
+/// trusts).
+enum class CoarseSource { kKeypoints, kInitialGuess, kGravity, kIdentity, kGeometry };
 std::string to_string(CoarseSource source);
 
 /// Limits of the verdict. Every one must hold for a result to be accepted.
@@ -154,6 +158,8 @@ struct RecalibrationResult {
   /// The wider-basin stage ran (no estimate of the motion: identity or gravity) and how it ended.
   bool wide_stage = false;
   RegistrationStatus wide_status = RegistrationStatus::kTooFewCorrespondences;
+  /// How the geometric coarse stage ended, when it ran.
+  GlobalRegistrationStatus geometry_status = GlobalRegistrationStatus::kNoConsensus;
   /// The second search (the dense stage alone from the same start) ran, where it ended relative to the pose (at
   /// the workspace's centre) and its consistent depth as a share of the pose's.
   bool second_search = false;
@@ -197,6 +203,12 @@ class Recalibrator {
   RegistrationSettings wide_;
   mutable std::once_flag wide_once_;
   mutable std::shared_ptr<const WideTargets> wide_targets_;
+  /// The reference's descriptors for the geometric coarse stage, prepared on first use in the same way.
+  struct ReferenceFeatures;
+  const ReferenceFeatures& reference_features() const;
+  GlobalRegistrationOptions global_;
+  mutable std::once_flag features_once_;
+  mutable std::shared_ptr<const ReferenceFeatures> reference_features_;
 };
 
 }  // namespace recal
