@@ -177,8 +177,9 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
       H_geometry = geometry.H;
     }
     result.degeneracy = analyse_degeneracy(H_geometry, problem.length_scale_m(), settings.degeneracy_threshold);
-    if ((result.status == RegistrationStatus::kConverged || result.status == RegistrationStatus::kMaxIterations) &&
-        result.degeneracy.degenerate_dofs > 0) {
+    // Only an optimum can be degenerate: a run that spent its budget far from one is reported as such, whatever
+    // its free directions (GICP on the bunny turned 30 degrees ends 34 mm RMSE away after 50 iterations).
+    if (result.status == RegistrationStatus::kConverged && result.degeneracy.degenerate_dofs > 0) {
       result.status = RegistrationStatus::kDegenerate;
     }
   } else if (result.status != RegistrationStatus::kDiverged) {

@@ -119,6 +119,27 @@ TEST(BunnyRegistration, Bun0OntoBun4MatchesPclsGroundTruth) {
   }
 }
 
+// Only an optimum can be degenerate. GICP from the identity on the bunny turned 30 degrees about z (gate 10 cm) does
+// not find one within 50 iterations: it ends about 34 mm RMS from its pairs, where those pairs leave a direction
+// free. That run spent its budget; reporting it `degenerate` would send the user after the scene's geometry.
+TEST(BunnyRegistration, ARunOutOfIterationsFarFromAnOptimumIsMaxIterationsNotDegenerate) {
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  const PointCloud bunny = read_point_cloud(file);
+  const Eigen::Isometry3d turn = make_pose(Eigen::Vector3d::UnitZ(), deg_to_rad(30.0), Eigen::Vector3d::Zero());
+  const PointCloud turned = transformed(bunny, turn);
+  RegistrationSettings s;
+  s.method = RegistrationMethod::kGicp;
+  s.max_correspondence_distance_m = 0.1;
+  s.criteria.max_iterations = 50;
+  const RegistrationResult r = register_clouds(bunny, turned, s);
+  EXPECT_EQ(r.status, RegistrationStatus::kMaxIterations);
+  EXPECT_EQ(r.criterion, StopCriterion::kMaxIterations);
+  EXPECT_EQ(r.iterations, 50);
+  EXPECT_GT(r.inlier_rmse_m, 0.02);
+  EXPECT_GT(r.degeneracy.degenerate_dofs, 0);  // what the report finds there, and what used to relabel the run
+  EXPECT_FALSE(r.ok());
+}
+
 TEST(BunnyRegistration, NdtThatWalksOffTheSparseBunnyReportsDiverged) {
   RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
   const PointCloud bunny = read_point_cloud(file);

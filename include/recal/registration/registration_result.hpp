@@ -21,7 +21,8 @@ enum class RegistrationStatus {
   kMaxIterations,          ///< the iteration budget ran out first
   kDiverged,               ///< the estimate left the bound around the initial guess, or the solver failed
   kTooFewCorrespondences,  ///< not enough pairs to estimate a pose
-  kDegenerate,             ///< stopped normally, but the data leaves some motion unconstrained (see degeneracy)
+  kDegenerate,             ///< converged, but the data leaves some motion unconstrained (see degeneracy); a run
+                           ///< that ran out of iterations stays kMaxIterations whatever its free directions
 };
 
 std::string to_string(RegistrationStatus status);
