@@ -45,6 +45,7 @@ struct RegisterOptions {
   double ndt_resolution_m = 0.1;
   double translation_epsilon_m = 1e-5;
   double rotation_epsilon_deg = 1e-3;
+  double step_epsilon_sigma = 0.1;  // 0: off
   int threads = 1;
   bool trace = false;
   bool json = false;
@@ -153,6 +154,7 @@ RegistrationSettings settings_from(const RegisterOptions& o, const LoadedCloud& 
   s.criteria.max_iterations = o.max_iterations;
   s.criteria.translation_epsilon_m = o.translation_epsilon_m;
   s.criteria.rotation_epsilon_deg = o.rotation_epsilon_deg;
+  if (o.step_epsilon_sigma > 0) s.criteria.step_epsilon_sigma = o.step_epsilon_sigma;
   s.ndt.resolution_m = o.ndt_resolution_m;
   if (o.voxel_m > 0) {
     ScheduleLevel level;
@@ -236,7 +238,8 @@ json result_json(const RegisterOptions& o, const RegistrationResult& r, double t
                        {"mse_m2", t.mse_m2},
                        {"cost", t.cost},
                        {"step_translation_m", t.step_translation_m},
-                       {"step_rotation_deg", t.step_rotation_deg}});
+                       {"step_rotation_deg", t.step_rotation_deg},
+                       {"step_sigma", t.step_sigma}});
     }
     j["trace"] = trace;
   }
@@ -340,6 +343,10 @@ Command add_register_command(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--rotation-epsilon", options->rotation_epsilon_deg, "... and below this rotation [deg]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--step-epsilon-sigma", options->step_epsilon_sigma,
+                 "... and below this many standard deviations of the pose in every direction (0: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--threads", options->threads, "OpenMP threads (results do not depend on it)")

@@ -33,6 +33,7 @@ void ConvergenceCriteria::validate() const {
         "max_rotation_from_initial_deg must be positive");
   check(!translation_epsilon_m || *translation_epsilon_m >= 0, "translation_epsilon_m must not be negative");
   check(!rotation_epsilon_deg || *rotation_epsilon_deg >= 0, "rotation_epsilon_deg must not be negative");
+  check(!step_epsilon_sigma || *step_epsilon_sigma > 0, "step_epsilon_sigma must be positive");
   check(!max_similar_iterations || *max_similar_iterations >= 1, "max_similar_iterations must be at least 1");
   check(similar_mse_relative >= 0, "similar_mse_relative must not be negative");
   check(!relative_mse || *relative_mse >= 0, "relative_mse must not be negative");
@@ -46,7 +47,7 @@ ConvergenceMonitor::ConvergenceMonitor(const ConvergenceCriteria& criteria, cons
 }
 
 StopCriterion ConvergenceMonitor::check(int iteration, const Eigen::Isometry3d& before, const Eigen::Isometry3d& after,
-                                        double mse_m2) {
+                                        double mse_m2, double step_sigma) {
   // Divergence first: a run that left its bound must never be reported as converged.
   const double from_initial_m = translation_distance_m(after, initial_);
   const double from_initial_deg = rad_to_deg(rotation_distance_rad(after, initial_));
@@ -62,7 +63,11 @@ StopCriterion ConvergenceMonitor::check(int iteration, const Eigen::Isometry3d& 
         !criteria_.translation_epsilon_m || translation_distance_m(after, before) < *criteria_.translation_epsilon_m;
     const bool small_rotation = !criteria_.rotation_epsilon_deg ||
                                 rad_to_deg(rotation_distance_rad(after, before)) < *criteria_.rotation_epsilon_deg;
-    if (small_translation && small_rotation) return StopCriterion::kRelativeTransformation;
+    // Below 1 um RMS the residual variance is float rounding, against which every update looks long.
+    constexpr double kExactFitMseM2 = 1e-12;
+    const bool small_against_uncertainty =
+        !criteria_.step_epsilon_sigma || step_sigma < *criteria_.step_epsilon_sigma || mse_m2 < kExactFitMseM2;
+    if (small_translation && small_rotation && small_against_uncertainty) return StopCriterion::kRelativeTransformation;
   }
 
   if (criteria_.relative_mse && previous_mse_ >= 0 &&
@@ -96,9 +101,17 @@ bool ConvergenceMonitor::returned_after_two(const Eigen::Isometry3d& before, con
                                 translation_distance_m(after, *two_before_) < *criteria_.translation_epsilon_m;
   const bool back_rotation = !criteria_.rotation_epsilon_deg || rad_to_deg(rotation_distance_rad(after, *two_before_)) <
                                                                      *criteria_.rotation_epsilon_deg;
-  const bool narrow = translation_distance_m(after, before) <= criteria_.cycle_max_step_m &&
-                      rad_to_deg(rotation_distance_rad(after, before)) <= criteria_.cycle_max_step_deg;
-  return back_translation && back_rotation && narrow;
+  const double step_m = translation_distance_m(after, before);
+  const double step_deg = rad_to_deg(rotation_distance_rad(after, before));
+  const bool narrow = step_m <= criteria_.cycle_max_step_m && step_deg <= criteria_.cycle_max_step_deg;
+  // Without step_epsilon_sigma an update below the epsilons has already stopped the run, so the poses seen here
+  // are an epsilon or more apart. With it, a creep of updates below half the epsilons goes on and lands within them
+  // of where it was two iterations before without having come back: a return must be closer to that pose than half
+  // the last update.
+  const bool returned = !criteria_.step_epsilon_sigma ||
+                        translation_distance_m(after, *two_before_) < 0.5 * step_m ||
+                        rad_to_deg(rotation_distance_rad(after, *two_before_)) < 0.5 * step_deg;
+  return back_translation && back_rotation && narrow && returned;
 }
 
 }  // namespace recal

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "recal/core/error.hpp"
+#include "tangent_solve.hpp"
 
 namespace recal {
 
@@ -58,6 +59,16 @@ Eigen::Isometry3d reorthonormalised(const Eigen::Isometry3d& T) {
   Eigen::Isometry3d out = T;
   out.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
   return out;
+}
+
+// The update T -> T_next in standard deviations of the estimate: sqrt(xi^T C^+ xi), C the model's covariance at
+// this iteration (sigma^2 H^+ for the least-squares models, so sqrt(xi^T H xi / sigma^2) on H's range). C is
+// inverted in the scale-normalised space (rotation as displacement at the data's length scale).
+double step_in_sigmas(const ResidualModel& model, const LinearSystem& system, double length_scale_m,
+                      const Eigen::Isometry3d& T, const Eigen::Isometry3d& T_next) {
+  const Vector6d xi = se3_log(T_next * T.inverse());
+  const Matrix6d information = detail::pseudo_inverse(model.covariance(system, length_scale_m), 1.0 / length_scale_m);
+  return std::sqrt(std::max(0.0, xi.dot(information * xi)));
 }
 
 // The loop's buffers, allocated once per run and reused by every iteration.
@@ -126,7 +137,10 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
     }
     T_next = reorthonormalised(T_next);
     ++iterations;
-    stop = monitor.check(iterations, T, T_next, associated.mean_sq);  // 5. criteria
+    const double step_sigma = settings.criteria.step_epsilon_sigma || settings.keep_trace
+                                  ? step_in_sigmas(*pieces.model, system, problem.length_scale_m(), T, T_next)
+                                  : 0.0;
+    stop = monitor.check(iterations, T, T_next, associated.mean_sq, step_sigma);  // 5. criteria
     if (settings.keep_trace) {
       IterationRecord record;
       record.level = settings.level;
@@ -138,6 +152,7 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
       record.kernel_scale = scale;
       record.step_translation_m = translation_distance_m(T_next, T);
       record.step_rotation_deg = rad_to_deg(rotation_distance_rad(T_next, T));
+      record.step_sigma = step_sigma;
       record.T_target_source = problem.from_centred(T_next);
       result.trace.push_back(record);
     }
@@ -178,7 +193,7 @@ RegistrationResult run_registration_loop(const RegistrationProblem& problem, con
     }
     result.degeneracy = analyse_degeneracy(H_geometry, problem.length_scale_m(), settings.degeneracy_threshold);
     // Only an optimum can be degenerate: a run that spent its budget far from one is reported as such, whatever
-    // its free directions (GICP on the bunny turned 30 degrees ends 34 mm RMSE away after 50 iterations).
+    // its free directions (GICP on the bunny turned 25 degrees ends 34 mm RMSE away after 50 iterations).
     if (result.status == RegistrationStatus::kConverged && result.degeneracy.degenerate_dofs > 0) {
       result.status = RegistrationStatus::kDegenerate;
     }

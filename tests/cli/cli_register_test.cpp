@@ -48,6 +48,9 @@ TEST(CliRegister, RegistersTheBunnyPairAndPrintsTheDocumentedKeys) {
   EXPECT_EQ(j["degenerate_dofs"], 0);
   EXPECT_EQ(j["covariance_6x6"].size(), 6u);
   EXPECT_EQ(j["trace"].size(), j["iterations"].get<std::size_t>());
+  // The default stopping rule includes steps below 0.1 standard deviations of the pose.
+  EXPECT_EQ(j["criterion"], "relative_transformation");
+  EXPECT_LT(j["trace"].back()["step_sigma"].get<double>(), 0.1);
   const Eigen::Isometry3d T = matrix_of(j["T_target_source"]);
   EXPECT_LT(translation_distance_m(T, bun0_to_bun4()), 1.5e-3);
   EXPECT_LT(rad_to_deg(rotation_distance_rad(T, bun0_to_bun4())), 1.5);

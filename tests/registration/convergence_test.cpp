@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "recal/core/error.hpp"
+#include "recal/geometry/filters.hpp"
 #include "recal/registration/kd_tree_associator.hpp"
 #include "recal/registration/point_to_plane.hpp"
 #include "recal/registration/registration.hpp"
@@ -121,6 +122,24 @@ TEST(Convergence, AWideSwingOrSwitchedOffCycleTestRunsOn) {
   }
 }
 
+TEST(Convergence, AStepShortInMetresButLongAgainstTheUncertaintyGoesOn) {
+  ConvergenceCriteria c;
+  c.step_epsilon_sigma = 0.1;
+  // 5 um and 0.0005 deg, below both epsilons, but half a standard deviation of the estimate: not small yet.
+  ConvergenceMonitor m(c, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(m.check(1, shifted(0), shifted(5e-6, 5e-4), 1e-6, 0.5), StopCriterion::kNone);
+  EXPECT_EQ(m.check(2, shifted(5e-6, 5e-4), shifted(6e-6, 5.5e-4), 1e-6, 0.05), StopCriterion::kRelativeTransformation);
+  // Short against the uncertainty but not in metres: the epsilons still have their say.
+  ConvergenceMonitor long_step(c, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(long_step.check(1, shifted(0), shifted(1e-3), 1e-6, 0.01), StopCriterion::kNone);
+  // Pairs that agree to better than 1 um RMS (an exact copy) leave no noise to measure a step against.
+  ConvergenceMonitor exact(c, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(exact.check(1, shifted(0), shifted(5e-6), 1e-14, 3.0), StopCriterion::kRelativeTransformation);
+  // Unset, the default: the step's length in standard deviations is not looked at.
+  ConvergenceMonitor off(ConvergenceCriteria{}, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(off.check(1, shifted(0), shifted(5e-6), 1e-6, 10.0), StopCriterion::kRelativeTransformation);
+}
+
 TEST(Convergence, RejectsSettingsThatCannotWork) {
   ConvergenceCriteria c;
   c.max_iterations = 0;
@@ -130,6 +149,9 @@ TEST(Convergence, RejectsSettingsThatCannotWork) {
   EXPECT_THROW(c.validate(), Error);
   c = ConvergenceCriteria{};
   c.cycle_iterations = 0;
+  EXPECT_THROW(c.validate(), Error);
+  c = ConvergenceCriteria{};
+  c.step_epsilon_sigma = 0.0;
   EXPECT_THROW(c.validate(), Error);
 }
 
@@ -175,17 +197,22 @@ TEST(RegistrationLoop, TooFewCorrespondencesIsAStatusNotAnException) {
   EXPECT_EQ(empty.status, RegistrationStatus::kTooFewCorrespondences);
 }
 
-// A model that overshoots: every update jumps to the mirror pose, so the estimate swings between two poses forever.
-// It is also a method the loop was never told about: a piece, and nothing else.
-class SwingingModel final : public ResidualModel {
+// A model that scripts the estimate's path instead of fitting the pairs, so that what is tested is the loop's
+// criteria. Each is also a method the loop was never told about: a piece, and nothing else.
+class ScriptedModel : public ResidualModel {
  public:
-  explicit SwingingModel(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) : a_(a), b_(b) {}
-  std::string name() const override { return "swinging"; }
   ProblemAttributes attributes() const override { return {}; }
   void residual_sizes(const RegistrationProblem&, const Eigen::Isometry3d&, const Correspondences& pairs, int,
                       std::vector<double>& sizes) const override {
     sizes.assign(pairs.size(), 0.0);
   }
+};
+
+// Overshoots: every update jumps to the mirror pose, so the estimate swings between two poses forever.
+class SwingingModel final : public ScriptedModel {
+ public:
+  explicit SwingingModel(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) : a_(a), b_(b) {}
+  std::string name() const override { return "swinging"; }
   void linearise(const RegistrationProblem&, const Eigen::Isometry3d&, const Correspondences& pairs,
                  const std::vector<double>&, int, LinearSystem& system) const override {
     system = LinearSystem{};
@@ -245,6 +272,107 @@ TEST(RegistrationLoop, ANarrowTwoCycleStopsAsConvergedWithTheDefaultCriteria) {
   EXPECT_EQ(r.criterion, StopCriterion::kMaxSimilarIterations);
   EXPECT_EQ(r.iterations, 3);  // a -> b -> a -> b: back where it was two iterations before, twice in a row
   EXPECT_LT(translation_distance_m(r.T_target_source, work_cell().truth), 1e-4);
+}
+
+// Creeps towards its optimum: every update removes a tenth of the yaw still left, and the information it reports
+// pins the yaw to 0.001 degrees (1 sigma), finer than the rotation epsilon. The relative-transformation test alone
+// stops once an update turns less than 0.001 degrees, with 0.009 degrees still to go; measured against the pose's
+// own uncertainty that update is a whole standard deviation.
+class CreepingModel final : public ScriptedModel {
+ public:
+  CreepingModel(const Eigen::Isometry3d& optimum, double yaw_sigma_rad)
+      : optimum_(optimum), yaw_sigma_(yaw_sigma_rad) {}
+  std::string name() const override { return "creeping"; }
+  // sigma^2 = 2 cost / (residuals - 6) = 1, so the covariance is H^-1: 1 um and 1 urad in every direction but the
+  // yaw (rotation about z in the centred frame).
+  void linearise(const RegistrationProblem&, const Eigen::Isometry3d&, const Correspondences& pairs,
+                 const std::vector<double>&, int, LinearSystem& system) const override {
+    system = LinearSystem{};
+    Vector6d information = Vector6d::Constant(1e12);
+    information(2) = 1.0 / (yaw_sigma_ * yaw_sigma_);
+    system.H = information.asDiagonal();
+    system.num_residuals = 1006;
+    system.cost = 500;
+    system.num_pairs = pairs.count_matched();
+  }
+  bool update(const RegistrationProblem&, const Eigen::Isometry3d& T, const LinearSystem&, const Correspondences&,
+              const std::vector<double>&, int, Eigen::Isometry3d& T_next) const override {
+    T_next = se3_exp(0.1 * se3_log(optimum_ * T.inverse())) * T;
+    return true;
+  }
+
+ private:
+  Eigen::Isometry3d optimum_;
+  double yaw_sigma_;
+};
+
+TEST(RegistrationLoop, AStepSmallAgainstThePosesUncertaintyStopsACreepTenTimesCloser) {
+  const PointToPlaneModel attributes_of;
+  const RegistrationProblem problem(work_cell().source, work_cell().target, attributes_of.attributes());
+  const KdTreeAssociator associator(problem, {0.2, false});
+  const Eigen::Isometry3d optimum = problem.to_centred(work_cell().truth);
+  const Eigen::Isometry3d start =
+      make_pose(Eigen::Vector3d::UnitZ(), deg_to_rad(1.0), Eigen::Vector3d::Zero()) * optimum;
+  const CreepingModel model(optimum, deg_to_rad(1e-3));
+  RegistrationPieces pieces;
+  pieces.associator = &associator;
+  pieces.model = &model;
+  LoopSettings settings;
+  settings.criteria.max_iterations = 200;
+  settings.keep_trace = true;
+  auto yaw_left_deg = [&](const RegistrationResult& r) {
+    return rad_to_deg(rotation_distance_rad(problem.to_centred(r.T_target_source), optimum));
+  };
+  const Eigen::Isometry3d initial = problem.from_centred(start);
+  const RegistrationResult epsilons_only = run_registration_loop(problem, pieces, initial, settings);
+  settings.criteria.step_epsilon_sigma = 0.1;
+  const RegistrationResult with_sigma = run_registration_loop(problem, pieces, initial, settings);
+  ASSERT_EQ(epsilons_only.criterion, StopCriterion::kRelativeTransformation);
+  ASSERT_EQ(with_sigma.criterion, StopCriterion::kRelativeTransformation);
+  EXPECT_GT(epsilons_only.trace.back().step_sigma, 0.5);
+  EXPECT_LT(with_sigma.trace.back().step_sigma, 0.1);
+  EXPECT_GT(yaw_left_deg(epsilons_only), 5e-3);
+  EXPECT_LT(yaw_left_deg(with_sigma), 0.1 * yaw_left_deg(epsilons_only));
+}
+
+// A floor, a table on legs and three boxes, seen from two views 1 degree apart in yaw about the table, rendered and
+// voxelised to 5 cm independently (about 5000 points each), normals estimated as `recal register --voxel 0.05`
+// does. Point-to-plane's yaw error there (0.027 deg, 1.6 of its standard deviations) is where its optimum lies on
+// such sparse samples: a run with epsilons of 1e-9 and 100 iterations ends at the same yaw, and so does a run that
+// also waits for steps below 0.1 sigma, one iteration at most later.
+TEST(RegistrationLoop, OnAFiveCentimetreFloorAndTablePairEveryStoppingRuleEndsAtTheOptimum) {
+  const testing::Scene scene = testing::floor_table_scene();
+  const Intrinsics K = testing::pinhole_camera();
+  const Eigen::Isometry3d camera = testing::look_at({0.3, -1.2, 1.0}, {0, 0, -0.2}, Eigen::Vector3d::UnitZ());
+  const Eigen::Isometry3d turned =
+      make_pose(Eigen::Vector3d::UnitZ(), deg_to_rad(1.0), Eigen::Vector3d::Zero()) * camera;
+  const Eigen::Isometry3d truth = camera.inverse() * turned;
+  PointCloud target = voxel_grid(drop_invalid(testing::render(scene, K, camera, 0.001, 1)), 0.05f);
+  PointCloud source = voxel_grid(drop_invalid(testing::render(scene, K, turned, 0.001, 2)), 0.05f);
+  target.normals.clear();
+  source.normals.clear();
+  const Eigen::Vector3d up = camera.linear().transpose() * Eigen::Vector3d::UnitZ();
+  auto yaw_error_deg = [&](const RegistrationResult& r) {
+    return rad_to_deg(so3_log((r.T_target_source * truth.inverse()).linear()).dot(up));
+  };
+  RegistrationSettings s;
+  s.keep_trace = true;
+  const RegistrationResult epsilons_only = register_clouds(source, target, s);
+  s.criteria.step_epsilon_sigma = 0.1;
+  const RegistrationResult with_sigma = register_clouds(source, target, s);
+  s.criteria.step_epsilon_sigma.reset();
+  s.criteria.translation_epsilon_m = 1e-9;
+  s.criteria.rotation_epsilon_deg = 1e-9;
+  s.criteria.cycle_iterations.reset();
+  s.criteria.max_iterations = 100;
+  const RegistrationResult long_run = register_clouds(source, target, s);
+  EXPECT_EQ(epsilons_only.criterion, StopCriterion::kRelativeTransformation);
+  EXPECT_EQ(with_sigma.criterion, StopCriterion::kRelativeTransformation);
+  EXPECT_LT(with_sigma.trace.back().step_sigma, 0.1);
+  EXPECT_LE(with_sigma.iterations, epsilons_only.iterations + 1);
+  EXPECT_NEAR(yaw_error_deg(epsilons_only), yaw_error_deg(long_run), 2e-4);
+  EXPECT_NEAR(yaw_error_deg(with_sigma), yaw_error_deg(long_run), 2e-4);
+  EXPECT_GT(std::abs(yaw_error_deg(long_run)), 0.01);  // the optimum itself is off: sampling, not stopping
 }
 
 TEST(RegistrationLoop, RefusesMissingPieces) {

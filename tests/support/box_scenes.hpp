@@ -50,6 +50,21 @@ inline Scene work_cell_scene() {
   return scene;
 }
 
+/// A floor 0.76 m below a 1.2 x 0.8 m table top on four legs, three boxes on the table: a room corner's worth of
+/// floor around a table, whose turn about the vertical only the legs and the boxes' sides pin.
+inline Scene floor_table_scene() {
+  Scene scene;
+  scene.boxes.push_back(make_box({0, 0, -0.76}, {2.5, 2.5, 0.01}));  // floor
+  scene.boxes.push_back(make_box({0, 0, -0.02}, {0.6, 0.4, 0.02}));  // table top
+  for (const double x : {-0.55, 0.55}) {
+    for (const double y : {-0.35, 0.35}) scene.boxes.push_back(make_box({x, y, -0.39}, {0.025, 0.025, 0.36}));
+  }
+  scene.boxes.push_back(make_box({0.15, 0.05, 0.06}, {0.08, 0.06, 0.06}, 20));
+  scene.boxes.push_back(make_box({-0.2, -0.1, 0.04}, {0.05, 0.09, 0.04}, -30));
+  scene.boxes.push_back(make_box({-0.05, 0.2, 0.1}, {0.04, 0.04, 0.1}, 10));
+  return scene;
+}
+
 /// Camera pose with z along (target - eye), y pointing "down" (away from `up`), x = y x z.
 inline Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
                                  const Eigen::Vector3d& up = Eigen::Vector3d::UnitY()) {

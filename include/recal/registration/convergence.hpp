@@ -44,6 +44,15 @@ struct ConvergenceCriteria {
   /// (= 3.2e-4 m) with 0.5 deg (bunny) or 0.1 deg (work cell).
   std::optional<double> translation_epsilon_m = 1e-5;
   std::optional<double> rotation_epsilon_deg = 1e-3;
+  /// ... and, when set, the update is small against the estimate's own uncertainty in every direction: its
+  /// Mahalanobis length under the covariance of that iteration, sqrt(xi^T H xi / sigma^2) for the least-squares
+  /// models (H of the iteration, sigma^2 = 2 cost / (residuals - 6); ResidualModel::covariance in general), is below
+  /// this many standard deviations. Whether 1e-5 m is a small step depends on how tightly the data pins the
+  /// pose: where it pins a direction finer than the epsilons, they stop a run that still creeps along it. Pairs
+  /// that agree to better than 1 um RMS (exact synthetic copies) leave only float rounding to measure against:
+  /// there the epsilons alone decide. Unset (the default, and so in the pipeline's settings): off;
+  /// `recal register` uses 0.1.
+  std::optional<double> step_epsilon_sigma;
   /// Maximum similar iterations: stop once this many iterations in a row failed to lower the best MSE so far by
   /// more than similar_mse_relative (relative). Catches an estimate oscillating around a minimum.
   std::optional<int> max_similar_iterations;
@@ -53,8 +62,9 @@ struct ConvergenceCriteria {
   /// and every update has the same, non-vanishing size; the relative transformation test then never holds. This
   /// criterion holds once, cycle_iterations times in a row, the estimate came back to within the relative
   /// transformation epsilons (translation_epsilon_m, rotation_epsilon_deg) of where it was two iterations before
-  /// while the two poses it alternates between are at most cycle_max_step_m and cycle_max_step_deg apart (a wide
-  /// swing is no optimum). Off when unset or when both relative epsilons are unset.
+  /// (with step_epsilon_sigma set, also closer to it than half the last update: a creep of small steps is no
+  /// return) while the two poses it alternates between are at most cycle_max_step_m and cycle_max_step_deg apart
+  /// (a wide swing is no optimum). Off when unset or when both relative epsilons are unset.
   std::optional<int> cycle_iterations = 2;
   double cycle_max_step_m = 1e-3;
   double cycle_max_step_deg = 0.1;
@@ -71,8 +81,10 @@ class ConvergenceMonitor {
   ConvergenceMonitor(const ConvergenceCriteria& criteria, const Eigen::Isometry3d& initial_centred);
 
   /// Called after iteration `iteration` (1-based) moved the centred estimate from `before` to `after`; `mse_m2`
-  /// is the MSE of the pairs that iteration used. Returns the criterion that holds, or kNone to go on.
-  StopCriterion check(int iteration, const Eigen::Isometry3d& before, const Eigen::Isometry3d& after, double mse_m2);
+  /// is the MSE of the pairs that iteration used and `step_sigma` the update's Mahalanobis length (see
+  /// step_epsilon_sigma; 0 where the caller knows no uncertainty). Returns the criterion that holds, or kNone.
+  StopCriterion check(int iteration, const Eigen::Isometry3d& before, const Eigen::Isometry3d& after, double mse_m2,
+                      double step_sigma = 0.0);
 
  private:
   // True when the estimate returned close to where it was two iterations before, with a narrow swing.

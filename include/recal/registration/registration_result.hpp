@@ -38,6 +38,7 @@ struct IterationRecord {
   double kernel_scale = 0;       ///< robust kernel scale used (0 without a kernel)
   double step_translation_m = 0; ///< how far this update moved the source centroid [m]
   double step_rotation_deg = 0;  ///< rotation of this update [deg]
+  double step_sigma = 0;         ///< this update in standard deviations of the estimate (step_epsilon_sigma)
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();  ///< after the update
 };
 
