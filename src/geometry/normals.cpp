@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -122,6 +123,18 @@ Eigen::Vector3f oriented(const Eigen::Vector3d& n, const Eigen::Vector3f& p, con
 
 const Eigen::Vector3f kNanNormal = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
 
+// kConsistent: the fitted signs are arbitrary until orient_normals_consistently() re-signs them over a graph of
+// each point's 10 nearest neighbours (Hoppe et al. use a sparse graph: more edges only add crossings), within the
+// fit's own radius; in an organized cloud within the depth jump that separates surfaces.
+void orient_if_consistent(PointCloud& cloud, NormalOrientation orientation, const NeighbourhoodSettings& s) {
+  if (orientation != NormalOrientation::kConsistent) return;
+  constexpr int kGraphNeighbours = 10;
+  const float radius = cloud.organized() ? (s.max_radius_m > 0 ? std::min(s.max_radius_m, s.max_depth_jump_m)
+                                                               : s.max_depth_jump_m)
+                                         : s.max_radius_m;
+  orient_normals_consistently(cloud, kGraphNeighbours, radius, resolve_threads(s.num_threads));
+}
+
 }  // namespace
 
 void estimate_normals(PointCloud& cloud, const NormalOptions& options) {
@@ -136,6 +149,7 @@ void estimate_normals(PointCloud& cloud, const NormalOptions& options) {
         cloud.normals[i] = oriented(plane.normal, cloud.points[i], options.viewpoint);
       },
       [&](std::size_t i) { cloud.normals[i] = kNanNormal; });
+  orient_if_consistent(cloud, options.orientation, s);
 }
 
 void estimate_covariances(PointCloud& cloud, const CovarianceOptions& options) {
@@ -168,6 +182,7 @@ void estimate_covariances(PointCloud& cloud, const CovarianceOptions& options) {
         cloud.covariances[i].setZero();
         if (fill_normals) cloud.normals[i] = kNanNormal;
       });
+  if (fill_normals) orient_if_consistent(cloud, options.orientation, s);
 }
 
 }  // namespace recal

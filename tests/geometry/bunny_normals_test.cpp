@@ -56,5 +56,38 @@ TEST(BunnyNormals, CovariancesShareTheNormalDirection) {
   }
 }
 
+// Without a viewpoint: the consistent orientation against the side the scanner saw (the scans were taken from the
+// +z side, so normals oriented towards (0, 0, 1) stand for it). Signing each normal by the centroid alone turns a
+// fifth of them inwards (ears, the neck, the rim of the scan); propagated over the neighbourhood graph and signed
+// per connected part, few.
+TEST(BunnyNormals, ConsistentOrientationAgreesWithTheScannersSide) {
+  for (const char* name : {"pcl_bunny/bun0.pcd", "pcl_bunny/bun4.pcd"}) {
+    RECAL_SHARED_DATA_OR_SKIP(file, name);
+    PointCloud scanner_side = read_point_cloud(file);
+    scanner_side.normals.clear();
+    PointCloud consistent = scanner_side;
+    NormalOptions options;
+    options.k = 30;
+    options.max_radius_m = 0.012f;
+    options.viewpoint = Eigen::Vector3f(0, 0, 1);
+    estimate_normals(scanner_side, options);
+    options.orientation = NormalOrientation::kConsistent;
+    estimate_normals(consistent, options);
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3f& p : scanner_side.points) centroid += p.cast<double>();
+    centroid /= static_cast<double>(scanner_side.size());
+    int with_normal = 0, centroid_disagrees = 0, consistent_disagrees = 0;
+    for (std::size_t i = 0; i < scanner_side.size(); ++i) {
+      if (!scanner_side.normals[i].allFinite()) continue;
+      ++with_normal;
+      const Eigen::Vector3d n = scanner_side.normals[i].cast<double>();
+      centroid_disagrees += (scanner_side.points[i].cast<double>() - centroid).dot(n) < 0;
+      consistent_disagrees += consistent.normals[i].cast<double>().dot(n) < 0;
+    }
+    EXPECT_GT(centroid_disagrees, 0.15 * with_normal) << name;
+    EXPECT_LT(consistent_disagrees, 0.05 * with_normal) << name;
+  }
+}
+
 }  // namespace
 }  // namespace recal

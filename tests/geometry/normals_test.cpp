@@ -244,6 +244,67 @@ bool bitwise_equal(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
+// A closed surface with a concave part and a crease: a Fibonacci-sampled sphere of radius 0.3 m whose cap above
+// z = 0.8 r is pushed in, a dimple that meets the sphere at a 74-degree fold.
+PointCloud dented_sphere(const Eigen::Vector3d& centre) {
+  PointCloud cloud;
+  const int count = 6000;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < count; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / count, r = std::sqrt(1 - z * z), phi = golden * i;
+    Eigen::Vector3d d(r * std::cos(phi), r * std::sin(phi), z);
+    if (d.z() > 0.8) d.z() = 1.6 - d.z();  // the cap above z = 0.8 mirrored inwards: a concave dimple
+    cloud.push_back((centre + 0.3 * d).cast<float>());
+  }
+  return cloud;
+}
+
+TEST(Normals, ConsistentOrientationPointsOutOfAClosedSurfaceWhereverItSits) {
+  for (const Eigen::Vector3d& centre : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2.6, -1.0, 4.0)}) {
+    PointCloud cloud = dented_sphere(centre);
+    NormalOptions options;
+    options.orientation = NormalOrientation::kConsistent;
+    options.viewpoint = Eigen::Vector3f(100, 0, 0);  // unused: a fixed point would orient half the sphere inwards
+    estimate_normals(cloud, options);
+    int outward = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      // Outward normals, on the sphere and in the dimple alike, make an acute angle with the ray from the centre;
+      // at the fold, where the fit blends both sides, they may not.
+      outward += cloud.normals[i].cast<double>().dot(cloud.points[i].cast<double>() - centre) > 0;
+    }
+    EXPECT_GT(outward, 0.98 * static_cast<double>(cloud.size())) << centre.transpose();
+  }
+}
+
+TEST(Normals, ConsistentOrientationMovesWithTheCloud) {
+  PointCloud cloud = dented_sphere(Eigen::Vector3d(0.1, 0.2, 0.3));
+  const Eigen::Isometry3d motion = make_pose(Eigen::Vector3d(1, -2, 0.5).normalized(), deg_to_rad(80.0),
+                                             Eigen::Vector3d(2.6, 0.4, -1.1));
+  PointCloud moved = transformed(cloud, motion);
+  NormalOptions options;
+  options.orientation = NormalOrientation::kConsistent;
+  estimate_normals(cloud, options);
+  estimate_normals(moved, options);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d expected = motion.linear() * cloud.normals[i].cast<double>();
+    ASSERT_GT(moved.normals[i].cast<double>().dot(expected), 0.999) << i;
+  }
+}
+
+TEST(Normals, ConsistentOrientationKeepsNanNormalsAndRefusesCloudsWithoutNormals) {
+  PointCloud cloud = dented_sphere(Eigen::Vector3d::Zero());
+  NormalOptions options;
+  estimate_normals(cloud, options);
+  cloud.normals[7] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  orient_normals_consistently(cloud);
+  EXPECT_FALSE(cloud.normals[7].allFinite());
+  EXPECT_TRUE(cloud.normals[8].allFinite());
+  PointCloud bare = dented_sphere(Eigen::Vector3d::Zero());
+  EXPECT_THROW(orient_normals_consistently(bare), Error);
+  EXPECT_THROW(orient_normals_consistently(cloud, 0), Error);
+  EXPECT_THROW(orient_normals_consistently(cloud, 10, -1.0f), Error);
+}
+
 TEST(Normals, ResultsDoNotDependOnThreadCount) {
   PointCloud unorganized = noisy_plane(Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(0, 0.3, 1).normalized(), 0.5,
                                        0.002, 5000, 4);
@@ -261,6 +322,14 @@ TEST(Normals, ResultsDoNotDependOnThreadCount) {
     }
     EXPECT_TRUE(bitwise_equal(one.normals, two.normals));
     EXPECT_TRUE(bitwise_equal(one.covariances, two.covariances));
+    for (int threads : {1, 2}) {
+      PointCloud& target = threads == 1 ? one : two;
+      NormalOptions consistent;
+      consistent.orientation = NormalOrientation::kConsistent;
+      consistent.num_threads = threads;
+      estimate_normals(target, consistent);
+    }
+    EXPECT_TRUE(bitwise_equal(one.normals, two.normals));
   }
 }
 
