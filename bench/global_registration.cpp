@@ -17,6 +17,7 @@
 #include "recal/registration/fpfh_matching.hpp"
 #include "recal/registration/global_registration.hpp"
 #include "recal/registration/ransac.hpp"
+#include "support/box_scenes.hpp"
 
 namespace recal {
 namespace {
@@ -149,6 +150,7 @@ void report(benchmark::State& state, const GlobalRegistrationResult& r, const Ei
   state.counters["fitness"] = r.fitness;
   state.counters["rot_err_deg"] = rad_to_deg(rotation_distance_rad(r.T_target_source, truth));
   state.counters["trans_err_mm"] = 1000 * translation_distance_m(r.T_target_source, truth);
+  state.counters["voxel_mm"] = 1000 * r.voxel_m;
 }
 
 // The whole pipeline (both clouds prepared every time) on the work cell and its bumped copy, seen with other
@@ -188,7 +190,22 @@ std::filesystem::path shared_data(const std::string& relative) {
   return std::filesystem::path(env ? env : RECAL_SHARED_DATA_DEFAULT) / relative;
 }
 
-// Arg: threads. bun0 -> bun4 (PCL test data), the whole pipeline at a 6 mm voxel.
+// Arg: every how many pixels. The sampling scale auto_voxel_m derives from a Kinect v2-sized frame of the box-scene
+// work cell (tests/support/box_scenes.hpp: 2 x 2 m bench, panels, boxes; 1 mm noise) at full resolution (arg 1)
+// or a quarter of it (arg 4), and what deriving it costs.
+void BM_AutoVoxelKinectFrame(benchmark::State& state) {
+  const int step = static_cast<int>(state.range(0));
+  const PointCloud frame =
+      testing::render(testing::work_cell_scene(), testing::pinhole_camera(step), testing::bench_camera(), 0.001);
+  float voxel = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(voxel = auto_voxel_m(frame));
+  state.counters["voxel_mm"] = 1000 * voxel;
+  state.counters["points"] = static_cast<double>(frame.count_valid());
+}
+BENCHMARK(BM_AutoVoxelKinectFrame)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+
+// Args: threads, options (0: the scanner's viewpoint and a 6 mm scale; 1: the defaults, the scale derived from
+// the clouds and the normals oriented consistently). bun0 -> bun4 (PCL test data), the whole pipeline.
 void BM_GlobalRegistrationBunny(benchmark::State& state) {
   const auto file0 = shared_data("pcl_bunny/bun0.pcd"), file4 = shared_data("pcl_bunny/bun4.pcd");
   if (!std::filesystem::exists(file0) || !std::filesystem::exists(file4)) {
@@ -197,8 +214,10 @@ void BM_GlobalRegistrationBunny(benchmark::State& state) {
   }
   const PointCloud bun0 = read_point_cloud(file0), bun4 = read_point_cloud(file4);
   GlobalRegistrationOptions options;
-  options.voxel_m = 0.006f;
-  options.source_viewpoint = options.target_viewpoint = Eigen::Vector3f(0, 0, 1);
+  if (state.range(1) == 0) {
+    options.voxel_m = 0.006f;
+    options.source_viewpoint = options.target_viewpoint = Eigen::Vector3f(0, 0, 1);
+  }
   options.num_threads = static_cast<int>(state.range(0));
   Eigen::Matrix4d truth;
   truth << 0.825336, 0, -0.564642, 0.037267, 0, 1, 0, 0, 0.564642, 0, 0.825336, 0.038325, 0, 0, 0, 1;
@@ -206,7 +225,26 @@ void BM_GlobalRegistrationBunny(benchmark::State& state) {
   for (auto _ : state) result = register_global(bun0, bun4, options);
   report(state, result, Eigen::Isometry3d(truth));
 }
-BENCHMARK(BM_GlobalRegistrationBunny)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GlobalRegistrationBunny)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
+
+// Arg: placement. bunny.pcd against itself turned 80 degrees about z and carried to 0, 2.6 m along x, 2.6 m along
+// -z or (-1.5, 1.5, 1.5) m, with the default options. The errors are those of the coarse pose.
+void BM_GlobalRegistrationBunnyPlaced(benchmark::State& state) {
+  const auto file = shared_data("pcl_bunny/bunny.pcd");
+  if (!std::filesystem::exists(file)) {
+    state.SkipWithError("pcl_bunny not found (set RECAL_SHARED_DATA)");
+    return;
+  }
+  const PointCloud bunny = read_point_cloud(file);
+  const Eigen::Vector3d placements[] = {{0, 0, 0}, {2.6, 0, 0}, {0, 0, -2.6}, {-1.5, 1.5, 1.5}};
+  const Eigen::Isometry3d T = Eigen::Translation3d(placements[state.range(0)]) *
+                              make_pose(Eigen::Vector3d::UnitZ(), deg_to_rad(80.0), Eigen::Vector3d::Zero());
+  const PointCloud target = transformed(bunny, T);
+  GlobalRegistrationResult result;
+  for (auto _ : state) result = register_global(bunny, target);
+  report(state, result, T);
+}
+BENCHMARK(BM_GlobalRegistrationBunnyPlaced)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace recal

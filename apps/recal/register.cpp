@@ -2,7 +2,15 @@
 // registration engine (include/recal/registration/registration.hpp), optionally after a global (FPFH + RANSAC)
 // initial guess. Exit 0 when the run converged with a fully constrained pose, 1 when it ran but the result should
 // not be trusted (diverged, too few pairs, degenerate, budget spent), 2 for bad input.
+//
+// Where each cloud was seen from decides how its normals are signed (FPFH and the symmetric model need the two
+// clouds to agree): a recording frame is in its camera's frame, seen from the origin; a PCD file says so in its
+// VIEWPOINT line, unless that line is PCL's default 0 0 0 1 0 0 0, which writers put there whether or not the
+// sensor was at the origin (PCL's bun0.pcd carries it; its scanner was on the +z side). When both clouds have a
+// viewpoint they are used; otherwise both clouds are oriented consistently, which does not depend on where they
+// sit.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -34,7 +42,7 @@ struct RegisterOptions {
   std::string calibration;  // target camera for projective association of point cloud files
   std::string init;
   bool global = false;
-  double global_voxel_m = 0.02;
+  std::string global_voxel = "auto";  // or a scale [m]
   double max_distance_m = 0.05;
   int max_iterations = 50;
   double voxel_m = 0;
@@ -54,7 +62,8 @@ struct RegisterOptions {
 // A cloud from a .pcd/.ply file, or frame `frame` of a recording directory (backprojected, camera frame).
 struct LoadedCloud {
   PointCloud cloud;
-  std::optional<Intrinsics> camera;  // recordings: their camera
+  std::optional<Intrinsics> camera;        // recordings: their camera
+  std::optional<Eigen::Vector3f> viewpoint;  // where it was seen from [m, its frame], when known
 };
 
 LoadedCloud load(const std::string& path, const std::optional<int>& frame, const std::string& frame_flag) {
@@ -64,13 +73,18 @@ LoadedCloud load(const std::string& path, const std::optional<int>& frame, const
     const int index = chosen_frame(recording, frame, frame_flag);
     loaded.cloud = Backprojector(recording.calibration()).backproject(recording.read_frame(index));
     loaded.camera = recording.calibration().camera;
+    loaded.viewpoint = Eigen::Vector3f::Zero();
     // Nothing to register is bad input, not a registration that failed.
     if (loaded.cloud.count_valid() == 0) throw Error(path, "frame " + std::to_string(index) + " has no valid depth");
     return loaded;
   }
   if (frame) throw Error(path, frame_flag + " was given but this is not a recording directory", ErrorKind::kUsage);
-  loaded.cloud = read_point_cloud(path);
+  PointCloudFileInfo info;
+  loaded.cloud = read_point_cloud(path, &info);
   if (loaded.cloud.count_valid() == 0) throw Error(path, "the cloud has no valid points");
+  if (info.viewpoint && info.viewpoint->matrix() != Eigen::Matrix4d::Identity()) {
+    loaded.viewpoint = info.viewpoint->translation().cast<float>();
+  }
   return loaded;
 }
 
@@ -96,23 +110,30 @@ Eigen::Isometry3d read_initial_guess(const std::string& file) {
   return to_pose_checked(M, file, 1e-4);
 }
 
+// `text` as a number, when the whole of it is one.
+std::optional<double> number_in(const std::string& text) {
+  std::size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used != text.size()) return std::nullopt;
+  return value;
+}
+
 // "distance:0.02", "median:3", "one-to-one", "normal-angle:30", "trimmed:0.8".
 void add_rejector(const std::string& spec, RejectionSettings& r) {
   const std::size_t colon = spec.find(':');
   const std::string name = spec.substr(0, colon);
   const std::string value = colon == std::string::npos ? "" : spec.substr(colon + 1);
   auto number = [&]() {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (value.empty() || used != value.size()) {
+    const std::optional<double> v = number_in(value);
+    if (!v) {
       throw Error("--rejector " + spec + ": '" + name + "' needs a number (" + name + ":VALUE)", ErrorKind::kUsage);
     }
-    return v;
+    return *v;
   };
   if (name == "distance") {
     r.max_distance_m = number();
@@ -130,7 +151,12 @@ void add_rejector(const std::string& spec, RejectionSettings& r) {
   }
 }
 
-RegistrationSettings settings_from(const RegisterOptions& o, const LoadedCloud& target) {
+// Both clouds' viewpoints, or neither: the two must be oriented by the same rule.
+bool both_seen_from_known_points(const LoadedCloud& source, const LoadedCloud& target) {
+  return source.viewpoint.has_value() && target.viewpoint.has_value();
+}
+
+RegistrationSettings settings_from(const RegisterOptions& o, const LoadedCloud& source, const LoadedCloud& target) {
   RegistrationSettings s;
   s.method = parse_registration_method(o.method);
   s.association = o.association == "projective" ? AssociationKind::kProjective : AssociationKind::kKdTree;
@@ -174,6 +200,11 @@ RegistrationSettings settings_from(const RegisterOptions& o, const LoadedCloud& 
   for (const std::string& spec : o.rejectors) add_rejector(spec, s.rejection);
   s.num_threads = o.threads;
   s.normals.num_threads = o.threads;
+  // The engine orients the normals it estimates towards the origin of each cloud's frame: right for two camera
+  // frames, wrong for anything else.
+  const bool both_cameras_at_origin = both_seen_from_known_points(source, target) && source.viewpoint->isZero() &&
+                                      target.viewpoint->isZero();
+  if (!both_cameras_at_origin) s.normals.orientation = NormalOrientation::kConsistent;
   s.keep_trace = o.trace;
   s.validate();
   return s;
@@ -223,6 +254,7 @@ json result_json(const RegisterOptions& o, const RegistrationResult& r, double t
             {"time_ms", time_ms}};
   if (global) {
     j["global"] = {{"status", to_string(global->status)},
+                   {"voxel_m", global->voxel_m},
                    {"T_target_source", matrix_json(global->T_target_source.matrix())},
                    {"fitness", global->fitness},
                    {"num_matches", global->num_matches},
@@ -265,17 +297,32 @@ void print_text(const RegistrationResult& r, double time_ms) {
   for (const DegenerateDirection& d : r.degeneracy.directions) std::printf("  %s\n", d.description.c_str());
 }
 
+// --global-voxel: "auto" (GlobalRegistrationOptions::kAutoVoxel) or a positive scale [m].
+float global_voxel_m(const std::string& text) {
+  if (text == "auto") return GlobalRegistrationOptions::kAutoVoxel;
+  const std::optional<double> value = number_in(text);
+  if (!value || !(*value > 0) || !std::isfinite(*value)) {
+    throw Error("--global-voxel must be 'auto' or a positive scale in metres (got '" + text + "')", ErrorKind::kUsage);
+  }
+  return static_cast<float>(*value);
+}
+
 int run(const RegisterOptions& o) {
+  const float voxel = global_voxel_m(o.global_voxel);
   const LoadedCloud source = load(o.source, o.source_frame, "--source-frame");
   const LoadedCloud target = load(o.target, o.target_frame, "--target-frame");
-  const RegistrationSettings settings = settings_from(o, target);
+  const RegistrationSettings settings = settings_from(o, source, target);
   Eigen::Isometry3d initial = o.init.empty() ? Eigen::Isometry3d::Identity() : read_initial_guess(o.init);
 
   const auto start = std::chrono::steady_clock::now();
   std::optional<GlobalRegistrationResult> global;
   if (o.global) {
     GlobalRegistrationOptions g;
-    g.voxel_m = static_cast<float>(o.global_voxel_m);
+    g.voxel_m = voxel;
+    if (both_seen_from_known_points(source, target)) {
+      g.source_viewpoint = source.viewpoint;
+      g.target_viewpoint = target.viewpoint;
+    }
     g.num_threads = o.threads;
     global = register_global(source.cloud, target.cloud, g);
     if (global->success()) initial = global->T_target_source;
@@ -286,7 +333,9 @@ int run(const RegisterOptions& o) {
   if (o.json) {
     print_json(result_json(o, result, time_ms, global));
   } else {
-    if (global) std::printf("global registration: %s\n", to_string(global->status));
+    if (global) {
+      std::printf("global registration: %s at a %.1f mm scale\n", to_string(global->status), 1000 * global->voxel_m);
+    }
     print_text(result, time_ms);
   }
   return result.ok() ? kExitSuccess : kExitRejected;
@@ -316,8 +365,8 @@ Command add_register_command(CLI::App& parent) {
                  "calibration.json with the target camera (projective association of point cloud files)");
   app.add_option("--init", options->init, "Initial T_target_source: JSON 4x4 (row-major) or 16 numbers");
   app.add_flag("--global", options->global, "Start from a global registration (FPFH + RANSAC) instead of --init");
-  app.add_option("--global-voxel", options->global_voxel_m, "Global registration sampling scale [m]")
-      ->check(CLI::PositiveNumber)
+  app.add_option("--global-voxel", options->global_voxel,
+                 "Global registration sampling scale [m], or 'auto': from the clouds' point spacing and size")
       ->capture_default_str();
   app.add_option("--max-correspondence-distance", options->max_distance_m, "Pairing gate [m]")
       ->check(CLI::PositiveNumber)

@@ -40,6 +40,7 @@ struct PcdHeader {
   std::size_t data_offset = 0;  // first byte after the DATA line
   std::size_t point_size = 0;   // bytes per packed point
   std::size_t values_per_point = 0;
+  std::optional<Eigen::Matrix<double, 7, 1>> viewpoint;  // tx ty tz qw qx qy qz, when the header has the line
 };
 
 std::optional<Scalar> scalar_of(char type, std::size_t size) {
@@ -121,12 +122,14 @@ PcdHeader parse_header(std::string_view bytes, const std::string& context) {
       points = one_value();
     } else if (keyword == "VIEWPOINT") {
       if (values.size() != 7) throw Error(context, "PCD header: VIEWPOINT needs 7 values (tx ty tz qw qx qy qz)");
-      for (std::string_view v : values) {
-        double d = 0;
-        if (!parse_scalar(v, Scalar::kFloat64, d) || !std::isfinite(d)) {
-          throw Error(context, "PCD header: VIEWPOINT value \"" + std::string(v) + "\" is not a finite number");
+      Eigen::Matrix<double, 7, 1> viewpoint;
+      for (std::size_t k = 0; k < 7; ++k) {
+        double& d = viewpoint(static_cast<Eigen::Index>(k));
+        if (!parse_scalar(values[k], Scalar::kFloat64, d) || !std::isfinite(d)) {
+          throw Error(context, "PCD header: VIEWPOINT value \"" + std::string(values[k]) + "\" is not a finite number");
         }
       }
+      h.viewpoint = viewpoint;
     } else if (keyword == "DATA") {
       if (values.size() != 1) throw Error(context, "PCD header: DATA needs one value");
       h.data = std::string(values[0]);
@@ -380,6 +383,15 @@ PointCloud parse_pcd(std::string_view bytes, const std::string& context, PointCl
     info->height = h.height;
     info->points_in_file = h.points;
     info->dropped_non_finite = dropped;
+    info->viewpoint.reset();
+    if (h.viewpoint) {
+      const Eigen::Matrix<double, 7, 1>& v = *h.viewpoint;
+      Eigen::Isometry3d sensor = Eigen::Isometry3d::Identity();
+      sensor.translation() = v.head<3>();
+      const Eigen::Quaterniond q(v(3), v(4), v(5), v(6));
+      if (q.norm() > 0) sensor.linear() = q.normalized().toRotationMatrix();
+      info->viewpoint = sensor;
+    }
   }
   return cloud;
 }

@@ -97,6 +97,21 @@ TEST(CliRegister, GlobalRegistrationFindsAFarOffPose) {
   EXPECT_LT(translation_distance_m(matrix_of(j["T_target_source"]), truth), 1e-4);
 }
 
+// The bunny turned 80 degrees and carried 2.6 m away: with the default scale (from the clouds) and no viewpoint in
+// either file, the normals are oriented consistently and the placement does not matter.
+TEST(CliRegister, GlobalRegistrationNeedsNeitherAScaleNorAViewpoint) {
+  RECAL_SHARED_DATA_OR_SKIP(bunny, "pcl_bunny/bunny.pcd");
+  testing::TempDir dir;
+  const Eigen::Isometry3d truth = make_pose(Eigen::Vector3d(0, 0, 1), deg_to_rad(80), Eigen::Vector3d(2.6, 0, 0));
+  write_point_cloud(dir / "far.pcd", transformed(read_point_cloud(bunny), truth));
+  const auto r = run_cli("register --source " + q(bunny) + " --target " + q(dir / "far.pcd") + " --global --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["global"]["status"], "success");
+  EXPECT_NEAR(j["global"]["voxel_m"].get<double>(), 0.006, 0.001);
+  EXPECT_LT(translation_distance_m(matrix_of(j["T_target_source"]), truth), 1e-4);
+}
+
 TEST(CliRegister, AnUntrustworthyResultExitsWithOne) {
   // A flat patch: the pose along the patch is not determined, so the result is degenerate.
   testing::TempDir dir;
@@ -127,6 +142,8 @@ TEST(CliRegister, BadInputIsAClearErrorWithExitTwo) {
                    "trimmed", "needs a number");
   expect_bad_input(run_cli("register --source " + q(bun4) + " --target " + q(bun4) + " --association projective"),
                    "projective", "target camera");
+  expect_bad_input(run_cli("register --source " + q(bun4) + " --target " + q(bun4) + " --global-voxel big"),
+                   "--global-voxel", "'auto' or a positive scale");
   const auto usage = run_cli("register --source " + q(bun4) + " --target " + q(bun4) + " --method lsq");
   EXPECT_EQ(usage.exit_code, 2);
 }

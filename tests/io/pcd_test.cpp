@@ -100,6 +100,21 @@ TEST(Pcd, ReadsOtherTypesCountsAndPaddingFields) {
   EXPECT_EQ(info.fields.size(), 6u);
 }
 
+TEST(Pcd, ReportsTheViewpointTheHeaderDeclares) {
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n";
+  const std::string tail = "POINTS 1\nDATA ascii\n1 2 3\n";
+  PointCloudFileInfo info;
+  parse_pcd(head + "VIEWPOINT 0.5 -1 2 0 0 0 1\n" + tail, "memory", &info);  // 180 degrees about z
+  ASSERT_TRUE(info.viewpoint.has_value());
+  EXPECT_TRUE(info.viewpoint->translation().isApprox(Eigen::Vector3d(0.5, -1, 2)));
+  EXPECT_TRUE(info.viewpoint->linear().isApprox(Eigen::Vector3d(-1, -1, 1).asDiagonal().toDenseMatrix()));
+  parse_pcd(head + "VIEWPOINT 0 0 0 1 0 0 0\n" + tail, "memory", &info);  // PCL's default
+  ASSERT_TRUE(info.viewpoint.has_value());
+  EXPECT_TRUE(info.viewpoint->matrix().isIdentity());
+  parse_pcd(head + tail, "memory", &info);
+  EXPECT_FALSE(info.viewpoint.has_value());
+}
+
 TEST(Pcd, ReadsPackedColourWrittenAsAFloatText) {
   // 0x00ff8000 as a float is a denormal; a writer that prints the float gets this text.
   float f;

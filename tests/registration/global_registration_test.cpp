@@ -1,12 +1,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
+#include "recal/geometry/filters.hpp"
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/registration/global_registration.hpp"
+#include "recal/registration/registration.hpp"
+#include "support/box_scenes.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -93,6 +97,42 @@ TEST_P(GlobalRegistrationBunny, RecoversLargeMotionsWithoutAGuess) {
   ASSERT_TRUE(inverse.success()) << to_string(inverse.status);
   EXPECT_LT(max_displacement_m(inverse.T_target_source, T.inverse(), target), 0.015);
   EXPECT_LT(rad_to_deg(rotation_distance_rad(inverse.T_target_source, T.inverse())), 6.0);
+
+  // Nobody says where the scanner was, nor which scale to use: the same, with the scale taken from the clouds and
+  // the normals oriented consistently.
+  const GlobalRegistrationResult unaided = register_global(source, target);
+  ASSERT_TRUE(unaided.success()) << to_string(unaided.status);
+  EXPECT_LT(max_displacement_m(unaided.T_target_source, T, source), 0.015);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(unaided.T_target_source, T)), 6.0);
+}
+
+// The bunny turned 80 degrees about z, at the origin and metres away from it. Normals oriented towards the origin
+// of each cloud's frame depended on where the copy sat (2.6 m along x: too_few_matches at a 2 cm scale; 2.6 m
+// along -z: no_consensus at 6 mm); with the default options (the scale from the clouds, normals oriented
+// consistently) where the clouds sit changes nothing, and the refined pose is the same up to the motion.
+TEST(GlobalRegistration, ATurnedBunnyIsFoundWhereverItSits) {
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  const PointCloud bunny = read_point_cloud(file);
+  const Eigen::Isometry3d turn = make_pose(Eigen::Vector3d::UnitZ(), deg_to_rad(80.0), Eigen::Vector3d::Zero());
+  RegistrationSettings fine;
+  fine.method = RegistrationMethod::kNicp;
+  fine.max_correspondence_distance_m = 0.018;  // three voxels: the coarse pose is good to about one
+  std::optional<Eigen::Isometry3d> refined_at_origin;
+  for (const Eigen::Vector3d& placement : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2.6, 0, 0),
+                                           Eigen::Vector3d(0, 0, -2.6), Eigen::Vector3d(-1.5, 1.5, 1.5)}) {
+    const Eigen::Isometry3d T = Eigen::Translation3d(placement) * turn;
+    const PointCloud target = transformed(bunny, T);
+    const GlobalRegistrationResult coarse = register_global(bunny, target);
+    ASSERT_TRUE(coarse.success()) << to_string(coarse.status) << " at " << placement.transpose();
+    EXPECT_NEAR(coarse.voxel_m, 0.006, 0.001);
+    EXPECT_LT(max_displacement_m(coarse.T_target_source, T, bunny), 0.005) << placement.transpose();
+    EXPECT_LT(rad_to_deg(rotation_distance_rad(coarse.T_target_source, T)), 1.0) << placement.transpose();
+    const RegistrationResult r = register_clouds(bunny, target, fine, coarse.T_target_source);
+    ASSERT_EQ(r.status, RegistrationStatus::kConverged) << placement.transpose();
+    const Eigen::Isometry3d refined = Eigen::Translation3d(-placement) * r.T_target_source;
+    if (!refined_at_origin) refined_at_origin = refined;
+    EXPECT_LT(max_displacement_m(refined, *refined_at_origin, bunny), 1e-5) << placement.transpose();
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -119,6 +159,38 @@ TEST(GlobalRegistration, Bun0OntoBun4MatchesTheGroundTruthCoarsely) {
   // Two views of the bunny 45 degrees apart overlap in most but not all of their surface.
   EXPECT_GT(r.fitness, 0.7);
   EXPECT_LT(r.inlier_rmse_m, 0.006);
+}
+
+TEST(GlobalRegistration, Bun0OntoBun4WithoutAViewpointOrAScale) {
+  RECAL_SHARED_DATA_OR_SKIP(file0, "pcl_bunny/bun0.pcd");
+  RECAL_SHARED_DATA_OR_SKIP(file4, "pcl_bunny/bun4.pcd");
+  const PointCloud bun0 = read_point_cloud(file0);
+  const PointCloud bun4 = read_point_cloud(file4);
+  const GlobalRegistrationResult r = register_global(bun0, bun4);
+  ASSERT_TRUE(r.success()) << to_string(r.status);
+  EXPECT_NEAR(r.voxel_m, 0.006, 0.001);  // the scans' spacing
+  EXPECT_LT(max_displacement_m(r.T_target_source, bun0_to_bun4(), bun0), 0.02);
+  EXPECT_LT(rad_to_deg(rotation_distance_rad(r.T_target_source, bun0_to_bun4())), 5.0);
+  EXPECT_GT(r.fitness, 0.7);
+}
+
+// The scale kAutoVoxel stands for: the spacing of a sparse scan, or what keeps a dense frame's matching cheap.
+TEST(GlobalRegistration, TheDerivedScaleFollowsTheSpacingOrTheSizeOfTheCloud) {
+  RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
+  EXPECT_NEAR(auto_voxel_m(read_point_cloud(file)), 0.006, 0.0005);  // 397 points, 6 mm apart
+  // The simulated work cell (2 x 2 m bench, panels, boxes) from 1.2 m: 216k points 3 mm apart at full
+  // resolution, 13.5k points 12 mm apart at a quarter of it. Both get about 2 cm and keep about 6000 points.
+  for (int step : {1, 4}) {
+    const PointCloud frame = testing::render(testing::work_cell_scene(), testing::pinhole_camera(step),
+                                             testing::bench_camera(), 0.001);
+    const float voxel = auto_voxel_m(frame);
+    EXPECT_GT(voxel, 0.015f) << step;
+    EXPECT_LT(voxel, 0.03f) << step;
+    EXPECT_LE(voxel_grid(drop_invalid(frame), voxel).size(), 6600u) << step;
+  }
+  GlobalRegistrationOptions options;
+  options.auto_spacing_factor = 2.0f;
+  EXPECT_NEAR(auto_voxel_m(read_point_cloud(file), options), 0.012, 0.001);
 }
 
 TEST(GlobalRegistration, DeterministicForASeedAndAnyThreadCount) {
@@ -185,6 +257,14 @@ TEST(GlobalRegistration, SameResultWithAnyThreadCountOnALargerCloud) {
   EXPECT_EQ(one.num_matches, two.num_matches);
   EXPECT_EQ(one.num_inliers, two.num_inliers);
   EXPECT_EQ(one.fitness, two.fitness);
+  // The default options too: the derived scale and the consistent orientation, whose graph is searched in parallel.
+  GlobalRegistrationOptions defaults;
+  const GlobalRegistrationResult unaided_one = register_global(source, target, defaults);
+  defaults.num_threads = 2;
+  const GlobalRegistrationResult unaided_two = register_global(source, target, defaults);
+  ASSERT_TRUE(unaided_one.success()) << to_string(unaided_one.status);
+  EXPECT_TRUE(unaided_one.T_target_source.matrix() == unaided_two.T_target_source.matrix());
+  EXPECT_EQ(unaided_one.num_matches, unaided_two.num_matches);
 }
 
 TEST(GlobalRegistration, PreparedReferenceGivesTheSameResult) {
@@ -235,11 +315,16 @@ TEST(GlobalRegistration, BadInputThrows) {
   PointCloud empty, one;
   one.push_back({0, 0, 0});
   EXPECT_THROW(register_global(empty, one), Error);
+  EXPECT_THROW(register_global(one, one), Error);  // one point has no spacing to derive a scale from
   GlobalRegistrationOptions options;
-  options.voxel_m = 0;
+  options.voxel_m = -0.01f;  // 0 is kAutoVoxel
   EXPECT_THROW(register_global(one, one, options), Error);
   options = {};
   options.inlier_threshold_m = -1;
+  EXPECT_THROW(register_global(one, one, options), Error);
+  options = {};
+  options.voxel_m = 0.01f;
+  options.source_viewpoint = Eigen::Vector3f::Zero();  // the target's orientation rule left unsaid
   EXPECT_THROW(register_global(one, one, options), Error);
   FeatureCloud broken;
   broken.cloud = one;  // descriptors missing

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -36,6 +37,9 @@ struct PointCloudFileInfo {
   std::size_t height = 1;           ///< PCD HEIGHT; 1 for PLY
   std::size_t points_in_file = 0;   ///< points (vertices) the file holds
   std::size_t dropped_non_finite = 0;  ///< points of an unorganized file dropped for a NaN or infinite coordinate
+  /// PCD VIEWPOINT: the sensor's pose in the cloud's frame (origin tx ty tz [m], orientation qw qx qy qz) when the
+  /// header has the line; PLY has none. PCL writes 0 0 0 1 0 0 0 whether or not the sensor was there.
+  std::optional<Eigen::Isometry3d> viewpoint;
 };
 
 /// Reads .pcd or .ply by extension (case-insensitive).

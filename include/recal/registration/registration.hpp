@@ -101,7 +101,8 @@ struct RegistrationSettings {
   float plane_epsilon = 1e-3f;  ///< GICP: regularisation when covariances are derived from normals
   /// When the method needs normals (nicp, symmetric, the normal-angle rejector; gicp without covariances) and a
   /// cloud has none, estimate them with `normals` (geometry/normals.hpp; viewpoint: the origin of each cloud's frame,
-  /// the camera for backprojected clouds). false: missing normals are an error.
+  /// the camera for backprojected clouds; normals.orientation = kConsistent for clouds seen from elsewhere or from
+  /// nowhere known). false: missing normals are an error.
   bool estimate_missing_normals = true;
   NormalOptions normals;
 
