@@ -106,10 +106,11 @@ TEST_P(GlobalRegistrationBunny, RecoversLargeMotionsWithoutAGuess) {
   EXPECT_LT(rad_to_deg(rotation_distance_rad(unaided.T_target_source, T)), 6.0);
 }
 
-// The bunny turned 80 degrees about z, at the origin and metres away from it. Normals oriented towards the origin
-// of each cloud's frame depended on where the copy sat (2.6 m along x: too_few_matches at a 2 cm scale; 2.6 m
-// along -z: no_consensus at 6 mm); with the default options (the scale from the clouds, normals oriented
-// consistently) where the clouds sit changes nothing, and the refined pose is the same up to the motion.
+// The bunny turned 80 degrees about z, at the origin and metres away from it. With the default options (the scale
+// from the clouds, normals oriented consistently) where the clouds sit changes nothing, and the refined pose is the
+// same up to the motion. Normals oriented towards the origin of each cloud's frame, a point that does not move with
+// the copy, depend on where it sits: 2.6 m along -z there is no consensus (and 2.6 m along x, at a 2 cm scale,
+// too few matches).
 TEST(GlobalRegistration, ATurnedBunnyIsFoundWhereverItSits) {
   RECAL_SHARED_DATA_OR_SKIP(file, "pcl_bunny/bunny.pcd");
   const PointCloud bunny = read_point_cloud(file);
@@ -133,6 +134,16 @@ TEST(GlobalRegistration, ATurnedBunnyIsFoundWhereverItSits) {
     if (!refined_at_origin) refined_at_origin = refined;
     EXPECT_LT(max_displacement_m(refined, *refined_at_origin, bunny), 1e-5) << placement.transpose();
   }
+  GlobalRegistrationOptions towards_origins;
+  towards_origins.source_viewpoint = towards_origins.target_viewpoint = Eigen::Vector3f::Zero();
+  towards_origins.voxel_m = 0.006f;
+  const Eigen::Isometry3d below = Eigen::Translation3d(0, 0, -2.6) * turn;
+  EXPECT_EQ(register_global(bunny, transformed(bunny, below), towards_origins).status,
+            GlobalRegistrationStatus::kNoConsensus);
+  towards_origins.voxel_m = 0.02f;
+  const Eigen::Isometry3d aside = Eigen::Translation3d(2.6, 0, 0) * turn;
+  EXPECT_EQ(register_global(bunny, transformed(bunny, aside), towards_origins).status,
+            GlobalRegistrationStatus::kTooFewMatches);
 }
 
 INSTANTIATE_TEST_SUITE_P(
