@@ -59,7 +59,7 @@ void estimate_normals(PointCloud& cloud, const NormalOptions& options = {});
 /// Why not (p - c) . n >= 0 point by point: it flips wherever the surface turns towards the centroid (an ear or a
 /// leg seen from its inner side, a concavity, the rim of a partial scan), and which points those are depends on how
 /// much of the object each scan saw: on PCL's bun0 and bun4 scans (k = 30 within 12 mm) it points away from the
-/// scanner's side at 21 % of the points, the propagation at 3.8 % and 0.3 % (tests/geometry/normals_test.cpp).
+/// scanner's side at 21 % of the points, the propagation at 3.8 % and 0.3 % (tests/geometry/bunny_normals_test.cpp).
 /// Points with a NaN normal keep it and take no part. Deterministic and independent of num_threads (the neighbour
 /// search runs in parallel, the tree and the signs in index order). Throws recal::Error (kUsage) for a cloud
 /// without normals, k < 1 or a negative radius.
