@@ -21,7 +21,8 @@ enum class RegistrationStatus {
   kMaxIterations,          ///< the iteration budget ran out first
   kDiverged,               ///< the estimate left the bound around the initial guess, or the solver failed
   kTooFewCorrespondences,  ///< not enough pairs to estimate a pose
-  kDegenerate,             ///< stopped normally, but the data leaves some motion unconstrained (see degeneracy)
+  kDegenerate,             ///< converged, but the data leaves some motion unconstrained (see degeneracy); a run
+                           ///< that ran out of iterations stays kMaxIterations whatever its free directions
   /// Stopped, but not at a minimum of the method's own cost: a model whose H is the exact Hessian of its cost (NDT)
   /// found it flat or curving down in a direction the geometry constrains (a stop on a plateau or a saddle of the
   /// score, far from its optimum).
@@ -41,6 +42,7 @@ struct IterationRecord {
   double kernel_scale = 0;       ///< robust kernel scale used (0 without a kernel)
   double step_translation_m = 0; ///< how far this update moved the source centroid [m]
   double step_rotation_deg = 0;  ///< rotation of this update [deg]
+  double step_sigma = 0;         ///< this update in standard deviations of the estimate (step_epsilon_sigma)
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();  ///< after the update
 };
 
