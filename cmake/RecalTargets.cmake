@@ -32,29 +32,37 @@ function(recal_apply_sanitizers)
   endif()
 endfunction()
 
-# recal_add_library(area DEPS ...): every .cpp in src/<area>/ becomes recal_<area>, alias recal::<area>.
-# Globbing keeps adding a file to an area a one-file change.
+# recal_add_library(area DEPS ... [PRIVATE_DEPS ...] [INTERNAL] [UNINSTALLED_HEADERS file ...]): every .cpp in
+# src/<area>/ becomes recal_<area>, alias recal::<area>. Globbing keeps adding a file to an area a one-file change.
+# Unless INTERNAL, the area is a component of the installed package (RecalPackage.cmake): its library, its headers
+# but UNINSTALLED_HEADERS, and what it needs of recal and of third-party packages, read from DEPS and PRIVATE_DEPS
+# (static libraries: a consumer links the private ones too).
 function(recal_add_library area)
-  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "INTERNAL" "" "DEPS;PRIVATE_DEPS;UNINSTALLED_HEADERS" ${ARGN})
+  set(_include "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>" "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
   file(GLOB _sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
   if(NOT _sources)
     # An area not written yet: a header-only placeholder keeps the dependency graph whole.
     add_library(recal_${area} INTERFACE)
-    add_library(recal::${area} ALIAS recal_${area})
-    target_include_directories(recal_${area} INTERFACE "${PROJECT_SOURCE_DIR}/include")
+    target_include_directories(recal_${area} INTERFACE ${_include})
     target_link_libraries(recal_${area} INTERFACE ${ARG_DEPS})
-    return()
+  else()
+    add_library(recal_${area} STATIC ${_sources})
+    target_include_directories(recal_${area} PUBLIC ${_include})
+    target_link_libraries(recal_${area} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+    set_target_properties(recal_${area} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    # Position-independent code in GCC otherwise assumes any exported function may be replaced at load time and
+    # will not inline it across the file (a robust kernel's per-pair weight() stayed a call); these are static
+    # libraries linked into executables, where nothing is interposed. Clang assumes this already.
+    target_compile_options(recal_${area} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
+    recal_target_warnings(recal_${area})
   endif()
-  add_library(recal_${area} STATIC ${_sources})
   add_library(recal::${area} ALIAS recal_${area})
-  target_include_directories(recal_${area} PUBLIC "${PROJECT_SOURCE_DIR}/include")
-  target_link_libraries(recal_${area} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  set_target_properties(recal_${area} PROPERTIES POSITION_INDEPENDENT_CODE ON)
-  # Position-independent code in GCC otherwise assumes any exported function may be replaced at load time and will
-  # not inline it across the file (a robust kernel's per-pair weight() stayed a call); these are static libraries
-  # linked into executables, where nothing is interposed. Clang assumes this already.
-  target_compile_options(recal_${area} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
-  recal_target_warnings(recal_${area})
+  # Installed as recal::<area>, the same name as inside the tree.
+  set_target_properties(recal_${area} PROPERTIES EXPORT_NAME ${area})
+  if(NOT ARG_INTERNAL)
+    recal_register_component(${area} DEPS ${ARG_DEPS} ${ARG_PRIVATE_DEPS} UNINSTALLED_HEADERS ${ARG_UNINSTALLED_HEADERS})
+  endif()
 endfunction()
 
 # recal_add_test_suite(area DEPS ...): every .cpp in tests/<area>/ becomes one executable test_<area>.

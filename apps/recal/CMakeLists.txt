@@ -5,3 +5,6 @@ target_link_libraries(recal PRIVATE recal::core recal::io recal::geometry recal:
                                     recal::features recal::sim recal::pipeline recal::experiments CLI11::CLI11
                                     nlohmann_json::nlohmann_json)
 recal_target_warnings(recal)
+if(RECAL_INSTALL)
+  install(TARGETS recal RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+endif()
