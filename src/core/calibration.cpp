@@ -2,11 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
 
 namespace recal {
+
+bool is_frame_name(const std::string& name) {
+  const auto letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  if (name.empty() || !letter(name.front()) || name.back() == '/') return false;
+  for (std::size_t i = 1; i < name.size(); ++i) {
+    const char c = name[i];
+    if (c == '/' ? name[i - 1] == '/' : !(letter(c) || digit(c))) return false;
+  }
+  return true;
+}
 
 bool Calibration::is_valid_depth(std::uint16_t raw) const {
   if (std::find(invalid_depth_values.begin(), invalid_depth_values.end(), raw) != invalid_depth_values.end()) {
@@ -48,6 +60,15 @@ void Calibration::validate(const std::string& context) const {
   }
   if (workspace_world && !workspace_world->valid()) {
     throw Error(context, "workspace_world must have finite min <= max on every axis");
+  }
+  for (const auto& [field, name] : {std::pair{"parent_frame", &parent_frame}, std::pair{"child_frame", &child_frame}}) {
+    if (*name && !is_frame_name(**name)) {
+      throw Error(context, std::string(field) + " must be a ROS frame name (letters, digits, '_', and '/' between "
+                           "parts, starting with a letter or '_'), got \"" + **name + "\"");
+    }
+  }
+  if (parent_frame_name() == child_frame_name()) {
+    throw Error(context, "parent_frame and child_frame must differ (both are \"" + parent_frame_name() + "\")");
   }
 }
 

@@ -190,7 +190,7 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
   refuse_unknown_fields(j,
                         {"format", "camera", "depth_scale_m", "invalid_depth_values", "depth_range_m", "depth_noise_mm",
                          "T_world_camera", "workspace_world", "keypoint_detector", "tolerance", "reference",
-                         "recalibration"},
+                         "recalibration", "parent_frame", "child_frame"},
                         "", context);
   Calibration c;
   c.camera = parse_camera(require_field(j, "camera", "camera", context), context);
@@ -242,6 +242,8 @@ Calibration calibration_from_json(const json& j, const std::string& context) {
   }
   if (const auto it = j.find("reference"); it != j.end()) c.reference = parse_reference(*it, context);
   if (const auto it = j.find("recalibration"); it != j.end()) c.recalibration = parse_recalibration(*it, context);
+  if (const auto it = j.find("parent_frame"); it != j.end()) c.parent_frame = string_value(*it, "parent_frame", context);
+  if (const auto it = j.find("child_frame"); it != j.end()) c.child_frame = string_value(*it, "child_frame", context);
   c.validate(context);
   return c;
 }
@@ -294,6 +296,8 @@ json calibration_to_json(const Calibration& c) {
                           {"T_reference_current", pose_to_json(r.T_reference_current)},
                           {"reference_recaptured", r.reference_recaptured}};
   }
+  if (c.parent_frame) j["parent_frame"] = *c.parent_frame;
+  if (c.child_frame) j["child_frame"] = *c.child_frame;
   return j;
 }
 

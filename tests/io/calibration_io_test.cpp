@@ -25,6 +25,8 @@ Calibration full_calibration() {
   c.T_world_camera = make_pose_rpy(0.3, -2.1, 1.2, Eigen::Vector3d(0.1, -1.234567890123, 2.5));
   c.workspace_world = AlignedBox{Eigen::Vector3d(-0.8, -0.4, -0.05), Eigen::Vector3d(0.8, 0.4, 0.5)};
   c.keypoint_detector = "orb";
+  c.parent_frame = "robot/base_link";
+  c.child_frame = "kinect2_ir_optical_frame";
   return c;
 }
 
@@ -40,6 +42,8 @@ void expect_same(const Calibration& a, const Calibration& b) {
     EXPECT_EQ(a.workspace_world->max, b.workspace_world->max);
   }
   EXPECT_EQ(a.keypoint_detector, b.keypoint_detector);
+  EXPECT_EQ(a.parent_frame, b.parent_frame);
+  EXPECT_EQ(a.child_frame, b.child_frame);
 }
 
 TEST(CalibrationIo, RoundTripsEveryFieldExactly) {
@@ -55,6 +59,26 @@ TEST(CalibrationIo, RoundTripsEveryFieldExactly) {
   expect_same(minimal, back);
   EXPECT_FALSE(back.depth_range_m);
   EXPECT_FALSE(back.workspace_world);
+  EXPECT_FALSE(back.parent_frame);
+}
+
+// Robotics stacks name the two frames of T_world_camera; without names the documented defaults stand, and a file
+// without them is written without them.
+TEST(CalibrationIo, FrameNamesAreOptionalWithDocumentedDefaults) {
+  Calibration c;
+  c.camera = Intrinsics::kinect_v2();
+  EXPECT_EQ(c.parent_frame_name(), "world");
+  EXPECT_EQ(c.child_frame_name(), "camera_depth_optical_frame");
+  EXPECT_FALSE(calibration_to_json(c).contains("parent_frame"));
+  EXPECT_FALSE(calibration_to_json(c).contains("child_frame"));
+  c.child_frame = "cell/camera_optical";
+  const Calibration back = calibration_from_json(calibration_to_json(c), "calibration.json");
+  EXPECT_EQ(back.parent_frame_name(), "world");
+  EXPECT_EQ(back.child_frame_name(), "cell/camera_optical");
+  for (const char* good : {"world", "_x", "a/b/c2", "base_link"}) EXPECT_TRUE(is_frame_name(good)) << good;
+  for (const char* bad : {"", "/world", "world/", "a//b", "2cam", "cam era", "cam\"", "cam-1", "<cam>"}) {
+    EXPECT_FALSE(is_frame_name(bad)) << bad;
+  }
 }
 
 TEST(CalibrationIo, ReadsTheExampleOfTheDesign) {
@@ -152,6 +176,13 @@ TEST(CalibrationIoBadInput, EveryProblemNamesTheFileAndTheField) {
       {"workspace without max", [](json& j) { j["workspace_world"].erase("max"); },
        "missing field workspace_world.max"},
       {"empty detector", [](json& j) { j["keypoint_detector"] = ""; }, "keypoint_detector must not be empty"},
+      {"parent frame not a string", [](json& j) { j["parent_frame"] = 3; }, "parent_frame must be a string"},
+      {"child frame with a space", [](json& j) { j["child_frame"] = "my camera"; },
+       "child_frame must be a ROS frame name"},
+      {"parent frame with a leading slash", [](json& j) { j["parent_frame"] = "/world"; },
+       "parent_frame must be a ROS frame name"},
+      {"the same frame twice", [](json& j) { j["child_frame"] = j["parent_frame"]; },
+       "parent_frame and child_frame must differ"},
   };
   expect_each_named(cases);
 }

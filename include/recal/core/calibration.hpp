@@ -41,6 +41,17 @@ struct PoseTolerance {
   double rotation_deg = 0.05;    ///< [deg]
 };
 
+/// The names robotics stacks give the two frames of T_world_camera (calibration.json "parent_frame", "child_frame"):
+/// the transform `recal export` writes goes from the parent (the world, e.g. a robot's base) to the child (the
+/// camera's optical frame: x right, y down, z forward, as REP 103's "_optical" frames), the convention of ROS tf2.
+constexpr const char* kDefaultParentFrame = "world";
+constexpr const char* kDefaultChildFrame = "camera_depth_optical_frame";
+
+/// Whether `name` can be a ROS frame name: letters, digits, '_' and '/' separating non-empty parts, starting with a
+/// letter or '_' (tf2 frame ids have no leading '/'). The names are written into launch files, URDF and YAML as they
+/// are, so nothing else is accepted.
+bool is_frame_name(const std::string& name);
+
 struct Calibration {
   Intrinsics camera;
   double depth_scale_m = 0.001;                              ///< metres per raw depth unit
@@ -56,6 +67,13 @@ struct Calibration {
   /// Absent: T_world_camera is the pose the reference frames were captured at (a calibration never recalibrated).
   std::optional<ReferenceAnchor> reference;
   std::optional<RecalibrationRecord> recalibration;
+  std::optional<std::string> parent_frame;  ///< absent: kDefaultParentFrame
+  std::optional<std::string> child_frame;   ///< absent: kDefaultChildFrame
+
+  /// parent_frame, or kDefaultParentFrame when absent.
+  std::string parent_frame_name() const { return parent_frame.value_or(kDefaultParentFrame); }
+  /// child_frame, or kDefaultChildFrame when absent.
+  std::string child_frame_name() const { return child_frame.value_or(kDefaultChildFrame); }
 
   /// True when `raw` (a depth pixel) is a measurement: not an invalid code and inside depth_range_m.
   bool is_valid_depth(std::uint16_t raw) const;
