@@ -33,6 +33,7 @@ struct SetOptions {
   std::string workspace_min, workspace_max;
   std::vector<std::string> around, around_pixels;
   double margin_m = 0.05;
+  std::string parent_frame, child_frame;  ///< empty: as they are
   bool force = false;
   bool json = false;
 };
@@ -256,6 +257,8 @@ bool has_pose_flags(const SetOptions& o) {
          o.yaw_deg;
 }
 
+bool has_frame_flags(const SetOptions& o) { return !o.parent_frame.empty() || !o.child_frame.empty(); }
+
 bool has_workspace_flags(const SetOptions& o) {
   return !o.workspace_min.empty() || !o.workspace_max.empty() || !o.around.empty() || !o.around_pixels.empty();
 }
@@ -265,9 +268,10 @@ json box_to_json(const AlignedBox& box) {
 }
 
 int run_set(const SetOptions& o) {
-  if (!has_pose_flags(o) && !has_workspace_flags(o)) {
-    throw Error("nothing to set: give the pose (--matrix, or --translation with --quaternion or the angles) and/or "
-                "the workspace (--workspace-min/--workspace-max, --workspace-around, --workspace-around-pixel)",
+  if (!has_pose_flags(o) && !has_workspace_flags(o) && !has_frame_flags(o)) {
+    throw Error("nothing to set: give the pose (--matrix, or --translation with --quaternion or the angles), "
+                "the workspace (--workspace-min/--workspace-max, --workspace-around, --workspace-around-pixel) "
+                "and/or the frame names (--parent-frame, --child-frame)",
                 ErrorKind::kUsage);
   }
   const Target target = resolve_target(o);
@@ -288,6 +292,8 @@ int run_set(const SetOptions& o) {
     c.recalibration.reset();  // set by hand: no recalibration produced it
   }
   if (workspace) c.workspace_world = *workspace;
+  if (!o.parent_frame.empty()) c.parent_frame = o.parent_frame;
+  if (!o.child_frame.empty()) c.child_frame = o.child_frame;
   // The anchor: what the pose is the capture pose of, so that every later recalibration composes from it.
   if (first) {
     c.reference = ReferenceAnchor{T_capture, checksum};
@@ -314,7 +320,9 @@ int run_set(const SetOptions& o) {
               {"T_world_camera", pose_to_json(c.T_world_camera)},
               {"workspace_world", json()},
               {"workspace_share", share ? json(*share) : json()},
-              {"reference", json()}};
+              {"reference", json()},
+              {"parent_frame", c.parent_frame_name()},
+              {"child_frame", c.child_frame_name()}};
     if (c.workspace_world) j["workspace_world"] = box_to_json(*c.workspace_world);
     if (c.reference) {
       j["reference"] = {{"T_world_camera", pose_to_json(c.reference->T_world_camera)},
@@ -336,6 +344,10 @@ int run_set(const SetOptions& o) {
                 << target.recording->directory().string() << "'s first frame";
     }
     std::cout << '\n';
+  }
+  if (has_frame_flags(o)) {
+    std::cout << "  frames for robotics stacks (recal export): " << c.parent_frame_name() << " -> "
+              << c.child_frame_name() << " (parent -> child)\n";
   }
   if (c.reference && first) {
     std::cout << "  reference: the pose " << target.recording->directory().string() << "'s first frame ("
@@ -367,6 +379,7 @@ Command add_calibration_command(CLI::App& parent) {
       "u,v, repeated; lifted through its depth and the pose).\n"
       "Refused unless --force: a camera more than 10 m from the world origin (millimetres typed as metres), and a\n"
       "workspace holding less than 5% of the first frame's valid depth points (recal info shows the share).\n"
+      "The frame names (--parent-frame, --child-frame) are what `recal export` writes the pose between.\n"
       "Exit codes: 0 written, 2 bad input or usage, 1 the write failed.");
   app->add_option("target", options->target, "Recording directory or calibration.json")->required();
   app->add_option("--reference", options->reference,
@@ -391,6 +404,10 @@ Command add_calibration_command(CLI::App& parent) {
   app->add_option("--workspace-margin-m", options->margin_m,
                   "With --workspace-around(-pixel): margin added on every side of the box [m]")
       ->capture_default_str();
+  app->add_option("--parent-frame", options->parent_frame,
+                  "The world frame's name for robotics stacks (recal export; default world), e.g. base_link");
+  app->add_option("--child-frame", options->child_frame,
+                  "The camera's optical frame's name for robotics stacks (default camera_depth_optical_frame)");
   app->add_flag("--force", options->force, "Write even when the plausibility checks fail");
   app->add_flag("--json", options->json, "Machine-readable output");
   Command command;

@@ -16,6 +16,8 @@ Command add_monitor_command(CLI::App& parent);
 Command add_demo_command(CLI::App& parent);
 Command add_features_command(CLI::App& parent);
 Command add_match_command(CLI::App& parent);
+/// `recal export` (apps/recal/export.cpp).
+Command add_export_command(CLI::App& parent);
 /// `recal calibration set` (apps/recal/calibration_set.cpp).
 Command add_calibration_command(CLI::App& parent);
 

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
       add_demo_command(app),
       add_features_command(app),
       add_match_command(app),
+      add_export_command(app),
   };
 
   try {

@@ -6,9 +6,11 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "export.hpp"
 #include "frame_choice.hpp"
 #include "pipeline_options.hpp"
 #include "recal/core/error.hpp"
+#include "recal/io/atomic_file.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/pipeline/calibration_store.hpp"
 #include "recal/pipeline/calibration_lineage.hpp"
@@ -25,6 +27,7 @@ struct RecalibrateOptions {
   std::string current;
   std::optional<int> frame;  // none: the current recording's first frame
   std::string out;
+  std::string export_format;  // empty: no export beside --out
   bool json = false;
 };
 
@@ -33,6 +36,8 @@ struct Written {
   std::string file;           ///< --out, empty when not given
   std::string history_entry;  ///< where the calibration it replaced was filed (empty: there was none)
   std::string error;          ///< why the write failed; empty when it did not
+  std::string exported;       ///< the --export file beside it (empty: none asked for)
+  std::string export_error;   ///< why writing `exported` failed; empty when it did not
 };
 
 void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isometry3d>& truth,
@@ -66,6 +71,12 @@ void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isomet
     s << "  written to " << written.file;
     if (!written.history_entry.empty()) s << " (the previous calibration is kept as " << written.history_entry << ")";
     s << '\n';
+    if (!written.exported.empty() && written.export_error.empty()) {
+      s << "  exported to " << written.exported << '\n';
+    } else if (!written.exported.empty()) {
+      s << "  NOT EXPORTED to " << written.exported << " (the error is on stderr): recal export " << written.file
+        << " --format ... writes it from the calibration written\n";
+    }
   } else if (r.accepted) {
     s << "  NOT WRITTEN to " << written.file << " (the error is on stderr): the pose above is the new calibration\n";
   }
@@ -73,6 +84,9 @@ void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isomet
 }
 
 int run_recalibrate(const RecalibrateOptions& o) {
+  if (!o.export_format.empty() && o.out.empty()) {
+    throw Error("--export writes beside the calibration --out writes: give --out too", ErrorKind::kUsage);
+  }
   const PreparedReference reference = prepare_reference(o.pipeline);
   const RecordingReader current(o.current);
   check_same_camera(reference.model->calibration(), current.calibration(),
@@ -98,13 +112,21 @@ int run_recalibrate(const RecalibrateOptions& o) {
   Written written;
   if (result.accepted && !o.out.empty()) {
     written.file = o.out;
+    const Calibration updated = updated_calibration(reference.model->calibration(), result.T_world_camera,
+                                                    recalibration_record(o.pipeline, o.current, frame));
     try {
-      written.history_entry = CalibrationStore(o.out)
-                                  .commit(updated_calibration(reference.model->calibration(), result.T_world_camera,
-                                                              recalibration_record(o.pipeline, o.current, frame)))
-                                  .string();
+      written.history_entry = CalibrationStore(o.out).commit(updated).string();
     } catch (const Error& e) {
       written.error = e.what();
+    }
+    if (written.error.empty() && !o.export_format.empty()) {
+      const ExportFormat format = parse_export_format(o.export_format);
+      written.exported = export_path(o.out, format).string();
+      try {
+        write_file_atomically(written.exported, export_calibration(updated, format, o.out));
+      } catch (const Error& e) {
+        written.export_error = e.what();
+      }
     }
   }
   if (o.json) {
@@ -117,13 +139,15 @@ int run_recalibrate(const RecalibrateOptions& o) {
                            {"rotation_error_deg", rad_to_deg(rotation_distance_rad(result.T_reference_current, *truth))}};
     }
     if (!written.file.empty() && written.error.empty()) j["written"] = written.file;
+    if (!written.exported.empty() && written.export_error.empty()) j["exported"] = written.exported;
+    if (!written.export_error.empty()) j["export_error"] = written.export_error;
     if (!written.error.empty()) j["write_error"] = written.error;
     print_json(j);
   } else {
     print_table(result, truth, written);
   }
-  if (!written.error.empty()) {
-    std::cerr << written.error << '\n';
+  if (!written.error.empty() || !written.export_error.empty()) {
+    std::cerr << written.error << written.export_error << '\n';
     return kExitWriteFailed;
   }
   return result.accepted ? kExitSuccess : kExitRejected;
@@ -147,6 +171,10 @@ Command add_recalibrate_command(CLI::App& parent) {
   app->add_option("--out", options->out,
                   "Calibration file to update when accepted (atomic; the previous one is kept in "
                   "calibration_history/ beside it)");
+  app->add_option("--export", options->export_format,
+                  "Also write the new pose beside --out for a robotics stack, as `recal export` does: tf2-static "
+                  "(CALIBRATION.launch.py), urdf (.urdf), easy-handeye (.easy_handeye.yaml) or json (.transform.json)")
+      ->check(CLI::IsMember(export_format_names()));
   app->add_flag("--json", options->json, "Machine-readable output");
   command.app = app;
   command.run = [options] { return run_recalibrate(*options); };
