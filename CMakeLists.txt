@@ -37,6 +37,26 @@ pkg_check_modules(JPEG REQUIRED IMPORTED_TARGET libjpeg)
 
 recal_apply_sanitizers()
 
+# The Python module (python/): on when Debian's python3 and pybind11 are found. The interpreter is /usr/bin/python3
+# unless Python3_EXECUTABLE names another: a version manager's python3 first on PATH (pyenv) lacks Debian's numpy,
+# pybind11 and open3d. Off by default under sanitizers: their runtime cannot be preloaded into the interpreter.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter the module is built for")
+endif()
+find_package(Python3 3.8 QUIET COMPONENTS Interpreter Development.Module)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+set(_python_default OFF)
+if(Python3_FOUND AND pybind11_FOUND AND NOT RECAL_SANITIZE)
+  set(_python_default ON)
+endif()
+option(RECAL_BUILD_PYTHON "Build the Python module (needs python3-dev and pybind11-dev)" ${_python_default})
+if(RECAL_BUILD_PYTHON AND NOT (Python3_FOUND AND pybind11_FOUND))
+  message(FATAL_ERROR "RECAL_BUILD_PYTHON needs Python 3 with its headers and pybind11 (Debian: python3-dev "
+                      "pybind11-dev; scripts/deps.sh installs them); interpreter: ${Python3_EXECUTABLE}")
+endif()
+
 add_subdirectory(src)
 add_subdirectory(apps)
 if(RECAL_BUILD_TESTS OR RECAL_BUILD_BENCH)
@@ -56,4 +76,8 @@ endif()
 
 if(RECAL_BUILD_FUZZERS)
   add_subdirectory(fuzz)
+endif()
+
+if(RECAL_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
