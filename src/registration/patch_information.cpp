@@ -3,6 +3,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 #include "recal/core/error.hpp"
 
@@ -49,7 +51,8 @@ double systematic_variance(const std::vector<PatchMeasurement>& patches) {
   if (patches.empty() || median_ratio(0.0) <= kChiSquare1Median) return 0.0;
   double low = 0.0, high = 0.0;
   for (const PatchMeasurement& p : patches) high = std::max(high, p.r * p.r);
-  for (int iteration = 0; iteration < 60 && high - low > 1e-14; ++iteration) {  // the ratio falls as extra grows
+  // The ratio falls as extra grows; bisect to 0.1 % of the variance (about 10 steps), far finer than it matters.
+  for (int iteration = 0; iteration < 60 && high - low > 1e-3 * high; ++iteration) {
     const double middle = 0.5 * (low + high);
     (median_ratio(middle) > kChiSquare1Median ? low : high) = middle;
   }
@@ -140,6 +143,44 @@ void scale_normal_noise_to_neighbours(ReferencePatches& patches) {
 
 }  // namespace
 
+namespace {
+
+// A plane through the points at `pixels` (PCA), when they are enough and flat enough; unset otherwise.
+std::optional<PatchPlane> fit_plane(const PointCloud& organized, const std::vector<std::size_t>& pixels,
+                                    double min_points, const DepthNoiseModel& noise, const PatchOptions& options) {
+  if (pixels.size() < 3 || static_cast<double>(pixels.size()) < min_points) return std::nullopt;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();
+  for (const std::size_t i : pixels) {
+    const Eigen::Vector3d p = organized.points[i].cast<double>();
+    sum += p;
+    sum_outer += p * p.transpose();
+  }
+  const double count = static_cast<double>(pixels.size());
+  const Eigen::Vector3d centroid = sum / count;
+  const Eigen::Matrix3d scatter = sum_outer / count - centroid * centroid.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(0.5 * (scatter + scatter.transpose()));
+  const Eigen::Vector3d lambda = pca.eigenvalues().cwiseMax(0.0);  // ascending
+  const double sigma_m = noise.sigma_m(centroid.z());
+  const double rms_limit_m = std::max(options.min_plane_rms_floor_m, options.max_plane_rms_sigmas * sigma_m);
+  if (!(lambda(1) > 0) || lambda(0) > rms_limit_m * rms_limit_m) return std::nullopt;
+  PatchPlane plane;
+  plane.planar = true;
+  plane.centroid = centroid;
+  plane.normal = pca.eigenvectors().col(0);
+  if (plane.normal.dot(centroid) > 0) plane.normal = -plane.normal;  // towards the camera at the origin
+  // Cov(n) of a least-squares plane: lambda_0 / m per unit of in-plane spread along each in-plane axis. The
+  // out-of-plane spread is at least the sensor's noise, so a plane fitted to a noise-free render is not taken as
+  // exact.
+  const double out_of_plane = std::max(lambda(0), sigma_m * sigma_m);
+  const Eigen::Vector3d e1 = pca.eigenvectors().col(1), e2 = pca.eigenvectors().col(2);
+  plane.normal_covariance = out_of_plane / count * (e1 * e1.transpose() / lambda(1) + e2 * e2.transpose() / lambda(2));
+  plane.difference_variance_m2 = 2 * sigma_m * sigma_m;
+  return plane;
+}
+
+}  // namespace
+
 ReferencePatches fit_reference_patches(const PointCloud& organized, const DepthNoiseModel& noise,
                                        const PatchOptions& options) {
   if (!organized.organized()) throw Error("patch information: the reference cloud must be organized", ErrorKind::kUsage);
@@ -152,46 +193,41 @@ ReferencePatches fit_reference_patches(const PointCloud& organized, const DepthN
   patches.patches_x = (width + P - 1) / P;
   patches.patches_y = (height + P - 1) / P;
   patches.planes.resize(static_cast<std::size_t>(patches.patches_x) * static_cast<std::size_t>(patches.patches_y));
+  patches.plane_of_pixel.assign(organized.size(), -1);
+  std::vector<std::size_t> valid, front;
   for (int py = 0; py < patches.patches_y; ++py) {
     for (int px = 0; px < patches.patches_x; ++px) {
       const int u0 = px * P, v0 = py * P, u1 = std::min(width, u0 + P), v1 = std::min(height, v0 + P);
-      std::size_t m = 0;
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();
+      valid.clear();
+      float nearest_m = std::numeric_limits<float>::infinity();
       for (int v = v0; v < v1; ++v) {
         for (int u = u0; u < u1; ++u) {
           const std::size_t i = static_cast<std::size_t>(v) * organized.width + static_cast<std::size_t>(u);
-          if (!organized.is_valid(i)) continue;
-          const Eigen::Vector3d p = organized.points[i].cast<double>();
-          if (!p.allFinite()) continue;
-          ++m;
-          sum += p;
-          sum_outer += p * p.transpose();
+          if (!organized.is_valid(i) || !organized.points[i].allFinite()) continue;
+          valid.push_back(i);
+          nearest_m = std::min(nearest_m, organized.points[i].z());
         }
       }
       const double pixels = static_cast<double>((u1 - u0) * (v1 - v0));
-      if (m < 3 || static_cast<double>(m) < options.min_valid_fraction * pixels) continue;
-      const double count = static_cast<double>(m);
-      const Eigen::Vector3d centroid = sum / count;
-      const Eigen::Matrix3d scatter = sum_outer / count - centroid * centroid.transpose();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(0.5 * (scatter + scatter.transpose()));
-      const Eigen::Vector3d lambda = pca.eigenvalues().cwiseMax(0.0);  // ascending
-      const double sigma_m = noise.sigma_m(centroid.z());
-      const double rms_limit_m = std::max(options.min_plane_rms_floor_m, options.max_plane_rms_sigmas * sigma_m);
-      if (!(lambda(1) > 0) || lambda(0) > rms_limit_m * rms_limit_m) continue;
-      PatchPlane& plane = patches.planes[static_cast<std::size_t>(py * patches.patches_x + px)];
-      plane.planar = true;
-      plane.centroid = centroid;
-      plane.normal = pca.eigenvectors().col(0);
-      if (plane.normal.dot(centroid) > 0) plane.normal = -plane.normal;  // towards the camera at the origin
-      // Cov(n) of a least-squares plane: lambda_0 / m per unit of in-plane spread along each in-plane axis. The
-      // out-of-plane spread is at least the sensor's noise, so a plane fitted to a noise-free render is not
-      // taken as exact.
-      const double out_of_plane = std::max(lambda(0), sigma_m * sigma_m);
-      const Eigen::Vector3d e1 = pca.eigenvectors().col(1), e2 = pca.eigenvectors().col(2);
-      plane.normal_covariance =
-          out_of_plane / count * (e1 * e1.transpose() / lambda(1) + e2 * e2.transpose() / lambda(2));
-      plane.difference_variance_m2 = 2 * sigma_m * sigma_m;
+      std::optional<PatchPlane> plane = fit_plane(organized, valid, options.min_valid_fraction * pixels, noise, options);
+      const std::vector<std::size_t>* members = &valid;
+      if (!plane && !valid.empty()) {
+        // A patch across a depth edge (a table leg before the floor, a box's side before the wall): the surface in
+        // front, when it fills enough of the patch, is a plane of its own. Its pixels alone count for it.
+        const double band_m = std::max(0.02, 5 * noise.sigma_m(nearest_m));
+        front.clear();
+        for (const std::size_t i : valid) {
+          if (organized.points[i].z() <= nearest_m + band_m) front.push_back(i);
+        }
+        if (front.size() < valid.size()) {
+          plane = fit_plane(organized, front, options.min_front_fraction * pixels, noise, options);
+          members = &front;
+        }
+      }
+      if (!plane) continue;
+      const int index = py * patches.patches_x + px;
+      patches.planes[static_cast<std::size_t>(index)] = *plane;
+      for (const std::size_t i : *members) patches.plane_of_pixel[i] = index;
     }
   }
   scale_normal_noise_to_neighbours(patches);
@@ -204,8 +240,8 @@ PatchAnalysis analyse_patches(const ReferencePatches& patches, const std::vector
   analysis.agreeing.assign(patches.planes.size(), 0);
   std::vector<PatchSums> sums(patches.planes.size());
   for (const PosedSample& s : samples) {
-    const std::size_t k = patches.patch_of_pixel(s.pixel);
-    if (k >= sums.size() || !patches.planes[k].planar) continue;
+    if (s.pixel >= patches.plane_of_pixel.size() || patches.plane_of_pixel[s.pixel] < 0) continue;
+    const std::size_t k = static_cast<std::size_t>(patches.plane_of_pixel[s.pixel]);
     PatchSums& patch = sums[k];
     ++patch.compared;
     if (!s.consistent) continue;
@@ -242,6 +278,7 @@ PatchAnalysis analyse_patches(const ReferencePatches& patches, const std::vector
   Vector6d g = Vector6d::Zero();
   const double k2 = options.agreement_sigmas * options.agreement_sigmas;
   std::vector<std::pair<std::size_t, Matrix6d>> contributions;  // per agreeing patch
+  contributions.reserve(measured.size());
   // The normals' noise adds sum w Cov(J) on average, and scatters about that by about sqrt(2 / patches) of it (a
   // chi-square sum): subtracting three of those scatters more than the average leaves what is left information
   // beyond the noise's reach (a bare plane's free directions clamp to zero instead of keeping a chance remainder).
