@@ -9,9 +9,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libavformat-dev libavcodec-dev libavutil-dev libjpeg-dev
   # the Python module (Debian's /usr/bin/python3) and its tests: pytest, the Open3D cross-check, YAML parsing of the
-  # export formats, and the wheel that pip builds
+  # export formats, and pip installing the package into a virtual environment (docs/USER_GUIDE.md, "Python")
   python3-dev python3-numpy pybind11-dev python3-pybind11 python3-pytest python3-open3d python3-yaml
-  python3-setuptools python3-wheel python3-pip
+  python3-setuptools python3-wheel python3-pip python3-venv
   "$@"
 )
 
