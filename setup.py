@@ -30,10 +30,21 @@ class CMakeModule(Extension):
 class BuildWithCMake(build_ext):
     def build_extension(self, extension):
         build_dir = Path(os.environ.get("RECAL_CMAKE_BUILD_DIR") or ROOT / "build" / "python-package")
-        configure = ["cmake", "-S", str(ROOT), "-B", str(build_dir), f"-DPython3_EXECUTABLE={sys.executable}",
-                     "-DRECAL_BUILD_PYTHON=ON"]
-        if not (build_dir / "CMakeCache.txt").exists():
-            configure += ["-DCMAKE_BUILD_TYPE=Release", "-DRECAL_BUILD_TESTS=OFF", "-DRECAL_BUILD_BENCH=OFF"]
+        # The interpreter itself, not a virtual environment's link to it: a build tree keeps it (its tests run it),
+        # and a venv may be deleted after the install.
+        interpreter = os.path.realpath(getattr(sys, "_base_executable", None) or sys.executable)
+        configure = ["cmake", "-S", str(ROOT), "-B", str(build_dir), "-DRECAL_BUILD_PYTHON=ON"]
+        cache = build_dir / "CMakeCache.txt"
+        if cache.exists():
+            # An existing tree keeps its interpreter; it must be the one that runs pip (the module's ABI).
+            configured = next((line.split("=", 1)[1].strip() for line in cache.read_text().splitlines()
+                               if line.startswith("Python3_EXECUTABLE:")), None)
+            if configured and os.path.realpath(configured) != interpreter:
+                raise RuntimeError(f"{build_dir} is configured for {configured}, pip runs {interpreter}: use "
+                                   "another RECAL_CMAKE_BUILD_DIR")
+        else:
+            configure += [f"-DPython3_EXECUTABLE={interpreter}", "-DCMAKE_BUILD_TYPE=Release",
+                          "-DRECAL_BUILD_TESTS=OFF", "-DRECAL_BUILD_BENCH=OFF"]
             configure += os.environ.get("CMAKE_ARGS", "").split()
         subprocess.run(configure, check=True)
         jobs = os.environ.get("RECAL_JOBS") or str(os.cpu_count() or 1)

@@ -14,6 +14,8 @@ from conftest import REPOSITORY
 
 def test_pip_installs_the_package_into_a_virtual_environment(tmp_path):
     build_tree = Path(recal.__file__).resolve().parents[2]  # <build>/python/recal/__init__.py
+    cache = build_tree / "CMakeCache.txt"
+    interpreter_before = [line for line in cache.read_text().splitlines() if line.startswith("Python3_EXECUTABLE:")]
     environment = dict(os.environ, RECAL_CMAKE_BUILD_DIR=str(build_tree), RECAL_JOBS="1", PIP_NO_INDEX="1",
                        PIP_DISABLE_PIP_VERSION_CHECK="1")
     environment.pop("PYTHONPATH", None)
@@ -22,6 +24,9 @@ def test_pip_installs_the_package_into_a_virtual_environment(tmp_path):
     installed = subprocess.run([str(venv / "bin" / "pip"), "install", "--no-build-isolation", "--no-cache-dir",
                                 str(REPOSITORY)], capture_output=True, text=True, env=environment, timeout=600)
     assert installed.returncode == 0, installed.stdout + installed.stderr
+    # The build tree keeps its interpreter (the suite runs it), not the venv's that goes away with tmp_path.
+    assert [line for line in cache.read_text().splitlines()
+            if line.startswith("Python3_EXECUTABLE:")] == interpreter_before
     package = next((venv / "lib").glob("python3*/site-packages/recal"))
     names = {p.name for p in package.iterdir()}
     assert {"__init__.py", "__init__.pyi", "py.typed"} <= names
