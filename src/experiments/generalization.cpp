@@ -218,16 +218,6 @@ Case cell_case(const std::string& family, const sim::ProceduralCell& cell, const
   return c;
 }
 
-// Up to 20 cm along the floor and 10 deg about the vertical.
-sim::Motion bench_shift(std::uint64_t seed) {
-  sim::RandomStream random(sim::hash_keys(seed, 0xbe2c4));
-  sim::Motion m;
-  const double distance = random.uniform(0.0, 0.20), heading = random.uniform(0.0, 2 * M_PI);
-  m.translation_m = Eigen::Vector3d(distance * std::cos(heading), distance * std::sin(heading), 0);
-  m.rotation_rad = Eigen::Vector3d(0, 0, deg_to_rad(random.uniform(-10.0, 10.0)));
-  return m;
-}
-
 Family procedural_family(bool quick) {
   Family f;
   f.name = "procedural cells";
@@ -239,7 +229,7 @@ Family procedural_family(bool quick) {
     events.seed = seed;
     const bool shift = i % 2 == 1;
     if (shift) {
-      events.bench_motion = bench_shift(seed);
+      events.bench_motion = sim::random_bench_shift(seed);
     } else {
       events.camera_motion = sim::random_bump({0.0, 0.20, 0.0, deg_to_rad(10.0)}, seed);
     }
@@ -510,7 +500,8 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
                 "true_translation_m", "true_rotation_deg", "translation_error_m", "rotation_error_deg",
                 "workspace_error_m", "translation_bound_m", "rotation_bound_deg", "translation_within_bound",
                 "rotation_within_bound", "mode",
-                "coarse_source", "wide_stage", "second_search_distance_m", "second_search_consistent_share", "agreeing_patches", "total_ms",
+                "coarse_source", "wide_stage", "second_search_distance_m", "second_search_consistent_share",
+                "second_search_chi_square_increase", "bench_chi_square_increase", "agreeing_patches", "total_ms",
                 "reference_ms", "explanation"};
   for (const Run& r : runs) {
     const RecalibrationResult& x = r.result;
@@ -522,7 +513,9 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
                  csv_number(x.translation_bound_m), csv_number(x.rotation_bound_deg),
                  r.translation_within_bound() ? "1" : "0", r.rotation_within_bound() ? "1" : "0",
                  to_string(x.mode), to_string(x.coarse_source), x.wide_stage ? "1" : "0", csv_number(x.second_search_distance_m),
-                 csv_number(x.second_search_consistent_share), std::to_string(x.agreeing_patches), csv_number(x.timings.total_ms),
+                 csv_number(x.second_search_consistent_share),
+                 csv_number(x.second_search_chi_square_increase), csv_number(x.bench_chi_square_increase),
+                 std::to_string(x.agreeing_patches), csv_number(x.timings.total_ms),
                  csv_number(r.reference_ms), x.explanation});
   }
   write_csv(csv, directory / "generalization.csv");

@@ -279,7 +279,10 @@ class Recalibrator::Attempt {
     if (result_.fine.status != RegistrationStatus::kTooFewCorrespondences) refine_on_patches();
     // Keypoints are an estimate independent of the depth; the frames' own geometry is not (it shares their
     // repetitions), so after it, as after the identity, a second search from the identity start checks for a rival.
-    if (settled(result_.fine.status) && result_.coarse_source != CoarseSource::kKeypoints) search_again();
+    if (settled(result_.fine.status) && result_.coarse_source != CoarseSource::kKeypoints) {
+      search_again();
+      if (!bench() && reference_.has_workspace()) follow_the_bench();
+    }
     judge();
   }
 
@@ -511,9 +514,7 @@ class Recalibrator::Attempt {
     const auto stage = Clock::now();
     if (result_.coarse_source != CoarseSource::kGeometry) initial_start_ = initial_;
     if (result_.coarse_source != CoarseSource::kKeypoints) {  // identity, gravity, a guess, geometry
-      const Recalibrator::WideTargets& wide = r_.wide_targets();
-      const RegistrationResult basin =
-          register_clouds(cloud_, bench() ? *wide.workspace : wide.whole, r_.wide_, initial_);
+      const RegistrationResult basin = wide_basin(initial_);
       result_.wide_stage = true;
       result_.wide_status = basin.status;
       if (basin.status == RegistrationStatus::kConverged || basin.status == RegistrationStatus::kMaxIterations) {
@@ -525,30 +526,123 @@ class Recalibrator::Attempt {
     result_.timings.fine_ms = ms_since(stage);
   }
 
-  // The dense stage alone from the same start as the pose's search: where it ends, and how well the reference
-  // agrees there.
+  RegistrationResult wide_basin(const Eigen::Isometry3d& start) const {
+    const Recalibrator::WideTargets& wide = r_.wide_targets();
+    return register_clouds(cloud_, bench() ? *wide.workspace : wide.whole, r_.wide_, start);
+  }
+
+  // Second searches, the dense stage alone from other starts: the strongest rival pose they found, if any.
   void search_again() {
     const auto stage = Clock::now();
-    const RegistrationResult again = register_clouds(cloud_, fine_target(), r_.fine_, initial_start_);
     result_.second_search = true;
-    const Eigen::Isometry3d difference = again.T_target_source * result_.T_reference_current.inverse();
+    // From the identity start, then from the pose displaced 3 cm each way along its weakest translation and 1 deg
+    // each way about its weakest rotation axis (through the point the bounds are stated at): a scene that repeats
+    // (a pegboard's holes) has minima a period apart, and one search alone need not land in any other.
+    const Eigen::Isometry3d& pose = result_.T_reference_current;
     const Eigen::Vector3d& c = result_.uncertainty.point;
-    result_.second_search_distance_m = (difference * c - c).norm();
-    result_.second_search_distance_deg = rad_to_deg(rotation_angle_rad(difference));
-    if (again.status == RegistrationStatus::kConverged || again.status == RegistrationStatus::kMaxIterations) {
-      ConsistencyOptions check = consistency_;
-      check.stride = 2;
-      check.reference_mask = bench() ? &reference_.workspace_mask() : nullptr;
-      const ConsistencyCounts there =
-          compare_with_reference(cloud_, again.T_target_source, reference_.cloud(), camera(), check);
-      result_.second_search_consistent_share =
-          static_cast<double>(there.consistent) / std::max<double>(1.0, static_cast<double>(result_.consistency.consistent));
-      // A rival only if it would pass the depth checks itself: a search that failed leaves most of the image in
-      // near misses even where a large plane still agrees.
-      result_.second_search_agrees = there.agreement() >= limits().min_agreement &&
-                                     there.tile_agreement() >= limits().min_tile_agreement;
+    std::vector<Eigen::Isometry3d> starts = {initial_start_};
+    for (const double sign : {1.0, -1.0}) {
+      starts.push_back(Eigen::Translation3d(sign * kRestartShiftM * result_.uncertainty.weakest_translation) * pose);
+      starts.push_back(Eigen::Translation3d(c) *
+                       Eigen::AngleAxisd(sign * deg_to_rad(kRestartTurnDeg), result_.uncertainty.weakest_rotation_axis) *
+                       Eigen::Translation3d(-c) * pose);
+    }
+    bool first = true;
+    for (const Eigen::Isometry3d& from : starts) {
+      const Rival rival = search_from(from);
+      // The search from the identity start is reported as it is; a restart only when it is the stronger rival.
+      if (first || (rival.agrees && (!result_.second_search_agrees || rival.chi_square_increase <
+                                                                           result_.second_search_chi_square_increase))) {
+        result_.second_search_distance_m = rival.distance_m;
+        result_.second_search_distance_deg = rival.distance_deg;
+        result_.second_search_consistent_share = rival.consistent_share;
+        result_.second_search_chi_square_increase = rival.chi_square_increase;
+        result_.second_search_agrees = rival.agrees;
+      }
+      first = false;
+      if (result_.second_search_agrees) break;  // one rival is enough to refuse
     }
     result_.timings.verdict_ms += ms_since(stage);
+  }
+
+  // Camera moved with a workspace and nothing estimated the motion: the dense stage on the workspace alone from the
+  // pose, and how much better the bench's own patches fit where it ended.
+  void follow_the_bench() {
+    const auto stage = Clock::now();
+    const RegistrationResult alone =
+        register_clouds(cloud_, *r_.workspace_target_, r_.fine_, result_.T_reference_current);
+    if (settled(alone.status)) {
+      const Eigen::Isometry3d difference = alone.T_target_source * result_.T_reference_current.inverse();
+      const Eigen::Vector3d& c = result_.uncertainty.point;
+      result_.bench_distance_m = (difference * c - c).norm();
+      result_.bench_distance_deg = rad_to_deg(rotation_angle_rad(difference));
+      const PoseTolerance tolerance = tolerance_used();
+      if (result_.bench_distance_m > 2 * tolerance.translation_m ||
+          result_.bench_distance_deg > 2 * tolerance.rotation_deg) {
+        result_.bench_chi_square_increase = chi_square_increase(
+            bench_patches_at(alone.T_target_source), bench_patches_at(result_.T_reference_current),
+            reference_.patch_options().agreement_sigmas);
+      }
+    }
+    result_.timings.verdict_ms += ms_since(stage);
+  }
+
+  PatchAnalysis bench_patches_at(const Eigen::Isometry3d& T) const {
+    ConsistencyOptions check = consistency_;
+    check.stride = 2;
+    check.reference_mask = &reference_.workspace_mask();
+    std::vector<PosedSample> samples;
+    check.samples = &samples;
+    compare_with_reference(cloud_, T, reference_.cloud(), camera(), check);
+    return analyse_patches(reference_.workspace_patches(), samples, reference_.patch_options());
+  }
+
+  static constexpr double kRestartShiftM = 0.03;
+  static constexpr double kRestartTurnDeg = 1.0;
+
+  struct Rival {
+    double distance_m = 0, distance_deg = 0;  // from the pose, at the point the bounds are stated at
+    double consistent_share = 0;              // its consistent depth as a share of the pose's
+    double chi_square_increase = 0;           // how much worse the surfaces fit it (chi_square_increase)
+    bool agrees = false;  // beyond twice the tolerance, passes the depth checks, as much consistent depth, fits as well
+  };
+
+  // The dense stage alone from `start`, and where it ended held against the pose.
+  Rival search_from(const Eigen::Isometry3d& start) {
+    Rival rival;
+    const RegistrationResult again = register_clouds(cloud_, fine_target(), r_.fine_, start);
+    const Eigen::Isometry3d difference = again.T_target_source * result_.T_reference_current.inverse();
+    const Eigen::Vector3d& c = result_.uncertainty.point;
+    rival.distance_m = (difference * c - c).norm();
+    rival.distance_deg = rad_to_deg(rotation_angle_rad(difference));
+    const PoseTolerance tolerance = tolerance_used();
+    if (!settled(again.status) ||
+        (rival.distance_m <= 2 * tolerance.translation_m && rival.distance_deg <= 2 * tolerance.rotation_deg)) {
+      return rival;
+    }
+    ConsistencyOptions check = consistency_;
+    check.stride = 2;
+    check.reference_mask = bench() ? &reference_.workspace_mask() : nullptr;
+    std::vector<PosedSample> samples;
+    check.samples = &samples;
+    const ConsistencyCounts there =
+        compare_with_reference(cloud_, again.T_target_source, reference_.cloud(), camera(), check);
+    rival.consistent_share =
+        static_cast<double>(there.consistent) / std::max<double>(1.0, static_cast<double>(result_.consistency.consistent));
+    // Pixel counts cannot tell a search that stopped a centimetre along a weakly pinned direction from a second
+    // minimum; the patches' means can (a slide of 14 mm along a direction pinned to 0.5 mm costs them about
+    // (14 / 0.5)^2).
+    const PatchAnalysis there_patches = analyse_patches(
+        bench() ? reference_.workspace_patches() : reference_.patches(), samples, reference_.patch_options());
+    rival.chi_square_increase =
+        chi_square_increase(pose_patches_, there_patches, reference_.patch_options().agreement_sigmas);
+    // A rival only if it would pass the depth checks itself (a search that failed leaves most of the image in
+    // near misses even where a large plane still agrees) and the surfaces fit it about as well as the pose.
+    rival.agrees = there.agreement() >= limits().min_agreement &&
+                   there.tile_agreement() >= limits().min_tile_agreement &&
+                   rival.consistent_share >= limits().rival_consistent_share &&
+                   rival.chi_square_increase <= limits().rival_chi_square_increase;
+    return rival;
   }
 
   // The verdict's depth comparison at pose T, with the compared points handed over for the patch analysis.
@@ -618,6 +712,7 @@ class Recalibrator::Attempt {
     result_.weakest_translation_world = R_world_reference * result_.uncertainty.weakest_translation;
     result_.weakest_rotation_axis_world = R_world_reference * result_.uncertainty.weakest_rotation_axis;
     leave_each_surface_out(analysis, point);
+    pose_patches_ = std::move(analysis);
     result_.timings.verdict_ms += ms_since(stage);
   }
 
@@ -699,6 +794,16 @@ class Recalibrator::Attempt {
                         format(100 * limits.min_agreement, 0) + "% and " + format(100 * limits.min_tile_agreement, 0) +
                         "% are needed");
     }
+    // The world is the bench: where the bench alone fits another pose clearly better, the pose is the room's,
+    // and the bench moved (shifted in its own plane, only its edges and what stands on it show it, and the whole
+    // frame's count takes those for moved objects).
+    if (result_.bench_chi_square_increase > limits.rival_chi_square_increase) {
+      return reject(RejectReason::kDisagreement,
+                    "the bench alone fits a pose " + format(1e3 * result_.bench_distance_m, 1) + " mm and " +
+                        format(result_.bench_distance_deg, 2) + " deg away better (chi-square " +
+                        format(result_.bench_chi_square_increase, 1) +
+                        " lower) than the whole frame's: the bench may have moved rather than the camera");
+    }
     if (fine.inlier_rmse_m > limits.max_rmse_noise_ratio * result_.expected_noise_m) {
       return reject(RejectReason::kHighResidual,
                     "inlier RMSE " + format(1e3 * fine.inlier_rmse_m, 2) + " mm exceeds " +
@@ -732,11 +837,14 @@ class Recalibrator::Attempt {
          result_.second_search_distance_deg > 2 * tolerance.rotation_deg) &&
         result_.second_search_consistent_share >= limits.rival_consistent_share) {
       return reject(RejectReason::kAmbiguous,
-                    "no keypoints estimated the motion, and a second search from the same start ended " +
+                    "no keypoints estimated the motion, and a second search (from the same start or restarted off "
+                    "the pose) ended " +
                         format(1e3 * result_.second_search_distance_m, 1) + " mm and " +
                         format(result_.second_search_distance_deg, 2) + " deg away where " +
                         format(100 * result_.second_search_consistent_share, 0) +
-                        "% as much of the depth agrees: two poses explain the frames");
+                        "% as much of the depth agrees and the surfaces fit it about as well (chi-square " +
+                        format(result_.second_search_chi_square_increase, 1) +
+                        " against the pose's): two poses explain the frames");
     }
     result_.accepted = true;
     result_.reason = RejectReason::kNone;
@@ -778,6 +886,7 @@ class Recalibrator::Attempt {
   std::optional<KeypointRegistrationResult> bench_keypoints_;
   ConsistencyOptions consistency_;
   std::vector<PosedSample> samples_;
+  PatchAnalysis pose_patches_;  // the patches at the pose, for comparing a rival
 };
 
 RecalibrationResult Recalibrator::recalibrate(const Frame& current) const { return Attempt(*this, current).run(); }

@@ -24,7 +24,8 @@ std::string next_step(RejectReason reason) {
              "or capture a new reference from where it is and set its pose with recal calibration set.";
     case RejectReason::kDisagreement:
       return "Recalibrate on a frame without people or new objects in view, after the scene has settled; if the "
-             "cell itself was rearranged, capture a new reference.";
+             "cell itself was rearranged, capture a new reference; if the bench alone fits another pose, the bench "
+             "moved: recalibrate with --mode bench-moved.";
     case RejectReason::kHighResidual:
       return "Check the lens for dirt or condensation and let the sensor warm up, then recalibrate again; if the "
              "cell was rearranged, capture a new reference.";

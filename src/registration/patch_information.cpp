@@ -238,6 +238,8 @@ PatchAnalysis analyse_patches(const ReferencePatches& patches, const std::vector
                               const PatchOptions& options) {
   PatchAnalysis analysis;
   analysis.agreeing.assign(patches.planes.size(), 0);
+  analysis.residual_m.assign(patches.planes.size(), 0.0f);
+  analysis.variance_m2.assign(patches.planes.size(), 0.0f);
   std::vector<PatchSums> sums(patches.planes.size());
   for (const PosedSample& s : samples) {
     if (s.pixel >= patches.plane_of_pixel.size() || patches.plane_of_pixel[s.pixel] < 0) continue;
@@ -285,6 +287,8 @@ PatchAnalysis analyse_patches(const ReferencePatches& patches, const std::vector
   const double correction = 1.0 + 3.0 * std::sqrt(2.0 / std::max<double>(1.0, static_cast<double>(measured.size())));
   for (const PatchMeasurement& p : measured) {
     const double variance = p.base_variance + systematic;
+    analysis.residual_m[p.patch] = static_cast<float>(p.r);
+    analysis.variance_m2[p.patch] = static_cast<float>(variance);
     if (!(variance > 0) || p.r * p.r > k2 * variance) continue;
     const PatchPlane& plane = patches.planes[p.patch];
     const double w = 1.0 / variance;
@@ -318,6 +322,23 @@ PatchAnalysis analyse_patches(const ReferencePatches& patches, const std::vector
   analysis.information = inverse_s.asDiagonal() * clamped * inverse_s.asDiagonal();
   analysis.gradient = g;
   return analysis;
+}
+
+double chi_square_increase(const PatchAnalysis& a, const PatchAnalysis& b, double agreement_sigmas) {
+  const double cap = agreement_sigmas * agreement_sigmas;
+  const std::size_t n = std::min(a.agreeing.size(), b.agreeing.size());
+  double increase = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!a.agreeing[k] && !b.agreeing[k]) continue;
+    const double variance = std::max(a.variance_m2[k], b.variance_m2[k]);
+    const auto term = [&](const PatchAnalysis& x) {
+      if (!(x.variance_m2[k] > 0)) return cap;  // not measured at this pose
+      const double r = x.residual_m[k];
+      return std::min(cap, r * r / variance);
+    };
+    increase += term(b) - term(a);
+  }
+  return increase;
 }
 
 Vector6d PatchAnalysis::step(double max_sigma_m) const {

@@ -832,4 +832,13 @@ ScenarioResult cell_scenario(const ProceduralCell& cell, const CellEvents& event
   return result;
 }
 
+Motion random_bench_shift(std::uint64_t seed) {
+  RandomStream random(hash_keys(seed, 0xbe2c4));
+  Motion m;
+  const double distance = random.uniform(0.0, 0.20), heading = random.uniform(0.0, 2 * M_PI);
+  m.translation_m = Eigen::Vector3d(distance * std::cos(heading), distance * std::sin(heading), 0);
+  m.rotation_rad = Eigen::Vector3d(0, 0, deg_to_rad(random.uniform(-10.0, 10.0)));
+  return m;
+}
+
 }  // namespace recal::sim

@@ -254,6 +254,64 @@ TEST(Recalibrator, ALargeBumpWithoutIrIsFoundFromTheFramesGeometry) {
   EXPECT_LT(rotation_error_deg(r.T_reference_current, s.T_reference_current), 0.05);
 }
 
+// The frames of procedural cell `seed` (sim/procedural_cell.hpp) with the camera or the bench moved, IR dropped.
+struct DepthOnlyCell {
+  ReferenceModel model;
+  Frame current;
+  Eigen::Isometry3d truth;
+};
+DepthOnlyCell depth_only_cell(std::uint64_t seed, const sim::Motion& camera, const sim::Motion& bench) {
+  sim::CellEvents events;
+  events.seed = seed;
+  events.camera_motion = camera;
+  events.bench_motion = bench;
+  const sim::ScenarioResult s = sim::cell_scenario(sim::procedural_cell(sim::CellFamily::kWorkCell, seed), events);
+  std::vector<Frame> reference = testing::frames_of(s.reference);
+  for (Frame& f : reference) f.ir.reset();
+  Frame current = s.current.frames.front().frame;
+  current.ir.reset();
+  return {ReferenceModel(s.reference.calibration, reference, ReferenceOptions{}), current, s.T_reference_current};
+}
+
+// Procedural cell 1024 (a bare bench and a shelf) bumped 4.3 cm / 5.6 deg, depth only: the dense stage alone from
+// the identity stops 14 mm along the bench where as much depth agrees, but the surfaces fit it far worse than the
+// pose (chi-square hundreds higher): a search that stopped short, not a rival.
+TEST(Recalibrator, ASearchThatStoppedShortIsNoRival) {
+  const DepthOnlyCell cell = depth_only_cell(1024, sim::random_bump({0.0, 0.20, 0.0, deg_to_rad(10.0)}, 1024), {});
+  const RecalibrationResult r = Recalibrator(cell.model).recalibrate(cell.current);
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_LT(translation_error_m(r.T_reference_current, cell.truth), 0.001);
+  ASSERT_TRUE(r.second_search);
+  EXPECT_GT(r.second_search_distance_m, 2 * r.tolerance.translation_m);
+  EXPECT_GT(r.second_search_chi_square_increase, VerdictThresholds{}.rival_chi_square_increase);
+  EXPECT_FALSE(r.second_search_agrees);
+}
+
+// Procedural cell 1032 has a pegboard (holes every 22 mm): from the identity, depth alone lands a period off, and a
+// restart displaced along the weakest direction lands in another period that the surfaces fit as well: ambiguous.
+TEST(Recalibrator, APegboardPeriodIsAmbiguousWithoutKeypoints) {
+  const DepthOnlyCell cell = depth_only_cell(1032, sim::random_bump({0.0, 0.20, 0.0, deg_to_rad(10.0)}, 1032), {});
+  const RecalibrationResult r = Recalibrator(cell.model).recalibrate(cell.current);
+  EXPECT_FALSE(r.accepted) << "accepted " << 1e3 * translation_error_m(r.T_reference_current, cell.truth)
+                           << " mm from the truth";
+  EXPECT_EQ(r.reason, RejectReason::kAmbiguous) << r.explanation;
+}
+
+// Procedural cell 1037: a low bench seen from 2.45 m, mostly floor in view, shifted 5.6 cm and turned 2 deg in its
+// own plane. Depth alone, the whole frame fits a pose 4 cm off the bench's (the bench top stays a plane; its edges
+// and objects pass for moved objects), which a cell that needs only 5 mm / 0.25 deg would let through; the bench
+// alone fits another pose far better: refused.
+TEST(Recalibrator, ABenchShiftedUnderACameraThatSeesMostlyTheRoomIsNotTakenForTheRoomsPose) {
+  const DepthOnlyCell cell = depth_only_cell(1037, {}, sim::random_bench_shift(1037));
+  RecalibrationOptions loose;
+  loose.verdict.tolerance = PoseTolerance{0.005, 0.25};
+  const RecalibrationResult r = Recalibrator(cell.model, loose).recalibrate(cell.current);
+  EXPECT_FALSE(r.accepted) << "accepted " << 1e3 * translation_error_m(r.T_reference_current, cell.truth)
+                           << " mm from the truth";
+  EXPECT_EQ(r.reason, RejectReason::kDisagreement) << r.explanation;
+  EXPECT_GT(r.bench_chi_square_increase, VerdictThresholds{}.rival_chi_square_increase);
+}
+
 // Nothing moved (the monitor started a recalibration for a person walking by): the change found is within the
 // pose's own uncertainty, so the calibration is kept exactly as it was.
 TEST(Recalibrator, AnUnmovedCellKeepsItsCalibration) {

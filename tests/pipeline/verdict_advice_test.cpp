@@ -37,6 +37,7 @@ TEST(VerdictAdvice, NextStepsNameTheFlagOrCommandThatHelps) {
   EXPECT_NE(next_step(RejectReason::kNotConverged).find("recal monitor"), std::string::npos);
   EXPECT_NE(next_step(RejectReason::kUncertain).find("--reference-frames"), std::string::npos);
   EXPECT_NE(next_step(RejectReason::kMotionTooLarge).find("recal calibration set"), std::string::npos);
+  EXPECT_NE(next_step(RejectReason::kDisagreement).find("--mode bench-moved"), std::string::npos);
 }
 
 // A person who looks the reason up in the user guide reads there what the CLI printed.

@@ -67,11 +67,16 @@ struct VerdictThresholds {
   double max_translation_m = 0.6;          ///< larger motions are outside what recal claims to handle [m]
   double max_rotation_deg = 50.0;          ///< [deg]
   /// Without an independent estimate of the motion (keypoints), the pose comes from the wider basin followed by the
-  /// dense stage, and the dense stage alone from the same start is a second search: when the two end more than
-  /// twice the tolerance apart and the second would pass the depth checks too, with at least this share of the
-  /// first's consistent depth, two poses explain the frames and neither is trusted (`ambiguous`). On 7-Scenes a
+  /// dense stage, and the dense stage alone from the same start and from four displaced restarts are second
+  /// searches: when one ends more than twice the tolerance away and would pass the depth checks too, with at least
+  /// this share of the pose's consistent depth, two poses explain the frames and neither is trusted (`ambiguous`). On 7-Scenes a
   /// 7 deg motion converged 1.8 cm off from the identity and agreed with the reference as well as the truth.
   double rival_consistent_share = 0.9;
+  /// ... and the surfaces that agree at either pose fit the second no worse than this (the robust chi-square of the
+  /// patches, registration/patch_information.hpp; 16.8 is the 99 % quantile of a chi-square with 6 degrees of
+  /// freedom: a second pose outside the first's 99 % confidence region by the surfaces' own evidence is a search
+  /// that stopped short, not a rival).
+  double rival_chi_square_increase = 16.8;
   /// The frames' measured noise (core/depth_noise_estimate.hpp) widens the noise yardstick of the depth and
   /// residual checks when it exceeds the calibration's model and a coarse estimate confirms the motion, by at most
   /// this factor (a noisier sensor is judged as if it were this noisy). 1: the calibration's model only.
@@ -160,13 +165,20 @@ struct RecalibrationResult {
   RegistrationStatus wide_status = RegistrationStatus::kTooFewCorrespondences;
   /// How the geometric coarse stage ended, when it ran.
   GlobalRegistrationStatus geometry_status = GlobalRegistrationStatus::kNoConsensus;
-  /// The second search (the dense stage alone from the same start) ran, where it ended relative to the pose (at
-  /// the workspace's centre) and its consistent depth as a share of the pose's.
+  /// The second searches (the dense stage alone from the same start, then from the pose displaced along its weakest
+  /// directions) ran; where the strongest rival ended relative to the pose (at the workspace's centre; the search
+  /// from the same start when none is a rival) and its consistent depth as a share of the pose's.
   bool second_search = false;
   double second_search_distance_m = 0;
   double second_search_distance_deg = 0;
   double second_search_consistent_share = 0;
-  bool second_search_agrees = false;  ///< where it ended, the depth checks would pass
+  /// How much worse the surfaces fit where it ended than at the pose (chi_square_increase).
+  double second_search_chi_square_increase = 0;
+  /// Camera moved with a workspace, nothing estimated the motion: where the dense stage on the workspace alone
+  /// ended from the pose, and how much better the workspace's patches fit there (chi_square_increase; 0 when it
+  /// ended within twice the tolerance).
+  double bench_distance_m = 0, bench_distance_deg = 0, bench_chi_square_increase = 0;
+  bool second_search_agrees = false;  ///< where it ended is a rival: passes the depth checks, the surfaces fit it
   bool refinement_converged = false;  ///< the last refinement step was below a third of a sigma
   ConsistencyCounts room_at_identity;  ///< auto mode: the room outside the workspace before any motion
   RecalibrationTimings timings;

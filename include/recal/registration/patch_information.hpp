@@ -40,6 +40,9 @@
 //              result is projected onto the positive semidefinite cone
 //   step       the Gauss-Newton step xi = -H^+ sum w J r refines the pose on the agreeing patches alone, along
 //              the directions they pin well
+//   rivals     two poses compared on the same patches: the robust chi-square sum min(r^2 / sigma^2, k^2) over the
+//              patches that agree at either (one measured at only one of them counts k^2 at the other), the
+//              difference between the poses a log-likelihood ratio (times -2) of the two explanations
 //   surfaces   the agreeing patches joined into surfaces: neighbours in the patch grid whose centroids are within
 //              5 % of their range of each other and whose normals differ by less than 45 deg (a box's faces are
 //              separate surfaces, a bench top is one, a curved body one or a few); the information each surface
@@ -119,6 +122,8 @@ struct PatchAnalysis {
   Vector6d gradient = Vector6d::Zero();     ///< sum w J r at the pose analysed
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< mean of the agreeing patches' centroids [m]
   std::vector<std::uint8_t> agreeing;  ///< per patch: 1 when it took part
+  /// Per patch: its mean point-to-plane difference r [m] and the variance sigma^2 of r [m^2] (0: not measured).
+  std::vector<float> residual_m, variance_m2;
   /// Per surface (see the header): its share of `information` (uncorrected for the projection onto the cone) and
   /// the mean centroid of its patches [m].
   std::vector<Matrix6d> surface_information;
@@ -134,6 +139,13 @@ struct PatchAnalysis {
 /// Analyses the samples of one posed current frame against the reference patches.
 PatchAnalysis analyse_patches(const ReferencePatches& patches, const std::vector<PosedSample>& samples,
                               const PatchOptions& options = {});
+
+/// How much worse pose B explains the surfaces than pose A (see "rivals" above; both analyses of one reference's
+/// patches): chi2(B) - chi2(A) over the patches agreeing at either, each patch's sigma^2 the larger of the two,
+/// each term capped at `agreement_sigmas`^2. Under A's Gaussian model, a B within A's 99 % confidence region of
+/// the 6 pose parameters gives at most 16.8 (chi-square, 6 degrees of freedom); a second minimum that explains the
+/// surfaces as well as A gives about 0 or less.
+double chi_square_increase(const PatchAnalysis& a, const PatchAnalysis& b, double agreement_sigmas);
 
 /// How far the pose may be off, from an information matrix H (the covariance is H^-1; a direction with no
 /// information has no bound, reported as kUnbounded).

@@ -87,6 +87,10 @@ struct BenchRearrangement {
 /// Throws recal::Error (kUsage) for a degenerate cell, which has no loose objects by construction.
 BenchRearrangement rearrange_bench(const ProceduralCell& cell, std::uint64_t seed);
 
+/// A bench pushed along the floor: up to 20 cm in a uniform direction and up to 10 deg about the vertical, from
+/// `seed` (CellEvents::bench_motion).
+Motion random_bench_shift(std::uint64_t seed);
+
 /// What happens between the reference and the current recording of a cell.
 struct CellEvents {
   std::uint64_t seed = 1;  ///< sensor noise and people's motion
