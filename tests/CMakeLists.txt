@@ -23,7 +23,9 @@ if(TARGET test_pipeline)
   # verdict_advice_test reads docs/USER_GUIDE.md, which must give the next steps the library prints.
   target_compile_definitions(test_pipeline PRIVATE RECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
-recal_add_test_suite(experiments DEPS recal::experiments recal::io opencv_imgcodecs)
+# The study's experiments and the generalization corpus in quick mode: under the sanitizers on a loaded 2-core
+# machine they take 7-8 minutes.
+recal_add_test_suite(experiments DEPS recal::experiments recal::io opencv_imgcodecs TIMEOUT 1200)
 recal_add_test_suite(cli DEPS recal::io recal::pipeline nlohmann_json::nlohmann_json)
 # Bad input through the CLI, concurrent use of shared objects (docs/RELIABILITY.md).
 recal_add_test_suite(reliability DEPS recal::io recal::geometry recal::search recal::registration recal::pipeline
