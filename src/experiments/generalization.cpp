@@ -380,8 +380,8 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   std::vector<std::vector<std::string>> table;
   std::map<std::string, std::size_t> all_reasons;
   for (const Family& family : families) {
-    for (const bool ir : {true, false}) {
-    for (const PoseTolerance& tolerance : {kDefaultTolerance, kCellTolerance}) {
+    for (const auto& [ir, tolerance] : {std::pair{true, kDefaultTolerance}, std::pair{true, kCellTolerance},
+                                        std::pair{false, kDefaultTolerance}, std::pair{false, kCellTolerance}}) {
       std::vector<const Run*> rows;
       for (const Run& r : runs) {
         if (r.family == family.name && r.ir == ir && r.tolerance.translation_m == tolerance.translation_m) {
@@ -422,7 +422,6 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
                        t.empty() ? "-" : mm_text(percentile(t, 50), 3) + " / " + mm_text(percentile(t, 100), 3),
                        rot.empty() ? "-" : fixed_text(percentile(rot, 50), 4) + " / " + fixed_text(percentile(rot, 100), 4),
                        fixed_text(percentile(time, 50), 1) + " / " + fixed_text(percentile(time, 95), 1)});
-    }
     }
   }
   md += "## Per family\n\n";
