@@ -514,7 +514,9 @@ class Recalibrator::Attempt {
     const auto stage = Clock::now();
     if (result_.coarse_source != CoarseSource::kGeometry) initial_start_ = initial_;
     if (result_.coarse_source != CoarseSource::kKeypoints) {  // identity, gravity, a guess, geometry
-      const RegistrationResult basin = wide_basin(initial_);
+      const Recalibrator::WideTargets& wide = r_.wide_targets();
+      const RegistrationResult basin =
+          register_clouds(cloud_, bench() ? *wide.workspace : wide.whole, r_.wide_, initial_);
       result_.wide_stage = true;
       result_.wide_status = basin.status;
       if (basin.status == RegistrationStatus::kConverged || basin.status == RegistrationStatus::kMaxIterations) {
@@ -524,11 +526,6 @@ class Recalibrator::Attempt {
     result_.fine = register_clouds(cloud_, fine_target(), r_.fine_, initial_);
     set_pose(result_.fine.T_target_source);
     result_.timings.fine_ms = ms_since(stage);
-  }
-
-  RegistrationResult wide_basin(const Eigen::Isometry3d& start) const {
-    const Recalibrator::WideTargets& wide = r_.wide_targets();
-    return register_clouds(cloud_, bench() ? *wide.workspace : wide.whole, r_.wide_, start);
   }
 
   // Second searches, the dense stage alone from other starts: the strongest rival pose they found, if any.
@@ -588,13 +585,8 @@ class Recalibrator::Attempt {
   }
 
   PatchAnalysis bench_patches_at(const Eigen::Isometry3d& T) const {
-    ConsistencyOptions check = consistency_;
-    check.stride = 2;
-    check.reference_mask = &reference_.workspace_mask();
     std::vector<PosedSample> samples;
-    check.samples = &samples;
-    compare_with_reference(cloud_, T, reference_.cloud(), camera(), check);
-    return analyse_patches(reference_.workspace_patches(), samples, reference_.patch_options());
+    return compare_at(T, true, samples).patches;
   }
 
   static constexpr double kRestartShiftM = 0.03;
@@ -620,22 +612,16 @@ class Recalibrator::Attempt {
         (rival.distance_m <= 2 * tolerance.translation_m && rival.distance_deg <= 2 * tolerance.rotation_deg)) {
       return rival;
     }
-    ConsistencyOptions check = consistency_;
-    check.stride = 2;
-    check.reference_mask = bench() ? &reference_.workspace_mask() : nullptr;
     std::vector<PosedSample> samples;
-    check.samples = &samples;
-    const ConsistencyCounts there =
-        compare_with_reference(cloud_, again.T_target_source, reference_.cloud(), camera(), check);
+    const Comparison at_rival = compare_at(again.T_target_source, false, samples);
+    const ConsistencyCounts& there = at_rival.counts;
     rival.consistent_share =
         static_cast<double>(there.consistent) / std::max<double>(1.0, static_cast<double>(result_.consistency.consistent));
     // Pixel counts cannot tell a search that stopped a centimetre along a weakly pinned direction from a second
     // minimum; the patches' means can (a slide of 14 mm along a direction pinned to 0.5 mm costs them about
     // (14 / 0.5)^2).
-    const PatchAnalysis there_patches = analyse_patches(
-        bench() ? reference_.workspace_patches() : reference_.patches(), samples, reference_.patch_options());
     rival.chi_square_increase =
-        chi_square_increase(pose_patches_, there_patches, reference_.patch_options().agreement_sigmas);
+        chi_square_increase(pose_patches_, at_rival.patches, reference_.patch_options().agreement_sigmas);
     // A rival only if it would pass the depth checks itself (a search that failed leaves most of the image in
     // near misses even where a large plane still agrees) and the surfaces fit it about as well as the pose.
     rival.agrees = there.agreement() >= limits().min_agreement &&
@@ -645,16 +631,32 @@ class Recalibrator::Attempt {
     return rival;
   }
 
-  // The verdict's depth comparison at pose T, with the compared points handed over for the patch analysis.
-  PatchAnalysis compare_and_count(const Eigen::Isometry3d& T) {
+  // The verdict's depth comparison at pose T over what the fine stage registered (the whole frame, or the workspace
+  // when the bench moved) or over the workspace alone, and the patch analysis of the points it compared (into
+  // `samples`).
+  struct Comparison {
+    ConsistencyCounts counts;
+    PatchAnalysis patches;
+  };
+  Comparison compare_at(const Eigen::Isometry3d& T, bool workspace_only, std::vector<PosedSample>& samples) const {
+    const bool workspace = workspace_only || bench();
     ConsistencyOptions check = consistency_;
     check.stride = 2;
-    check.reference_mask = bench() ? &reference_.workspace_mask() : nullptr;
+    check.reference_mask = workspace ? &reference_.workspace_mask() : nullptr;
     check.invert_mask = false;
-    check.samples = &samples_;
-    result_.consistency = compare_with_reference(cloud_, T, reference_.cloud(), camera(), check);
-    return analyse_patches(bench() ? reference_.workspace_patches() : reference_.patches(), samples_,
-                           reference_.patch_options());
+    check.samples = &samples;
+    Comparison c;
+    c.counts = compare_with_reference(cloud_, T, reference_.cloud(), camera(), check);
+    c.patches = analyse_patches(workspace ? reference_.workspace_patches() : reference_.patches(), samples,
+                                reference_.patch_options());
+    return c;
+  }
+
+  // The pose's comparison: its counts are the verdict's, its points stay for the refinement.
+  PatchAnalysis compare_and_count(const Eigen::Isometry3d& T) {
+    Comparison c = compare_at(T, false, samples_);
+    result_.consistency = c.counts;
+    return std::move(c.patches);
   }
 
   // Gauss-Newton on the agreeing patches until the step is small against the pose's own uncertainty (a third of a
