@@ -20,7 +20,7 @@ using namespace recal;
 
 struct Fixture {
   sim::ScenarioResult scenario;
-  std::unique_ptr<ReferenceModel> reference;
+  std::shared_ptr<const ReferenceModel> reference;
 };
 
 const Fixture& fixture(const char* name, const char* variant) {
@@ -30,7 +30,7 @@ const Fixture& fixture(const char* name, const char* variant) {
   if (!slot) {
     slot = std::make_unique<Fixture>();
     slot->scenario = sim::make_scenario(name, variant, 3);
-    slot->reference = std::make_unique<ReferenceModel>(
+    slot->reference = std::make_shared<const ReferenceModel>(
         slot->scenario.reference.calibration, std::vector<Frame>{slot->scenario.reference.frames[0].frame},
         ReferenceOptions{});
   }
@@ -44,7 +44,7 @@ void recalibrate(benchmark::State& state, const char* name, const char* variant,
   // OpenCV's own pool (CLAHE, blurs) gets the same number of threads, so "1" is one thread throughout.
   cv::setNumThreads(options.num_threads);
   options.use_keypoints = keypoints;
-  const Recalibrator recalibrator(*f.reference, options);
+  const Recalibrator recalibrator(f.reference, options);
   RecalibrationResult r;
   for (auto _ : state) {
     r = recalibrator.recalibrate(f.scenario.current.frames[0].frame);
@@ -68,7 +68,7 @@ void BM_RecalibrateSmallBumpNoKeypoints(benchmark::State& state) {
 
 void BM_MonitorFrame(benchmark::State& state) {
   const Fixture& f = fixture("people", "");
-  BumpMonitor monitor(*f.reference);
+  BumpMonitor monitor(f.reference);
   for (auto _ : state) {
     MonitorObservation o = monitor.observe(f.scenario.current.frames[0].frame);
     benchmark::DoNotOptimize(o.moved);

@@ -19,8 +19,8 @@ int main(int argc, char** argv) {
     const recal::RecordingReader reference(argv[1]);
     const auto model = recal::load_reference_model(reference, std::nullopt, recal::ReferenceOptions{});
     const recal::RecordingReader stream(argv[2], model->calibration());
-    recal::BumpMonitor monitor(*model);  // one per stream: observe() keeps the move history
-    const recal::Recalibrator recalibrator(*model);
+    recal::BumpMonitor monitor(model);  // one per stream: observe() keeps the move history
+    const recal::Recalibrator recalibrator(model);
 
     recal::MonitorState last = recal::MonitorState::kStatic;
     for (const int index : stream.frame_indices()) {

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   }
   try {
     // The reference model is built once per calibration (median depth, normals, keypoints) and serves every
-    // recalibration after it; it must outlive the recalibrator.
+    // recalibration after it; the recalibrator shares it.
     const recal::RecordingReader reference(argv[1]);
     const auto model = recal::load_reference_model(reference, std::nullopt, recal::ReferenceOptions{});
 
@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     recal::check_same_camera(model->calibration(), current.calibration(), argv[2]);
     const recal::Frame frame = current.read_frame(current.frame_indices().front());
 
-    const recal::Recalibrator recalibrator(*model);
+    const recal::Recalibrator recalibrator(model);
     const recal::RecalibrationResult result = recalibrator.recalibrate(frame);
 
     std::printf("%s: %s\n", result.accepted ? "accepted" : "rejected", result.explanation.c_str());

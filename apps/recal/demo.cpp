@@ -64,7 +64,7 @@ int run_demo(const DemoOptions& o) {
   cv::setNumThreads(o.threads);  // OpenCV's pool (tone map, blurs) within --threads as well
   ReferenceOptions reference_options;
   reference_options.num_threads = o.threads;
-  const ReferenceModel reference(calibration, reference_frames, reference_options);
+  const auto reference = std::make_shared<const ReferenceModel>(calibration, reference_frames, reference_options);
   write_calibration(out / "calibration.json", calibration);
 
   // 3. The monitor watches the stream; the recalibration runs once the move has settled.

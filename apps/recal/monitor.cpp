@@ -65,9 +65,9 @@ int run_monitor(const MonitorCliOptions& o) {
   const bool reference_has_ir = reference.recording->has_ir();
 
   // The model the monitor compares with; replaced by the recalibrated frame after an accepted recalibration.
-  std::unique_ptr<ReferenceModel> model = std::move(reference.model);
+  std::shared_ptr<const ReferenceModel> model = std::move(reference.model);
   const Calibration anchored = model->calibration();  // anchored at the reference recording's capture pose
-  auto monitor = std::make_unique<BumpMonitor>(*model);
+  auto monitor = std::make_unique<BumpMonitor>(model);
   std::size_t frames = 0, events = 0, recalibrations = 0, rejected = 0, skipped = 0;
   // Frames are taken by index, in order, each once: a writer may add frames while one is waited for.
   std::optional<int> last_done;
@@ -111,7 +111,7 @@ int run_monitor(const MonitorCliOptions& o) {
       }
       if (!(o.recalibrate && observation.state == MonitorState::kSettled)) continue;
 
-      const Recalibrator recalibrator(*model, recalibration);
+      const Recalibrator recalibrator(model, recalibration);
       const RecalibrationResult result = recalibrator.recalibrate(frame);
       ++recalibrations;
       // The written calibration keeps the reference recording's anchor, so that it stays the one to compose from
@@ -166,8 +166,8 @@ int run_monitor(const MonitorCliOptions& o) {
       ReferenceOptions options;
       options.num_threads = o.pipeline.threads;
       options.prepare_keypoints = !o.pipeline.no_keypoints;
-      model = std::make_unique<ReferenceModel>(scene_now, std::vector<Frame>{frame}, options);
-      monitor = std::make_unique<BumpMonitor>(*model);
+      model = std::make_shared<const ReferenceModel>(scene_now, std::vector<Frame>{frame}, options);
+      monitor = std::make_unique<BumpMonitor>(model);
     }
     std::cout.flush();
     if (!o.follow) break;

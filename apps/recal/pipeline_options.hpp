@@ -31,7 +31,7 @@ void add_pipeline_options(CLI::App& app, PipelineOptions& options);
 
 struct PreparedReference {
   std::unique_ptr<RecordingReader> recording;
-  std::unique_ptr<ReferenceModel> model;
+  std::shared_ptr<const ReferenceModel> model;
   double build_ms = 0;  ///< building the model (once per calibration, not part of a recalibration)
 };
 

@@ -94,7 +94,7 @@ int run_recalibrate(const RecalibrateOptions& o) {
   const int index = chosen_frame(current, o.frame, "--frame");
   const Frame frame = current.read_frame(index);
 
-  const Recalibrator recalibrator(*reference.model, recalibration_options(o.pipeline, reference.model->calibration()));
+  const Recalibrator recalibrator(reference.model, recalibration_options(o.pipeline, reference.model->calibration()));
   const RecalibrationResult result = recalibrator.recalibrate(frame);
 
   // The true motion when the recording has ground truth (simulated and public datasets): reported, never used.

@@ -329,7 +329,7 @@ std::vector<Run> run_case(const Case& c, bool ir, int num_threads) {
   ReferenceOptions reference_options;
   reference_options.num_threads = num_threads;
   const auto start = Clock::now();
-  const ReferenceModel model(c.calibration, reference, reference_options);
+  const auto model = std::make_shared<const ReferenceModel>(c.calibration, reference, reference_options);
   run.reference_ms = ms_since(start);
   std::vector<Run> runs;
   for (const PoseTolerance& tolerance : {kDefaultTolerance, kCellTolerance}) {

@@ -51,8 +51,9 @@ std::vector<MonitorObservation> watch(const std::string& scenario, const std::st
   const sim::ScenarioResult s = sim::run_scenario(sim::builtin_scene(spec.scene), spec);
   ReferenceOptions reference_options;
   reference_options.prepare_keypoints = false;
-  const ReferenceModel reference(s.reference.calibration, std::vector<Frame>{s.reference.frames[0].frame},
-                                 reference_options);
+  const auto reference = std::make_shared<const ReferenceModel>(s.reference.calibration,
+                                                                std::vector<Frame>{s.reference.frames[0].frame},
+                                                                reference_options);
   BumpMonitor monitor(reference);
   std::vector<MonitorObservation> observations;
   for (const sim::SimulatedFrame& f : s.current.frames) observations.push_back(monitor.observe(f.frame));

@@ -174,23 +174,23 @@ RgbdSection run_rgbd_pairs(const ExperimentOptions& options, const fs::path& dir
   for (const RgbdDataset& d : datasets) {
     progress.start_stage(d.name + ": " + std::to_string(d.pairs.size()) + " pair(s)");
     // One reference model per reference frame, shared by the pairs and variants (it is immutable).
-    std::vector<std::unique_ptr<ReferenceModel>> references(d.recording->frame_count());
+    std::vector<std::shared_ptr<const ReferenceModel>> references(d.recording->frame_count());
     for (const auto& p : d.pairs) {
-      std::unique_ptr<ReferenceModel>& ref = references[static_cast<std::size_t>(p.first)];
+      std::shared_ptr<const ReferenceModel>& ref = references[static_cast<std::size_t>(p.first)];
       if (ref) continue;
       Calibration calibration = d.recording->calibration();
       calibration.T_world_camera = truth_of(d, p.first);
       ReferenceOptions reference_options;
       reference_options.keypoints.ransac.seed = options.seed;
-      ref = std::make_unique<ReferenceModel>(calibration, std::vector<Frame>{d.recording->read_frame(p.first)},
-                                             reference_options);
+      ref = std::make_shared<const ReferenceModel>(calibration, std::vector<Frame>{d.recording->read_frame(p.first)},
+                                                   reference_options);
     }
     std::vector<std::vector<PipelineOutcome>> results(d.pairs.size(), std::vector<PipelineOutcome>(variants.size()));
     const std::size_t count = d.pairs.size() * variants.size();
     run_cases(count, options.num_threads, progress, [&](std::size_t k) {
       const std::size_t i = k / variants.size(), v = k % variants.size();
       const auto& p = d.pairs[i];
-      const Recalibrator recalibrator(*references[static_cast<std::size_t>(p.first)], variants[v].options);
+      const Recalibrator recalibrator(references[static_cast<std::size_t>(p.first)], variants[v].options);
       PipelineOutcome& o = results[i][v];
       o.truth = truth_of(d, p.first).inverse() * truth_of(d, p.second);
       o.result = recalibrator.recalibrate(d.recording->read_frame(p.second));

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <memory>
 
 #include "case_runner.hpp"
 #include "sim_common.hpp"
@@ -111,7 +112,8 @@ SuiteRow run_one(const SuiteScenario& s, const ReferenceOptions& reference_optio
     const double k = s.spec.noise_scale_current;
     n = DepthNoiseModel{k * n.a_mm, k * n.b_mm_per_m, k * n.c_mm_per_m2};
   }
-  const ReferenceModel model(calibration, frames_of(scenario.reference), reference_options);
+  const auto model =
+      std::make_shared<const ReferenceModel>(calibration, frames_of(scenario.reference), reference_options);
   row.reference_ms = wall_ms_since(start);
   const Recalibrator recalibrator(model, RecalibrationOptions{});
   const double cpu_start = thread_cpu_ms();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include "case_runner.hpp"
 #include "sim_common.hpp"
@@ -103,7 +104,8 @@ CaseResult run_case(const WorkcellCase& c, const std::vector<MethodSpec>& method
     result.rows.push_back(row);
   }
   // recal's pipeline on the same frames, as a user runs it: reference model once, then one recalibration.
-  const ReferenceModel model(calibration, frames_of(scenario.reference), ReferenceOptions{});
+  const auto model =
+      std::make_shared<const ReferenceModel>(calibration, frames_of(scenario.reference), ReferenceOptions{});
   RecalibrationOptions recal_options;  // auto mode, keypoints, one thread
   const Recalibrator recalibrator(model, recal_options);
   const double cpu_start = thread_cpu_ms();

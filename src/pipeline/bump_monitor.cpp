@@ -71,15 +71,17 @@ std::string to_string(MonitorState state) {
   return "?";
 }
 
-BumpMonitor::BumpMonitor(const ReferenceModel& reference, MonitorOptions options)
-    : reference_(reference), options_(options) {
-  options_.consistency.noise = reference.calibration().depth_noise;
+BumpMonitor::BumpMonitor(std::shared_ptr<const ReferenceModel> reference, MonitorOptions options)
+    : reference_(std::move(reference)), options_(options) {
+  if (!reference_) throw Error("monitor: the reference model is null", ErrorKind::kUsage);
+  const ReferenceModel& model = *reference_;
+  options_.consistency.noise = model.calibration().depth_noise;
   if (options_.stride < 1 || options_.confirm_frames < 1 || options_.quiet_frames < 1 || options_.tiles < 1 ||
       options_.tiles > 64) {
     throw Error("monitor: stride, confirm_frames and quiet_frames must be at least 1, tiles in [1, 64]",
                 ErrorKind::kUsage);
   }
-  const PointCloud& cloud = reference.cloud();
+  const PointCloud& cloud = model.cloud();
   const std::size_t stride = static_cast<std::size_t>(options_.stride);
   for (std::size_t v = stride / 2; v < cloud.height; v += stride) {
     for (std::size_t u = stride / 2; u < cloud.width; u += stride) {
@@ -104,6 +106,9 @@ BumpMonitor::BumpMonitor(const ReferenceModel& reference, MonitorOptions options
   loop_target_ = RegistrationProblem::make_target(target_, PointToPlaneModel().attributes());
   previous_depth_m_.assign(pixels_.size(), std::numeric_limits<float>::quiet_NaN());
 }
+
+BumpMonitor::BumpMonitor(ReferenceModel reference, MonitorOptions options)
+    : BumpMonitor(std::make_shared<const ReferenceModel>(std::move(reference)), options) {}
 
 void BumpMonitor::reset() {
   moved_run_ = 0;
@@ -149,7 +154,7 @@ bool BumpMonitor::texture_changed(const Frame& frame, std::size_t tile_count, Mo
 
 MonitorObservation BumpMonitor::observe(const Frame& frame) {
   const auto start = std::chrono::steady_clock::now();
-  const Calibration& calibration = reference_.calibration();
+  const Calibration& calibration = reference_->calibration();
   if (!frame.depth.same_size(calibration.camera.width, calibration.camera.height)) {
     throw Error("monitor: frame " + std::to_string(frame.index) + " is " + std::to_string(frame.depth.width) + "x" +
                 std::to_string(frame.depth.height) + ", the reference is " +
@@ -160,7 +165,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
   observation.samples = pixels_.size();
 
   // The current points at the sampled pixels, and their agreement with the reference at the identity pose.
-  const RayTable& rays = reference_.backprojector().rays();
+  const RayTable& rays = reference_->backprojector().rays();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   PointCloud source;
   source.points.resize(pixels_.size());
@@ -244,7 +249,7 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
     // pairs; the Tukey scale is a few sensor sigmas, so occluders have no weight at all.
     const PointToPlaneModel model;
     const RegistrationProblem problem(source, loop_target_, model.attributes());
-    const double noise = reference_.difference_noise_m();
+    const double noise = reference_->difference_noise_m();
     const SamePixelAssociator associator(problem, 0.05);
     const TukeyKernel kernel;
     RegistrationPieces pieces;

@@ -203,8 +203,8 @@ struct Recalibrator::ReferenceFeatures {
 
 const Recalibrator::WideTargets& Recalibrator::wide_targets() const {
   std::call_once(wide_once_, [this] {
-    auto targets = std::make_shared<WideTargets>(WideTargets{PreparedTarget(reference_.cloud(), wide_), std::nullopt});
-    if (reference_.has_workspace()) targets->workspace.emplace(reference_.workspace_cloud(), wide_);
+    auto targets = std::make_shared<WideTargets>(WideTargets{PreparedTarget(reference_->cloud(), wide_), std::nullopt});
+    if (reference_->has_workspace()) targets->workspace.emplace(reference_->workspace_cloud(), wide_);
     wide_targets_ = std::move(targets);
   });
   return *wide_targets_;
@@ -213,36 +213,49 @@ const Recalibrator::WideTargets& Recalibrator::wide_targets() const {
 const Recalibrator::ReferenceFeatures& Recalibrator::reference_features() const {
   std::call_once(features_once_, [this] {
     auto features = std::make_shared<ReferenceFeatures>(
-        ReferenceFeatures{prepare_feature_cloud(reference_.cloud(), Eigen::Vector3f::Zero(), global_), std::nullopt});
-    if (reference_.has_workspace()) {
-      features->workspace = prepare_feature_cloud(reference_.workspace_cloud(), Eigen::Vector3f::Zero(), global_);
+        ReferenceFeatures{prepare_feature_cloud(reference_->cloud(), Eigen::Vector3f::Zero(), global_), std::nullopt});
+    if (reference_->has_workspace()) {
+      features->workspace = prepare_feature_cloud(reference_->workspace_cloud(), Eigen::Vector3f::Zero(), global_);
     }
     reference_features_ = std::move(features);
   });
   return *reference_features_;
 }
 
-Recalibrator::Recalibrator(const ReferenceModel& reference, RecalibrationOptions options)
-    : reference_(reference),
+namespace {
+
+// A recalibrator without a model would fail at its first call; say so where it is made.
+std::shared_ptr<const ReferenceModel> checked_model(std::shared_ptr<const ReferenceModel> reference) {
+  if (!reference) throw Error("recalibrator: the reference model is null", ErrorKind::kUsage);
+  return reference;
+}
+
+}  // namespace
+
+Recalibrator::Recalibrator(std::shared_ptr<const ReferenceModel> reference, RecalibrationOptions options)
+    : reference_(checked_model(std::move(reference))),
       options_(std::move(options)),
-      fine_(fine_settings(options_, reference.calibration().camera, reference.difference_noise_m())),
-      whole_target_(reference.cloud(), fine_),
-      wide_(wide_settings(options_, reference.difference_noise_m())),
+      fine_(fine_settings(options_, reference_->calibration().camera, reference_->difference_noise_m())),
+      whole_target_(reference_->cloud(), fine_),
+      wide_(wide_settings(options_, reference_->difference_noise_m())),
       global_(global_settings(options_)) {
-  options_.consistency.noise = reference.calibration().depth_noise;
-  if (reference.has_workspace()) {
-    workspace_target_.emplace(reference.workspace_cloud(), fine_);
+  options_.consistency.noise = reference_->calibration().depth_noise;
+  if (reference_->has_workspace()) {
+    workspace_target_.emplace(reference_->workspace_cloud(), fine_);
   } else if (options_.mode == MotionMode::kBenchMoved) {
     throw Error("bench-moved mode needs the workspace box of the calibration (workspace_world in calibration.json)",
                 ErrorKind::kUsage);
   }
 }
 
+Recalibrator::Recalibrator(ReferenceModel reference, RecalibrationOptions options)
+    : Recalibrator(std::make_shared<const ReferenceModel>(std::move(reference)), std::move(options)) {}
+
 // One recalibrate() call: the stages in order, each reading what the ones before it left in the result.
 class Recalibrator::Attempt {
  public:
   Attempt(const Recalibrator& recalibrator, const Frame& current)
-      : r_(recalibrator), reference_(recalibrator.reference_), current_(current), start_(Clock::now()) {}
+      : r_(recalibrator), reference_(*recalibrator.reference_), current_(current), start_(Clock::now()) {}
 
   RecalibrationResult run() {
     if (!prepare()) return result_;

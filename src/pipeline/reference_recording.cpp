@@ -13,7 +13,7 @@ bool recommitted(const std::filesystem::path& calibration_file) {
 
 }  // namespace
 
-std::unique_ptr<ReferenceModel> load_reference_model(const RecordingReader& recording,
+std::shared_ptr<const ReferenceModel> load_reference_model(const RecordingReader& recording,
                                                      const std::optional<GivenCalibration>& given,
                                                      const ReferenceOptions& options, std::size_t max_frames,
                                                      ReferenceCapture capture) {
@@ -29,7 +29,7 @@ std::unique_ptr<ReferenceModel> load_reference_model(const RecordingReader& reco
   std::optional<CalibrationSource> other;
   if (given) other = CalibrationSource{&given->calibration, given->file.string(), recommitted(given->file)};
   const Calibration anchored = anchored_calibration(own, other, frame_checksum(frames.front()), capture);
-  return std::make_unique<ReferenceModel>(anchored, frames, options);
+  return std::make_shared<const ReferenceModel>(anchored, frames, options);
 }
 
 void check_same_camera(const Calibration& reference, const Calibration& current, const std::string& current_name) {

@@ -12,7 +12,7 @@ using testing::frames_of;
 
 struct Stream {
   sim::ScenarioResult scenario;
-  std::unique_ptr<ReferenceModel> reference;
+  std::shared_ptr<const ReferenceModel> reference;
 };
 
 Stream make_stream(const std::string& name, const std::string& variant, int frames, std::uint64_t seed) {
@@ -22,7 +22,7 @@ Stream make_stream(const std::string& name, const std::string& variant, int fram
   s.scenario = sim::run_scenario(sim::builtin_scene(spec.scene), spec);
   ReferenceOptions options;
   options.prepare_keypoints = false;
-  s.reference = std::make_unique<ReferenceModel>(s.scenario.reference.calibration,
+  s.reference = std::make_shared<const ReferenceModel>(s.scenario.reference.calibration,
                                                  std::vector<Frame>{s.scenario.reference.frames[0].frame}, options);
   return s;
 }
@@ -30,7 +30,7 @@ Stream make_stream(const std::string& name, const std::string& variant, int fram
 // People walking and reaching over the bench are not a bump.
 TEST(BumpMonitor, PeopleMovingAreNoFalseAlarm) {
   const Stream s = make_stream("people", "", 8, 21);
-  BumpMonitor monitor(*s.reference);
+  BumpMonitor monitor(s.reference);
   for (const auto& f : s.scenario.current.frames) {
     const MonitorObservation o = monitor.observe(f.frame);
     EXPECT_FALSE(o.moved) << "frame " << o.frame_index << ": " << o.translation_m * 1e3 << " mm, " << o.rotation_deg
@@ -43,7 +43,7 @@ TEST(BumpMonitor, PeopleMovingAreNoFalseAlarm) {
 // A 2 mm / 0.1 degree bump is confirmed within 3 frames, then the scene settles and asks for recalibration.
 TEST(BumpMonitor, SmallBumpIsConfirmedWithinThreeFramesAndSettles) {
   const Stream s = make_stream("camera-bump", "tx=0.002,rz_deg=0.1", 5, 4);
-  BumpMonitor monitor(*s.reference);
+  BumpMonitor monitor(s.reference);
   EXPECT_GT(monitor.samples(), 5000u);
   int confirmed_at = -1, settled_at = -1;
   for (std::size_t k = 0; k < s.scenario.current.frames.size(); ++k) {
@@ -59,7 +59,7 @@ TEST(BumpMonitor, SmallBumpIsConfirmedWithinThreeFramesAndSettles) {
 
 TEST(BumpMonitor, TheReferenceItselfIsStatic) {
   const Stream s = make_stream("static", "", 3, 2);
-  BumpMonitor monitor(*s.reference);
+  BumpMonitor monitor(s.reference);
   for (const auto& f : s.scenario.current.frames) {
     const MonitorObservation o = monitor.observe(f.frame);
     EXPECT_EQ(o.state, MonitorState::kStatic);
@@ -71,13 +71,13 @@ TEST(BumpMonitor, TheReferenceItselfIsStatic) {
 // the linear estimate); the IR texture moves with it. The same texture under half the IR gain has not moved.
 TEST(BumpMonitor, ASlideAlongThePlanesIsSeenInTheIrTexture) {
   const Stream slide = make_stream("camera-bump", "tx=0.05", 1, 4);
-  BumpMonitor slide_monitor(*slide.reference);
+  BumpMonitor slide_monitor(slide.reference);
   const MonitorObservation moved = slide_monitor.observe(slide.scenario.current.frames[0].frame);
   EXPECT_TRUE(moved.moved) << moved.changed_texture_tiles << " of " << moved.textured_tiles << " textured tiles";
   EXPECT_GT(moved.changed_texture_tiles, moved.textured_tiles / 2);
 
   const Stream gain = make_stream("ir-gain", "0.5", 2, 4);
-  BumpMonitor gain_monitor(*gain.reference);
+  BumpMonitor gain_monitor(gain.reference);
   for (const auto& f : gain.scenario.current.frames) {
     const MonitorObservation o = gain_monitor.observe(f.frame);
     EXPECT_FALSE(o.moved) << o.changed_texture_tiles << " of " << o.textured_tiles << " textured tiles";
@@ -87,7 +87,7 @@ TEST(BumpMonitor, ASlideAlongThePlanesIsSeenInTheIrTexture) {
 
 TEST(BumpMonitor, AnAllInvalidFrameIsOccludedNotMoved) {
   const Stream s = make_stream("static", "", 1, 2);
-  BumpMonitor monitor(*s.reference);
+  BumpMonitor monitor(s.reference);
   Frame blank = s.scenario.current.frames[0].frame;
   std::fill(blank.depth.pixels.begin(), blank.depth.pixels.end(), 0);
   const MonitorObservation o = monitor.observe(blank);

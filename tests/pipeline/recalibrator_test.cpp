@@ -28,7 +28,7 @@ class AcceptedScenario : public ::testing::TestWithParam<Case> {};
 TEST_P(AcceptedScenario, IsAcceptedAndCorrect) {
   const Case c = GetParam();
   const auto s = make_pipeline_scenario(c.scenario, c.variant, 7);
-  const Recalibrator recalibrator(*s.reference);
+  const Recalibrator recalibrator(s.reference);
   const RecalibrationResult r = recalibrator.recalibrate(s.current());
   ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
   if (c.expected_mode != MotionMode::kAuto) {
@@ -67,7 +67,7 @@ INSTANTIATE_TEST_SUITE_P(
 // so, never a pose.
 TEST(Recalibrator, EmptyTableMovedIsRejectedAsDegenerate) {
   const auto s = make_pipeline_scenario("no-people", "", 3);
-  const Recalibrator recalibrator(*s.reference);
+  const Recalibrator recalibrator(s.reference);
   const RecalibrationResult r = recalibrator.recalibrate(s.current());
   EXPECT_FALSE(r.accepted);
   EXPECT_EQ(r.reason, RejectReason::kDegenerate) << r.explanation;
@@ -104,7 +104,7 @@ TEST(Recalibrator, ABareBenchSlidWhileTheRoomStayedIsNotTakenForAStaticCamera) {
 TEST(Recalibrator, ATurnBeyondTheFirstDetectorIsMatchedByTheFallback) {
   const char* variant = "tx=-0.073,ty=0.18,tz=0.094,rx_deg=-1,ry_deg=1.9,rz_deg=29.2";
   const auto s = make_pipeline_scenario("camera-bump", variant, 1);
-  const RecalibrationResult r = Recalibrator(*s.reference).recalibrate(s.current());
+  const RecalibrationResult r = Recalibrator(s.reference).recalibrate(s.current());
   ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
   EXPECT_EQ(r.coarse_source, CoarseSource::kKeypoints);
   EXPECT_EQ(parse_feature_config(r.keypoint_detector).detector, "orb");
@@ -114,7 +114,7 @@ TEST(Recalibrator, ATurnBeyondTheFirstDetectorIsMatchedByTheFallback) {
   ReferenceOptions first_only;
   first_only.fallback_detectors.clear();
   const auto alone = make_pipeline_scenario("camera-bump", variant, 1, first_only);
-  const RecalibrationResult without = Recalibrator(*alone.reference).recalibrate(alone.current());
+  const RecalibrationResult without = Recalibrator(alone.reference).recalibrate(alone.current());
   EXPECT_EQ(parse_feature_config(without.keypoint_detector).detector, "fast");
   EXPECT_NE(without.coarse_source, CoarseSource::kKeypoints);
   if (without.accepted) {
@@ -128,7 +128,7 @@ TEST(Recalibrator, ATurnBeyondTheFirstDetectorIsMatchedByTheFallback) {
 // the widening switched off (max_noise_scale 1) the same frame fails the residual and depth checks, as before.
 TEST(Recalibrator, ASensorNoisierThanItsCalibrationIsMeasuredAndAccepted) {
   const auto s = make_pipeline_scenario("extra-noise", "2", 4);
-  const RecalibrationResult r = Recalibrator(*s.reference).recalibrate(s.current());
+  const RecalibrationResult r = Recalibrator(s.reference).recalibrate(s.current());
   // The simulated sensor itself measures about 1.25 x the model (oblique surfaces, edges); the current one twice that.
   EXPECT_NEAR(r.measured_noise_scale / s.reference->measured_noise_scale(), 2.0, 0.3);
   ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
@@ -137,7 +137,7 @@ TEST(Recalibrator, ASensorNoisierThanItsCalibrationIsMeasuredAndAccepted) {
 
   RecalibrationOptions model_only;
   model_only.verdict.max_noise_scale = 1.0;
-  const RecalibrationResult strict = Recalibrator(*s.reference, model_only).recalibrate(s.current());
+  const RecalibrationResult strict = Recalibrator(s.reference, model_only).recalibrate(s.current());
   EXPECT_FALSE(strict.accepted);
   EXPECT_TRUE(strict.reason == RejectReason::kHighResidual || strict.reason == RejectReason::kDisagreement)
       << to_string(strict.reason);
@@ -147,7 +147,7 @@ TEST(Recalibrator, AllInvalidDepthIsTooFewPoints) {
   const auto s = make_pipeline_scenario("static", "", 1);
   Frame blank = s.current();
   std::fill(blank.depth.pixels.begin(), blank.depth.pixels.end(), 0);
-  const RecalibrationResult r = Recalibrator(*s.reference).recalibrate(blank);
+  const RecalibrationResult r = Recalibrator(s.reference).recalibrate(blank);
   EXPECT_FALSE(r.accepted);
   EXPECT_EQ(r.reason, RejectReason::kTooFewPoints);
 }
@@ -156,7 +156,7 @@ TEST(Recalibrator, FrameOfAnotherSizeIsBadInput) {
   const auto s = make_pipeline_scenario("static", "", 1);
   Frame small;
   small.depth = DepthImage(320, 240, 1000);
-  EXPECT_THROW(Recalibrator(*s.reference).recalibrate(small), Error);
+  EXPECT_THROW(Recalibrator(s.reference).recalibrate(small), Error);
 }
 
 // Without keypoints or a guess, the wider basin finds a 3 cm / 1 deg bump from the identity, and the dense stage
@@ -165,7 +165,7 @@ TEST(Recalibrator, ABumpWithoutKeypointsIsFoundThroughTheWiderBasinAndConfirmedB
   const auto s = make_pipeline_scenario("camera-bump", "tx=0.03,rz_deg=1", 6);
   RecalibrationOptions no_keypoints;
   no_keypoints.use_keypoints = false;
-  const RecalibrationResult r = Recalibrator(*s.reference, no_keypoints).recalibrate(s.current());
+  const RecalibrationResult r = Recalibrator(s.reference, no_keypoints).recalibrate(s.current());
   EXPECT_EQ(r.coarse_source, CoarseSource::kIdentity);
   EXPECT_TRUE(r.wide_stage);
   EXPECT_TRUE(r.second_search);
@@ -197,7 +197,7 @@ TEST(Recalibrator, InitialGuessAndGravity) {
   const auto s = make_pipeline_scenario("camera-bump", "tx=0.01,rx_deg=3", 5);
   RecalibrationOptions guess;
   guess.initial_T_reference_current = Eigen::Isometry3d::Identity();
-  const RecalibrationResult from_guess = Recalibrator(*s.reference, guess).recalibrate(s.current());
+  const RecalibrationResult from_guess = Recalibrator(s.reference, guess).recalibrate(s.current());
   EXPECT_EQ(from_guess.coarse_source, CoarseSource::kInitialGuess);
   ASSERT_TRUE(from_guess.accepted) << from_guess.explanation;
   EXPECT_LT(translation_error_m(from_guess.T_reference_current, s.truth()), 0.001);
@@ -207,7 +207,7 @@ TEST(Recalibrator, InitialGuessAndGravity) {
   // The true down direction in the current camera: world -z seen through the true current pose.
   const Eigen::Isometry3d& T_world_current = s.scenario.current.frames[0].truth.T_world_camera;
   gravity.gravity_current = T_world_current.linear().transpose() * Eigen::Vector3d(0, 0, -1);
-  const RecalibrationResult from_gravity = Recalibrator(*s.reference, gravity).recalibrate(s.current());
+  const RecalibrationResult from_gravity = Recalibrator(s.reference, gravity).recalibrate(s.current());
   EXPECT_EQ(from_gravity.coarse_source, CoarseSource::kGravity);
   EXPECT_LT(rotation_error_deg(from_gravity.T_reference_current_coarse, s.truth()), 0.5);
   ASSERT_TRUE(from_gravity.accepted) << from_gravity.explanation;
@@ -317,7 +317,7 @@ TEST(Recalibrator, ABenchShiftedUnderACameraThatSeesMostlyTheRoomIsNotTakenForTh
 TEST(Recalibrator, AnUnmovedCellKeepsItsCalibration) {
   const auto s = make_pipeline_scenario("people", "", 3);
   ASSERT_LT(s.truth().translation().norm(), 1e-9);
-  const RecalibrationResult r = Recalibrator(*s.reference).recalibrate(s.current());
+  const RecalibrationResult r = Recalibrator(s.reference).recalibrate(s.current());
   ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
   EXPECT_TRUE(r.unchanged) << r.explanation;
   EXPECT_EQ(r.T_reference_current.matrix(), Eigen::Matrix4d::Identity());

@@ -13,7 +13,7 @@ namespace recal::testing {
 
 struct PipelineScenario {
   sim::ScenarioResult scenario;
-  std::unique_ptr<ReferenceModel> reference;
+  std::shared_ptr<const ReferenceModel> reference;
 
   const Frame& current(std::size_t k = 0) const { return scenario.current.frames[k].frame; }
   const Eigen::Isometry3d& truth() const { return scenario.T_reference_current; }
@@ -29,8 +29,8 @@ inline PipelineScenario make_pipeline_scenario(const std::string& name, const st
                                                std::uint64_t seed = 1, const ReferenceOptions& options = {}) {
   PipelineScenario s;
   s.scenario = sim::make_scenario(name, variant, seed);
-  s.reference =
-      std::make_unique<ReferenceModel>(s.scenario.reference.calibration, frames_of(s.scenario.reference), options);
+  s.reference = std::make_shared<const ReferenceModel>(s.scenario.reference.calibration,
+                                                       frames_of(s.scenario.reference), options);
   return s;
 }
 

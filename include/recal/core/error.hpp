@@ -4,6 +4,7 @@
 // Library code throws Error for misuse and bad input (an unreadable file, a missing field, a NaN in a calibration).
 // Data-driven failure (no convergence, too few matches, degenerate geometry) is never an exception: it is a status
 // in the result of the call. Every message starts with "[recal]" and names the file and the field when there is one.
+// Thread-safety: an immutable value, as std::runtime_error.
 
 #include <stdexcept>
 #include <string>

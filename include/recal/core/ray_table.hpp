@@ -1,6 +1,7 @@
 #pragma once
 // Per-pixel unit-depth rays, computed once per camera so that backprojection of every frame is two multiplies per
 // pixel and the (iterative) undistortion never runs per frame.
+// Thread-safety: immutable after construction; any number of threads may read one table.
 
 #include <Eigen/Core>
 #include <vector>

@@ -47,6 +47,8 @@ struct FrameStatus {
   std::string reason;       ///< why the frame is not complete, naming the file; empty when it is
 };
 
+/// Thread-safety: the const members may run from many threads at once (each read opens its own files);
+/// refresh() changes the frame list and needs the reader to itself.
 class RecordingReader {
  public:
   /// Opens a recording directory: reads and validates calibration.json and lists the depth frames.
@@ -92,6 +94,8 @@ class RecordingReader {
   void open(const Calibration* fallback);
 };
 
+/// Thread-safety: the writer appends to the recording (frame indices, timestamps.csv): one writer per recording,
+/// used from one thread at a time.
 class RecordingWriter {
  public:
   /// Creates `directory` (and depth/, ir/, color/ as frames need them) and writes calibration.json.

@@ -17,7 +17,8 @@
 // is the one to recalibrate on.
 //
 // Frames: the motion is T_reference_current (current camera -> reference camera) [m, deg].
-// Thread-safety: observe() changes the monitor's state; one monitor per stream.
+// Thread-safety: observe() and reset() change the monitor's state (the move history): one monitor per stream, used
+// from one thread at a time (or under the caller's lock). Monitors and recalibrators may share one reference model.
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -91,8 +92,10 @@ struct MonitorObservation {
 
 class BumpMonitor {
  public:
-  /// Keeps a reference to `reference`, which must outlive the monitor.
-  BumpMonitor(const ReferenceModel& reference, MonitorOptions options = {});
+  /// Shares ownership of `reference`. Throws recal::Error (kUsage) for a null model or out-of-range options.
+  explicit BumpMonitor(std::shared_ptr<const ReferenceModel> reference, MonitorOptions options = {});
+  /// The same with a model of its own, moved in or copied (safe with a temporary).
+  explicit BumpMonitor(ReferenceModel reference, MonitorOptions options = {});
 
   /// Decides for one frame; frames are expected in time order. Throws recal::Error when the frame's size differs
   /// from the calibration.
@@ -101,9 +104,10 @@ class BumpMonitor {
   void reset();
 
   std::size_t samples() const { return pixels_.size(); }
+  const ReferenceModel& reference() const { return *reference_; }
 
  private:
-  const ReferenceModel& reference_;
+  std::shared_ptr<const ReferenceModel> reference_;  ///< never null
   MonitorOptions options_;
   std::vector<std::uint32_t> pixels_;  ///< sampled pixel indices
   std::vector<std::uint16_t> tile_of_; ///< per sample: its image tile (row-major, options_.tiles per side)

@@ -7,6 +7,8 @@
 // (calibration.json.lock), which the kernel releases if a writer dies, so two processes committing at once both
 // land, in some order, and the history holds every calibration that was ever current. A crash or kill at any point
 // leaves calibration.json either old or new, complete.
+// Thread-safety: every member is const and reentrant; commits from several threads of one process are serialised
+// by the same lock, each call taking it on a descriptor of its own.
 
 #include <filesystem>
 #include <vector>

@@ -20,7 +20,10 @@
 // of the camera relative to the bench; T_world_current = T_world_reference * T_reference_current in both modes
 // (the world frame is attached to the bench).
 // Failure the data causes is a rejected result with a reason, never an exception; inconsistent input (a frame
-// whose size differs from the calibration) is recal::Error. Thread-safety: recalibrate() is const and reentrant.
+// whose size differs from the calibration) is recal::Error.
+// Thread-safety: a Recalibrator is immutable after construction (its lazily prepared stages are built under
+// std::call_once); recalibrate() may run from any number of threads at once on one recalibrator. It shares
+// ownership of its reference model, which is immutable too, so the model lives as long as the longest user.
 
 #include <Eigen/Geometry>
 #include <memory>
@@ -190,19 +193,25 @@ constexpr double kBound95 = 2.7955;
 
 class Recalibrator {
  public:
-  /// Keeps a reference to `reference`, which must outlive the recalibrator, and makes its clouds ready for the
-  /// dense stage once (a few milliseconds), so that recalibrate() does not.
-  Recalibrator(const ReferenceModel& reference, RecalibrationOptions options = {});
+  /// Shares ownership of `reference` (a model loaded once can serve several recalibrators and monitors) and makes
+  /// its clouds ready for the dense stage once (a few milliseconds), so that recalibrate() does not. Throws
+  /// recal::Error (kUsage) for a null model, or for bench-moved mode without a workspace.
+  explicit Recalibrator(std::shared_ptr<const ReferenceModel> reference, RecalibrationOptions options = {});
+  /// The same with a model of its own: moved in (or copied, a few MB of clouds), so a temporary is safe too:
+  /// `Recalibrator r(*load_reference_model(...))` keeps what it needs.
+  explicit Recalibrator(ReferenceModel reference, RecalibrationOptions options = {});
 
   /// Throws recal::Error when the frame's size differs from the reference calibration.
   RecalibrationResult recalibrate(const Frame& current) const;
 
   const RecalibrationOptions& options() const { return options_; }
+  const ReferenceModel& reference() const { return *reference_; }
+  const std::shared_ptr<const ReferenceModel>& shared_reference() const { return reference_; }
 
  private:
   class Attempt;  // one recalibrate() call, stage by stage (recalibrator.cpp)
 
-  const ReferenceModel& reference_;
+  std::shared_ptr<const ReferenceModel> reference_;  ///< never null
   RecalibrationOptions options_;
   RegistrationSettings fine_;                      ///< the dense stage's settings for this sensor
   PreparedTarget whole_target_;                    ///< the reference cloud, for a camera that moved

@@ -23,8 +23,9 @@ struct GivenCalibration {
 /// through), with `given`'s calibration instead of the recording's own when there is one, anchored at the pose the
 /// reference frames were captured at (calibration_lineage.hpp: the model's calibration().T_world_camera is that
 /// pose, and calibration().reference records it). Throws recal::Error naming the file for an empty recording, a
-/// given calibration of another camera, or a capture pose that cannot be known or is disputed.
-std::unique_ptr<ReferenceModel> load_reference_model(const RecordingReader& recording,
+/// given calibration of another camera, or a capture pose that cannot be known or is disputed. Shared, so the
+/// recalibrators and monitors built on it keep it alive.
+std::shared_ptr<const ReferenceModel> load_reference_model(const RecordingReader& recording,
                                                      const std::optional<GivenCalibration>& given,
                                                      const ReferenceOptions& options, std::size_t max_frames = 5,
                                                      ReferenceCapture capture = ReferenceCapture::kRecorded);

@@ -3,7 +3,10 @@
 // with a target element at the current pose. Called once per iteration on the whole batch.
 //
 // An associator is built for one RegistrationProblem and keeps a reference to it (and whatever search structure it
-// needs); it serves one registration at a time. `T` is always the centred pose (see registration_problem.hpp).
+// needs). `T` is always the centred pose (see registration_problem.hpp).
+// Thread-safety: an associator belongs to one registration, as every piece of the loop (residual_model.hpp):
+// associate() is const but may keep memory between calls (kd_tree_associator.hpp), so one associator object must
+// never serve two registrations at once.
 
 #include <Eigen/Geometry>
 #include <string>

@@ -75,7 +75,8 @@ struct ConvergenceCriteria {
   void validate() const;
 };
 
-/// Evaluates the criteria iteration by iteration; one monitor per run (per level).
+/// Evaluates the criteria iteration by iteration; one monitor per run (per level). Thread-safety: update() changes
+/// its state; not shared.
 class ConvergenceMonitor {
  public:
   ConvergenceMonitor(const ConvergenceCriteria& criteria, const Eigen::Isometry3d& initial_centred);

@@ -19,8 +19,8 @@ struct KdTreeAssociationOptions {
   bool mutual = false;           ///< keep only reciprocal nearest neighbours
 };
 
-/// Thread-safety: associate() runs its own threads but keeps per-element memory between calls (see below), so one
-/// associator must not be used by several callers at once.
+/// Thread-safety: associate() runs its own threads but keeps per-element memory between calls (see below): one
+/// associator belongs to one registration (associator.hpp) and must not be used by several callers at once.
 ///
 /// Exact reuse of the previous search (a warm start that changes no pair): each element remembers the position it
 /// was last searched from, its partner at distance d1 and the distance d2 of the runner-up there. When the element

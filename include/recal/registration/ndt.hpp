@@ -28,8 +28,9 @@
 // subgroup, so the line search's slope at alpha is the exact gradient there projected on u. The line search scores
 // the points that the iteration's association matched, each against the cells near it at the trial pose.
 //
-// Thread-safety: NdtVoxelMap is immutable after construction; NdtAssociator and NdtModel keep scratch memory and
-// serve one registration at a time. Results are bitwise identical for any num_threads.
+// Thread-safety: NdtVoxelMap is immutable after construction; NdtAssociator, NdtModel and NdtCellPlaneModel are
+// pieces of one registration (residual_model.hpp): their const methods reuse scratch memory. Results are bitwise
+// identical for any num_threads.
 
 #include <Eigen/Core>
 #include <array>

@@ -4,6 +4,7 @@
 // the regularised plane covariances of sec. III-B (from geometry/normals.hpp's estimate_covariances, or derived
 // from normals by RegistrationCloud). C is re-formed with the current rotation each iteration and held fixed
 // within it, as in the paper's optimisation. All arithmetic in double on centred coordinates.
+// Thread-safety: one model per registration (residual_model.hpp): its const methods reuse scratch buffers.
 
 #include <Eigen/Core>
 #include <vector>

@@ -4,6 +4,7 @@
 //
 // This is the fast path of recal: the per-point kernel reads float structure-of-arrays, forms the residual and
 // Jacobian in registers and accumulates the 28 sums of H and b in double.
+// Thread-safety: one model per registration (residual_model.hpp): its const methods reuse scratch buffers.
 
 #include <Eigen/Core>
 #include <cstdint>

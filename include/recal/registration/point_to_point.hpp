@@ -3,6 +3,7 @@
 // closed-form weighted least-squares alignment of the pairs (Umeyama 1991, as Besl & McKay use Horn's quaternion
 // method), so one iteration solves its subproblem exactly; H and b are still formed for the covariance and the
 // degeneracy report.
+// Thread-safety: one model per registration (residual_model.hpp): its const methods reuse scratch buffers.
 
 #include <Eigen/Core>
 #include <vector>

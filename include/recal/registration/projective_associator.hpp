@@ -28,6 +28,7 @@ struct ProjectiveAssociationOptions {
 /// The target's pixels in its camera's frame as 16-byte rows (x y z 0; NaN where empty), the layout the
 /// association reads: distances are the same in any frame, so one transform per source point serves both the
 /// projection and the distance gate. Made once per target and camera pose (PreparedTarget keeps one per level).
+/// Thread-safety: immutable after construction; any number of associators and threads may read one.
 class ProjectiveTargetRows {
  public:
   ProjectiveTargetRows(std::shared_ptr<const RegistrationCloud> target, const Eigen::Isometry3d& T_camera_target);
@@ -42,6 +43,7 @@ class ProjectiveTargetRows {
   std::vector<float> rows_;
 };
 
+/// Thread-safety: a piece of one registration (associator.hpp).
 class ProjectiveAssociator final : public Associator {
  public:
   /// Throws recal::Error (kUsage) unless the target has the grid layout with the intrinsics' size. Keeps a

@@ -23,6 +23,8 @@
 
 namespace recal {
 
+/// The pieces of one run: run_registration_loop writes their scratch (residual_model.hpp), so a set of pieces
+/// serves one run at a time.
 struct RegistrationPieces {
   const Associator* associator = nullptr;  ///< required
   const ResidualModel* model = nullptr;    ///< required

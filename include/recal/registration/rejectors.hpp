@@ -3,8 +3,12 @@
 // with the Point Cloud Library", sec. III-C, which the source study follows). Each is called once per iteration
 // on the whole batch and only removes pairs (sets them to kNoMatch); they run in the order given.
 //
-// A rejector keeps scratch memory between iterations (so the loop allocates nothing per iteration) and therefore
-// serves one registration at a time. Results never depend on num_threads.
+// Results never depend on num_threads.
+// Thread-safety: a rejector, like every piece of the loop (residual_model.hpp), belongs to one registration.
+// register_clouds builds its own pieces for every call and level, and the loop calls them from one thread (they
+// parallelise inside, over fixed blocks). Their const methods write scratch buffers kept between iterations
+// (mutable, so the loop allocates nothing per iteration): const here does not mean shareable, and one rejector must
+// never serve two registrations at once. Results never depend on what the scratch held before.
 
 #include <Eigen/Geometry>
 #include <cstdint>

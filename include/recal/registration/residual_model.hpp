@@ -11,7 +11,11 @@
 //
 // Results must not depend on num_threads: models sum fixed blocks of source elements and add the block sums in
 // block order (see the "bitwise identical for any thread count" note in docs/REGISTRATION.md).
-// A model keeps scratch memory between calls and serves one registration at a time.
+// Thread-safety: a piece of the loop (model, associator, rejector) belongs to one registration. register_clouds
+// builds its own pieces for every call and level, and the loop calls them from one thread (they parallelise
+// inside, over fixed blocks). Their const methods write scratch buffers kept between iterations (mutable, so the
+// loop allocates nothing per iteration): const here does not mean shareable, and one piece object must never serve
+// two registrations at once. Results never depend on what the scratch held before.
 
 #include <Eigen/Geometry>
 #include <cstdint>

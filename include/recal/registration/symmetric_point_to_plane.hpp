@@ -7,6 +7,7 @@
 // basin. Needs normals in both clouds (oriented consistently, e.g. towards the sensor).
 // The loop's H and b use the common tangent xi = (2 a~, t~) (to first order the full motion's rotation and
 // translation), so covariance and degeneracy read the same as for every other model.
+// Thread-safety: one model per registration (residual_model.hpp): its const methods reuse scratch buffers.
 
 #include <Eigen/Core>
 #include <vector>

@@ -13,7 +13,8 @@ namespace recal {
 bool umeyama(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
              const std::vector<double>& weights, Eigen::Isometry3d& T_target_source);
 
-/// Accumulated form, so callers can stream pairs without building arrays.
+/// Accumulated form, so callers can stream pairs without building arrays. Thread-safety: a plain value; one per
+/// thread (partial accumulators are merged in a fixed order by the caller).
 class UmeyamaAccumulator {
  public:
   void add(const Eigen::Vector3d& source, const Eigen::Vector3d& target, double weight = 1.0);
