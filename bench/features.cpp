@@ -40,6 +40,7 @@
 #include "recal/features/matching.hpp"
 #include "recal/features/study_keypoint_icp.hpp"
 #include "recal/features/surf.hpp"
+#include "recal/features/tone_map.hpp"
 #include "recal/io/importers.hpp"
 #include "recal/io/recording.hpp"
 #include "recal/sim/scenario.hpp"

@@ -3,7 +3,8 @@
 # builds examples/ there as an outside project with find_package(recal COMPONENTS ...), runs the examples on
 # simulated recordings, builds register_clouds once more with pkg-config alone, and unpacks the .deb. register_clouds is configured
 # with the registration component only, and that configure must not find OpenCV: registration needs Eigen and
-# nanoflann. Usage: scripts/consumer-build.sh [build-dir]
+# nanoflann. The installed pipeline headers must compile without OpenCV's include path.
+# Usage: scripts/consumer-build.sh [build-dir]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=$(realpath "${1:-build}")
@@ -36,6 +37,19 @@ recal="$prefix/bin/recal"
 "$recal" simulate --scenario camera-bump --variant x5 --frames 4 --sequence --out "$work/stream" >/dev/null
 "$work/pipeline/recalibrate" "$work/bump/reference" "$work/bump/current" | head -2
 "$work/pipeline/monitor" "$work/bump/reference" "$work/stream" | tail -1
+
+# The pipeline's installed headers without OpenCV: each compiles from the installed include tree, Eigen and
+# nlohmann_json alone, and includes nothing of OpenCV's (-H lists every header read), wherever OpenCV is installed.
+eigen_flags=$(pkg-config --cflags eigen3)
+for header in "$prefix"/include/recal/pipeline/*.hpp; do
+  name=$(basename "$header")
+  # shellcheck disable=SC2086
+  included=$(echo "#include \"recal/pipeline/$name\"" |
+    "${CXX:-c++}" -std=c++17 -fsyntax-only -H -x c++ -I"$prefix/include" $eigen_flags - 2>&1) ||
+    fail "recal/pipeline/$name does not compile without OpenCV's include path: $included"
+  if grep -q "opencv2/" <<<"$included"; then fail "recal/pipeline/$name includes OpenCV"; fi
+done
+echo "[recal] consumer build: the pipeline headers compile without OpenCV"
 
 # pkg-config: the same example from recal.pc's flags alone.
 pkgconfig_libdir=$(find "$prefix" -name recal.pc -printf '%h\n')

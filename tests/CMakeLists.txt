@@ -28,10 +28,37 @@ endif()
 recal_add_test_suite(experiments DEPS recal::experiments recal::io opencv_imgcodecs TIMEOUT 1200)
 recal_add_test_suite(cli DEPS recal::io recal::pipeline nlohmann_json::nlohmann_json)
 # Bad input through the CLI, concurrent use of shared objects (docs/RELIABILITY.md).
+# The fixtures write YAML calibrations and JPEGs with OpenCV themselves (the pipeline no longer brings it).
 recal_add_test_suite(reliability DEPS recal::io recal::geometry recal::search recal::registration recal::pipeline
-                     recal::sim nlohmann_json::nlohmann_json)
+                     recal::sim nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 foreach(_suite cli experiments reliability)
   if(TARGET test_${_suite})
     add_dependencies(test_${_suite} recal)
   endif()
 endforeach()
+
+# The pipeline's public headers compile with recal's include tree, Eigen and nlohmann_json alone (issue 19: an
+# integrator needs no OpenCV include path to use recalibrate and the monitor). One translation unit per header, so
+# each includes what it uses; an opencv2/core.hpp that stops the build stands first in the include path, so the
+# check also holds where OpenCV's headers sit in a default include directory.
+if(TARGET recal_pipeline)
+  set(_check_dir "${CMAKE_CURRENT_BINARY_DIR}/pipeline_headers_without_opencv")
+  file(CONFIGURE OUTPUT "${_check_dir}/poison/opencv2/core.hpp"
+       CONTENT "#error \"a public recal/pipeline header includes OpenCV\"\n")
+  file(GLOB _pipeline_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/include/recal/pipeline/*.hpp")
+  set(_header_units "")
+  foreach(_header IN LISTS _pipeline_headers)
+    get_filename_component(_name "${_header}" NAME)
+    file(CONFIGURE OUTPUT "${_check_dir}/${_name}.cpp" CONTENT "#include \"recal/pipeline/${_name}\"\n")
+    list(APPEND _header_units "${_check_dir}/${_name}.cpp")
+  endforeach()
+  add_library(recal_pipeline_headers_without_opencv OBJECT ${_header_units})
+  target_include_directories(recal_pipeline_headers_without_opencv BEFORE PRIVATE "${_check_dir}/poison"
+                             "${PROJECT_SOURCE_DIR}/include")
+  target_link_libraries(recal_pipeline_headers_without_opencv PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+  recal_target_warnings(recal_pipeline_headers_without_opencv)
+  # Built with the pipeline's tests, so a header that brings OpenCV back fails the build that runs them.
+  if(TARGET test_pipeline)
+    add_dependencies(test_pipeline recal_pipeline_headers_without_opencv)
+  endif()
+endif()

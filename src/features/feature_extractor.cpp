@@ -5,6 +5,7 @@
 #include "extractors.hpp"
 #include "recal/core/error.hpp"
 #include "recal/features/cv_view.hpp"
+#include "recal/features/tone_map.hpp"
 #include "stopwatch.hpp"
 
 namespace recal {

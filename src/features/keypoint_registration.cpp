@@ -6,6 +6,7 @@
 #include "recal/core/error.hpp"
 #include "recal/features/cv_view.hpp"
 #include "recal/features/feature_extractor.hpp"
+#include "recal/features/tone_map.hpp"
 #include "recal/registration/umeyama.hpp"
 #include "stopwatch.hpp"
 

@@ -9,6 +9,7 @@
 
 #include "recal/core/depth_noise_estimate.hpp"
 #include "recal/core/error.hpp"
+#include "recal/features/keypoint_registration.hpp"
 
 namespace recal {
 

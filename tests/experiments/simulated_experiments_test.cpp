@@ -14,6 +14,7 @@
 #include "recal/experiments/suite.hpp"
 #include "recal/experiments/workcell.hpp"
 #include "recal/features/feature_config.hpp"
+#include "recal/features/keypoint_registration.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/pipeline/reference_model.hpp"
 #include "recal/sim/scenario.hpp"

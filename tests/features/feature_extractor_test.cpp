@@ -7,6 +7,7 @@
 #include "feature_test_images.hpp"
 #include "recal/core/error.hpp"
 #include "recal/features/cv_view.hpp"
+#include "recal/features/tone_map.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {

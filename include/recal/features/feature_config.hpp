@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "recal/features/tone_map.hpp"
+#include "recal/features/tone_map_options.hpp"
 
 namespace recal {
 

@@ -9,19 +9,9 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "recal/features/keypoint_options.hpp"
+
 namespace recal {
-
-struct FlowOptions {
-  int window_px = 15;             ///< side of the LK integration window, odd (21 tracks no better on RGB-D data, 2x slower)
-  int pyramid_levels = 3;         ///< levels above the full image (0: no pyramid)
-  int max_iterations = 30;
-  double epsilon_px = 0.01;       ///< stop when an iteration moves less than this
-  double min_eigen = 1e-4;        ///< reject textureless windows (cv::calcOpticalFlowPyrLK's minEigThreshold)
-  double max_forward_backward_px = 1.0;  ///< forward-backward error allowed [px]; <= 0 disables the check
-
-  /// Throws recal::Error (kUsage) for out-of-range values.
-  void validate() const;
-};
 
 /// Why a point was or was not tracked.
 enum class TrackStatus : std::uint8_t {

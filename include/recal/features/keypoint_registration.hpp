@@ -34,49 +34,12 @@
 #include "recal/features/feature_extractor.hpp"
 #include "recal/features/features.hpp"
 #include "recal/features/flow.hpp"
+#include "recal/features/keypoint_options.hpp"
 #include "recal/features/lifting.hpp"
 #include "recal/features/matching.hpp"
 #include "recal/registration/ransac.hpp"
 
 namespace recal {
-
-enum class CorrespondenceSource {
-  kDescriptorMatches,  ///< detect in both frames, match descriptors
-  kFlowTracks,         ///< track the reference keypoints into the current image (no detection in the current)
-};
-
-/// Which image of a frame the keypoints come from.
-enum class KeypointImage {
-  kAuto,   ///< IR when the frame has it, else colour (RGB-D datasets without IR)
-  kIr,     ///< IR, tone-mapped to 8 bits
-  kColor,  ///< colour as grey (it must be registered to the depth image)
-};
-
-/// RansacOptions with the a-contrario significance check enabled (max_false_alarms = 1e-6).
-inline RansacOptions significant_ransac() {
-  RansacOptions options;
-  options.max_false_alarms = 1e-6;
-  return options;
-}
-
-struct KeypointRegistrationOptions {
-  FeatureConfig features;  ///< detector + descriptor + tone map; default ORB, 1000 features
-  KeypointImage image = KeypointImage::kAuto;
-  CorrespondenceSource source = CorrespondenceSource::kDescriptorMatches;
-  MatchOptions matching;
-  FlowOptions flow;
-  LiftOptions lifting;
-  double noise_scale = 3.0;        ///< inlier threshold in standard deviations of the correspondence distance
-  double keypoint_sigma_px = 0.5;  ///< keypoint localisation error [px] (0: depth noise only)
-  /// RANSAC settings; inlier_threshold_m is replaced by the noise model's and min_inliers by the one below. The
-  /// significance check is on (max_false_alarms 1e-6): unrelated frames let a handful of random matches agree.
-  RansacOptions ransac = significant_ransac();
-  int min_inliers = 8;             ///< fewer: status kTooFewInliers
-  int refinement_rounds = 3;       ///< least-squares rounds with per-correspondence thresholds after RANSAC
-
-  /// Throws recal::Error (kUsage) for out-of-range values.
-  void validate() const;
-};
 
 /// One frame's keypoints, computed once: the reference is prepared when the calibration is made and reused for
 /// every later estimate.
@@ -95,14 +58,6 @@ struct KeypointFrame {
   /// The lifter of this calibration (its ray table costs milliseconds to build): estimate() reuses it for current
   /// frames whose calibration has the same camera and depth model.
   std::shared_ptr<const KeypointLifter> lifter;
-};
-
-enum class KeypointRegistrationStatus {
-  kSuccess,
-  kTooFewKeypoints,         ///< fewer lifted keypoints than min_inliers in either frame
-  kTooFewCorrespondences,   ///< fewer matches / tracks than min_inliers
-  kTooFewInliers,           ///< RANSAC found no pose that enough correspondences agree on
-  kDegenerate,              ///< the inliers do not pin down a pose (collinear)
 };
 
 struct KeypointCorrespondence {
@@ -138,11 +93,6 @@ struct KeypointRegistrationResult {
   bool ok() const { return status == KeypointRegistrationStatus::kSuccess; }
   int inlier_count() const { return static_cast<int>(inliers.size()); }
 };
-
-std::string to_string(KeypointRegistrationStatus status);
-std::string to_string(CorrespondenceSource source);
-/// "matches" / "flow"; throws recal::Error (kUsage) otherwise.
-CorrespondenceSource correspondence_source_from_string(const std::string& name);
 
 class KeypointRegistration {
  public:

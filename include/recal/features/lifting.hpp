@@ -18,17 +18,9 @@
 #include "recal/core/calibration.hpp"
 #include "recal/core/image.hpp"
 #include "recal/core/ray_table.hpp"
+#include "recal/features/keypoint_options.hpp"
 
 namespace recal {
-
-struct LiftOptions {
-  int min_valid = 5;           ///< of the 9 depths in the window, 1..9
-  double max_spread_m = 0.03;  ///< max - min of the valid depths in the window [m]
-  bool subpixel_rays = true;   ///< ray through the sub-pixel position (else through the pixel centre)
-
-  /// Throws recal::Error (kUsage) for out-of-range values.
-  void validate() const;
-};
 
 enum class LiftStatus : std::uint8_t {
   kLifted,

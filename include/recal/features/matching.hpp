@@ -17,31 +17,9 @@
 #include <vector>
 
 #include "recal/features/features.hpp"
+#include "recal/features/keypoint_options.hpp"
 
 namespace recal {
-
-enum class MatcherType { kBruteForce, kFlann };
-
-struct MatchOptions {
-  MatcherType matcher = MatcherType::kBruteForce;
-  /// Lowe's ratio test: keep the best match only if its distance < ratio x the second best. Outside (0, 1): off.
-  double ratio = 0.8;
-  /// Keep a match only if the query is also the train descriptor's best match in the query set.
-  bool mutual = true;
-  /// Drop matches with a larger distance (descriptor units); infinity: no limit.
-  double max_distance = std::numeric_limits<double>::infinity();
-  // FLANN index: LSH for binary (Muja & Lowe's defaults for ORB-like codes), kd-trees for float descriptors.
-  int lsh_tables = 12;
-  int lsh_key_bits = 20;
-  int lsh_multi_probe = 2;
-  int kd_trees = 4;
-  int flann_checks = 64;  ///< leaves visited per query
-  std::uint64_t seed = 1;
-  int num_threads = 1;  ///< brute force only (FLANN runs on the calling thread); results do not depend on it
-
-  /// Throws recal::Error (kUsage) for out-of-range values.
-  void validate() const;
-};
 
 /// Matches `query` against `train`. Both must have the same descriptor kind and width; either may be empty (no
 /// matches). Throws recal::Error (kUsage) when the descriptors cannot be compared.

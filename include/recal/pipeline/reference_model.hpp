@@ -14,12 +14,15 @@
 #include "recal/core/calibration.hpp"
 #include "recal/core/frame.hpp"
 #include "recal/core/point_cloud.hpp"
-#include "recal/features/keypoint_registration.hpp"
+#include "recal/features/keypoint_options.hpp"
 #include "recal/geometry/backproject.hpp"
 #include "recal/geometry/normals.hpp"
 #include "recal/registration/patch_information.hpp"
 
 namespace recal {
+
+class KeypointRegistration;  // features/keypoint_registration.hpp (OpenCV types: not needed to use a model)
+struct KeypointFrame;
 
 /// The coarse stage's first detector by default: FAST corners with recal's BRIEF, about half ORB's cost on the
 /// simulated Kinect v2 frame and more often right for bumps up to 20 cm / 10 degrees (docs/RESULTS.md, suite);
