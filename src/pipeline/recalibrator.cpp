@@ -5,11 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "recal/core/depth_noise_estimate.hpp"
 #include "recal/core/error.hpp"
 #include "recal/features/keypoint_registration.hpp"
+#include "recal/pipeline/verdict.hpp"
 
 namespace recal {
 
@@ -19,28 +19,6 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-std::string format(double value, int precision) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(precision);
-  s << value;
-  return s.str();
-}
-
-// "(0.99, 0.05, 0.00)": a unit direction for messages.
-std::string format_direction(const Eigen::Vector3d& v) {
-  Eigen::Index largest = 0;
-  v.cwiseAbs().maxCoeff(&largest);
-  const Eigen::Vector3d u = v(largest) < 0 ? Eigen::Vector3d(-v) : v;  // an axis's sign is arbitrary
-  return "(" + format(u.x() + 0.0, 2) + ", " + format(u.y() + 0.0, 2) + ", " + format(u.z() + 0.0, 2) +
-         ") (world axes)";
-}
-
-// A bound for messages; a direction nothing pins has none.
-std::string format_bound(double value, const char* unit) {
-  return !(value < 1e5) ? std::string("infinity") : format(value, 3) + " " + unit;
 }
 
 // The rotation that turns the measured down direction of the current camera into the reference camera's, whose
@@ -753,132 +731,17 @@ class Recalibrator::Attempt {
     return limits().tolerance ? *limits().tolerance : calibration().tolerance.value_or(PoseTolerance{});
   }
 
-  // `uncertain`, or `degenerate` beyond unconstrained_factor tolerances: the weaker of translation and rotation,
-  // relative to the tolerance, named with its direction.
-  void reject_uncertain(double t_ratio, double r_ratio) {
-    const PoseTolerance& tolerance = result_.tolerance;
-    const bool translation = t_ratio >= r_ratio;
-    const std::string what =
-        translation ? "translation along " + format_direction(result_.weakest_translation_world) + " only to +-" +
-                          format_bound(1e3 * result_.translation_bound_m, "mm") + " (95 %), the tolerance is " +
-                          format(1e3 * tolerance.translation_m, 2) + " mm"
-                    : "rotation about " + format_direction(result_.weakest_rotation_axis_world) + " only to +-" +
-                          format_bound(result_.rotation_bound_deg, "deg") + " (95 %), the tolerance is " +
-                          format(tolerance.rotation_deg, 3) + " deg";
-    const bool unconstrained = std::max(t_ratio, r_ratio) > limits().unconstrained_factor;
-    reject(unconstrained ? RejectReason::kDegenerate : RejectReason::kUncertain,
-           "the surfaces that agree with the reference (" + std::to_string(result_.agreeing_patches) +
-               " patches) pin the " + what);
-  }
-
-  // The first limit the result breaks, in the order that explains it best; accepted when none.
+  // The verdict (verdict.hpp) on the evidence gathered; the calibration stays as it was when the motion is within
+  // the pose's own uncertainty.
   void judge() {
-    const VerdictThresholds& limits = this->limits();
-    const RegistrationResult& fine = result_.fine;
     result_.tolerance = tolerance_used();
-    const PoseTolerance& tolerance = result_.tolerance;
-    const ConsistencyCounts& c = result_.consistency;
-    const bool depth_agrees =
-        c.agreement() >= limits.min_agreement && c.tile_agreement() >= limits.min_tile_agreement;
-    const double t_ratio = result_.translation_bound_m / tolerance.translation_m;
-    const double r_ratio = result_.rotation_bound_deg / tolerance.rotation_deg;
-    // The depth agrees and yet a direction is free: the scene cannot tell, whether or not the registration
-    // settled (it may well have slid along the free direction until its budget ran out).
-    if (depth_agrees && std::max(t_ratio, r_ratio) > limits.unconstrained_factor) return reject_uncertain(t_ratio, r_ratio);
-    // A dense stage that ran out of iterations near the optimum is finished by the patch refinement: the pose is
-    // converged when that refinement's last step was small against the pose's own uncertainty.
-    if (!settled(fine.status) || !result_.refinement_converged) {
-      return reject(unestimated() ? RejectReason::kCoarseFailed : RejectReason::kNotConverged,
-                    "the dense registration ended with status " + to_string(fine.status) + " (" +
-                        to_string(fine.criterion) + ") starting from " + to_string(result_.coarse_source) +
-                        (settled(fine.status) ? ", and refining it on the agreeing surfaces did not settle" : ""));
-    }
-    // Of the points that could land on what the registration used: the whole frame, or (bench moved) as many as
-    // the reference's workspace has pixels.
-    const std::size_t could_land = bench() ? std::min(valid_, reference_.workspace_pixels()) : valid_;
-    const std::size_t at_stride = std::max<std::size_t>(1, could_land / 4);
-    const double overlap = static_cast<double>(c.compared) / static_cast<double>(at_stride);
-    if (c.compared < limits.min_compared_points || overlap < limits.min_overlap_fraction) {
-      return reject(RejectReason::kLowOverlap, "only " + std::to_string(c.compared) + " current points (" +
-                                                   format(100 * overlap, 1) + "%) land on the reference");
-    }
-    if (c.agreement() < limits.min_agreement || c.tile_agreement() < limits.min_tile_agreement) {
-      return reject(RejectReason::kDisagreement,
-                    format(100 * c.agreement(), 1) + "% of the comparable depth and " +
-                        format(100 * c.tile_agreement(), 0) + "% of the image tiles agree with the reference (" +
-                        std::to_string(c.near_miss) + " near misses); at least " +
-                        format(100 * limits.min_agreement, 0) + "% and " + format(100 * limits.min_tile_agreement, 0) +
-                        "% are needed");
-    }
-    // The world is the bench: where the bench alone fits another pose clearly better, the pose is the room's,
-    // and the bench moved (shifted in its own plane, only its edges and what stands on it show it, and the whole
-    // frame's count takes those for moved objects).
-    if (result_.bench_chi_square_increase > limits.rival_chi_square_increase) {
-      return reject(RejectReason::kDisagreement,
-                    "the bench alone fits a pose " + format(1e3 * result_.bench_distance_m, 1) + " mm and " +
-                        format(result_.bench_distance_deg, 2) + " deg away better (chi-square " +
-                        format(result_.bench_chi_square_increase, 1) +
-                        " lower) than the whole frame's: the bench may have moved rather than the camera");
-    }
-    if (fine.inlier_rmse_m > limits.max_rmse_noise_ratio * result_.expected_noise_m) {
-      return reject(RejectReason::kHighResidual,
-                    "inlier RMSE " + format(1e3 * fine.inlier_rmse_m, 2) + " mm exceeds " +
-                        format(limits.max_rmse_noise_ratio, 1) + " x the expected noise " +
-                        format(1e3 * result_.expected_noise_m, 2) + " mm (the current depth measures " +
-                        format(result_.measured_noise_scale, 1) + " x the calibration's noise model)");
-    }
-    if (t_ratio > 1 || r_ratio > 1) return reject_uncertain(t_ratio, r_ratio);
-    const double hinge_t = result_.without_one_surface_bound_m / tolerance.translation_m;
-    const double hinge_r = result_.without_one_surface_bound_deg / tolerance.rotation_deg;
-    if (std::max(hinge_t, hinge_r) > limits.single_surface_factor) {
-      const Eigen::Vector3d& at = result_.hinge_surface_world;
-      return reject(RejectReason::kDegenerate,
-                    "the pose hinges on one surface (around (" + format(at.x(), 2) + ", " + format(at.y(), 2) + ", " +
-                        format(at.z(), 2) + ") m in the world): without it the " +
-                        (hinge_t >= hinge_r ? "translation is pinned only to +-" +
-                                                  format_bound(1e3 * result_.without_one_surface_bound_m, "mm")
-                                            : "rotation is pinned only to +-" +
-                                                  format_bound(result_.without_one_surface_bound_deg, "deg")) +
-                        " (95 %), more than " + format(limits.single_surface_factor, 0) + " x the tolerance");
-    }
-    if (result_.translation_change_m > limits.max_translation_m ||
-        result_.rotation_change_deg > limits.max_rotation_deg) {
-      return reject(RejectReason::kMotionTooLarge,
-                    "the estimated motion " + format(result_.translation_change_m, 3) + " m / " +
-                        format(result_.rotation_change_deg, 2) + " deg is beyond the supported range");
-    }
-    // The second search is not refined on the patches: it is another pose only beyond twice the tolerance.
-    if (result_.second_search && result_.second_search_agrees &&
-        (result_.second_search_distance_m > 2 * tolerance.translation_m ||
-         result_.second_search_distance_deg > 2 * tolerance.rotation_deg) &&
-        result_.second_search_consistent_share >= limits.rival_consistent_share) {
-      return reject(RejectReason::kAmbiguous,
-                    "no keypoints estimated the motion, and a second search (from the same start or restarted off "
-                    "the pose) ended " +
-                        format(1e3 * result_.second_search_distance_m, 1) + " mm and " +
-                        format(result_.second_search_distance_deg, 2) + " deg away where " +
-                        format(100 * result_.second_search_consistent_share, 0) +
-                        "% as much of the depth agrees and the surfaces fit it about as well (chi-square " +
-                        format(result_.second_search_chi_square_increase, 1) +
-                        " against the pose's): two poses explain the frames");
-    }
-    result_.accepted = true;
-    result_.reason = RejectReason::kNone;
-    // A motion within the pose's own 95 % bound is not one the frames can tell from none: the calibration stays
-    // as it is rather than taking on the noise of this estimate (a monitor's false start, an unmoved cell).
-    const Eigen::Vector3d& at = result_.uncertainty.point;
-    if ((result_.T_reference_current * at - at).norm() <= result_.translation_bound_m &&
-        result_.rotation_change_deg <= result_.rotation_bound_deg) {
-      result_.unchanged = true;
-      set_pose(Eigen::Isometry3d::Identity());
-    }
-    result_.explanation = (result_.unchanged ? "no motion beyond the pose's own uncertainty, the calibration stays: "
-                                             : "") +
-                          format(100 * c.agreement(), 1) + "% of the depth and " +
-                          format(100 * c.tile_agreement(), 0) + "% of the tiles agree, inlier RMSE " +
-                          format(1e3 * fine.inlier_rmse_m, 2) + " mm, pose within +-" +
-                          format(1e3 * result_.translation_bound_m, 3) + " mm / +-" +
-                          format(result_.rotation_bound_deg, 4) + " deg at the workspace (95 %)";
+    const std::size_t landable = bench() ? std::min(valid_, reference_.workspace_pixels()) : valid_;
+    const Verdict verdict = recal::judge(result_, limits(), VerdictContext{landable, !unestimated()});
+    result_.accepted = verdict.accepted;
+    result_.reason = verdict.reason;
+    result_.explanation = verdict.explanation;
+    result_.unchanged = verdict.unchanged;
+    if (verdict.unchanged) set_pose(Eigen::Isometry3d::Identity());
     result_.timings.total_ms = ms_since(start_);
   }
 

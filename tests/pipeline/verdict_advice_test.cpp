@@ -13,6 +13,7 @@ const RejectReason kRejections[] = {
     RejectReason::kTooFewPoints, RejectReason::kCoarseFailed, RejectReason::kNotConverged,
     RejectReason::kDegenerate,   RejectReason::kLowOverlap,   RejectReason::kDisagreement,
     RejectReason::kHighResidual, RejectReason::kUncertain,    RejectReason::kMotionTooLarge,
+    RejectReason::kAmbiguous,
 };
 
 // Every rejection leads somewhere: one sentence of its own, which a person can act on.

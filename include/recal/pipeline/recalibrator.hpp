@@ -12,7 +12,7 @@
 //   refine    the pose counted per surface patch (registration/patch_information.hpp): patches whose mean
 //             differs from the reference beyond their own noise (moved objects, hands) are left out, and
 //             Gauss-Newton steps on the agreeing patches alone finish the pose
-//   verdict   accepted only when the fine stage converged, the depth images agree (depth_consistency.hpp), the
+//   verdict   (verdict.hpp) accepted only when the fine stage converged, the depth images agree (depth_consistency.hpp), the
 //             inliers fit within the sensor noise, and the 95 % bound of the pose's uncertainty at the workspace,
 //             counted on the agreeing patches, is within the cell's tolerance in every direction
 //
