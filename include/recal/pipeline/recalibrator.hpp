@@ -12,9 +12,10 @@
 //   refine    the pose counted per surface patch (registration/patch_information.hpp): patches whose mean
 //             differs from the reference beyond their own noise (moved objects, hands) are left out, and
 //             Gauss-Newton steps on the agreeing patches alone finish the pose
-//   verdict   (verdict.hpp) accepted only when the fine stage converged, the depth images agree (depth_consistency.hpp), the
-//             inliers fit within the sensor noise, and the 95 % bound of the pose's uncertainty at the workspace,
-//             counted on the agreeing patches, is within the cell's tolerance in every direction
+//   verdict   (verdict.hpp) accepted only when the fine stage converged, the depth images agree
+//             (depth_consistency.hpp), the inliers fit within the sensor noise, and the 95 % bound of the pose's
+//             uncertainty at the workspace, counted on the agreeing patches, is within the cell's tolerance in every
+//             direction
 //
 // Frames: T_reference_current maps current camera coordinates into the reference camera frame and is the motion
 // of the camera relative to the bench; T_world_current = T_world_reference * T_reference_current in both modes
