@@ -243,6 +243,23 @@ class Recalibrator::Attempt {
     choose_mode();
     const RecalibrationResult before_search = result_;
     search_and_judge();
+    // The whole frame found the room's pose and the bench alone fits another one clearly better: the bench moved
+    // under a camera that sees mostly the room. The calibration is the camera's pose relative to the bench, so the
+    // bench alone is registered (bench-moved), from where it fitted best; right whether the bench or the camera
+    // moved. Where the bench's own shape cannot tell, the camera-moved refusal stands (and the geometry may help).
+    if (bench_fits_better_alone()) {
+      const RecalibrationResult camera_moved = result_;
+      result_ = before_search;
+      result_.mode = MotionMode::kBenchMoved;
+      result_.timings = camera_moved.timings;
+      initial_ = *bench_alone_;
+      search_and_judge();
+      if (!result_.accepted) {
+        const RecalibrationTimings spent = result_.timings;
+        result_ = camera_moved;
+        result_.timings = spent;
+      }
+    }
     // Nothing estimated the motion and the search from the identity (or gravity) found no pose the verdict
     // trusts: the geometry of both frames alone (FPFH + RANSAC) may still say where the camera went.
     if (!result_.accepted && unestimated() && geometry_may_help(result_.reason)) {
@@ -276,6 +293,12 @@ class Recalibrator::Attempt {
       if (!bench() && reference_.has_workspace()) follow_the_bench();
     }
     judge();
+  }
+
+  // Auto mode chose camera-moved, and the verdict refused because the bench alone fits another pose clearly better.
+  bool bench_fits_better_alone() const {
+    return r_.options_.mode == MotionMode::kAuto && !bench() && !result_.accepted && bench_alone_ &&
+           result_.bench_chi_square_increase > limits().rival_chi_square_increase;
   }
 
   // A rejection a better start could turn around: not one the frames themselves cause (too few points, a
@@ -571,6 +594,7 @@ class Recalibrator::Attempt {
         result_.bench_chi_square_increase = chi_square_increase(
             bench_patches_at(alone.T_target_source), bench_patches_at(result_.T_reference_current),
             reference_.patch_options().agreement_sigmas);
+        bench_alone_ = alone.T_target_source;
       }
     }
     result_.timings.verdict_ms += ms_since(stage);
@@ -766,6 +790,7 @@ class Recalibrator::Attempt {
   ConsistencyOptions consistency_;
   std::vector<PosedSample> samples_;
   PatchAnalysis pose_patches_;  // the patches at the pose, for comparing a rival
+  std::optional<Eigen::Isometry3d> bench_alone_;  // where the dense stage on the workspace alone ended
 };
 
 RecalibrationResult Recalibrator::recalibrate(const Frame& current) const { return Attempt(*this, current).run(); }

@@ -300,16 +300,37 @@ TEST(Recalibrator, APegboardPeriodIsAmbiguousWithoutKeypoints) {
 // Procedural cell 1037: a low bench seen from 2.45 m, mostly floor in view, shifted 5.6 cm and turned 2 deg in its
 // own plane. Depth alone, the whole frame fits a pose 4 cm off the bench's (the bench top stays a plane; its edges
 // and objects pass for moved objects), which a cell that needs only 5 mm / 0.25 deg would let through; the bench
-// alone fits another pose far better: refused.
-TEST(Recalibrator, ABenchShiftedUnderACameraThatSeesMostlyTheRoomIsNotTakenForTheRoomsPose) {
+// alone fits another pose far better. In auto mode the bench alone is then registered, and its pose is the right
+// one; forced to camera-moved, the whole frame's pose is refused.
+TEST(Recalibrator, ABenchShiftedUnderACameraThatSeesMostlyTheRoomIsFollowedNotTakenForTheRoomsPose) {
   const DepthOnlyCell cell = depth_only_cell(1037, {}, sim::random_bench_shift(1037));
   RecalibrationOptions loose;
   loose.verdict.tolerance = PoseTolerance{0.005, 0.25};
-  const RecalibrationResult r = Recalibrator(cell.model, loose).recalibrate(cell.current);
-  EXPECT_FALSE(r.accepted) << "accepted " << 1e3 * translation_error_m(r.T_reference_current, cell.truth)
-                           << " mm from the truth";
-  EXPECT_EQ(r.reason, RejectReason::kDisagreement) << r.explanation;
-  EXPECT_GT(r.bench_chi_square_increase, VerdictThresholds{}.rival_chi_square_increase);
+  const RecalibrationResult followed = Recalibrator(cell.model, loose).recalibrate(cell.current);
+  ASSERT_TRUE(followed.accepted) << to_string(followed.reason) << ": " << followed.explanation;
+  EXPECT_EQ(followed.mode, MotionMode::kBenchMoved);
+  EXPECT_LT(translation_error_m(followed.T_reference_current, cell.truth), 0.002);
+  EXPECT_LT(rotation_error_deg(followed.T_reference_current, cell.truth), 0.1);
+
+  loose.mode = MotionMode::kCameraMoved;
+  const RecalibrationResult forced = Recalibrator(cell.model, loose).recalibrate(cell.current);
+  EXPECT_FALSE(forced.accepted) << "accepted " << 1e3 * translation_error_m(forced.T_reference_current, cell.truth)
+                                << " mm from the truth";
+  EXPECT_EQ(forced.reason, RejectReason::kDisagreement) << forced.explanation;
+  EXPECT_GT(forced.bench_chi_square_increase, VerdictThresholds{}.rival_chi_square_increase);
+}
+
+// Procedural cell 1003: the bench shifted 18.5 cm and turned 9.3 deg, depth only. The room decides nothing (its
+// floor agrees after a slide along it too), the whole frame finds the room's pose, the bench alone another: the
+// bench's pose is found from there and accepted at the default 1 mm / 0.05 deg.
+TEST(Recalibrator, ALargeBenchShiftWithoutIrIsFoundFromTheBenchAlone) {
+  const DepthOnlyCell cell = depth_only_cell(1003, {}, sim::random_bench_shift(1003));
+  const RecalibrationResult r = Recalibrator(cell.model).recalibrate(cell.current);
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_EQ(r.mode, MotionMode::kBenchMoved);
+  EXPECT_GT(cell.truth.translation().norm(), 0.1);
+  EXPECT_LT(translation_error_m(r.T_reference_current, cell.truth), 0.001);
+  EXPECT_LT(rotation_error_deg(r.T_reference_current, cell.truth), 0.05);
 }
 
 // Nothing moved (the monitor started a recalibration for a person walking by): the change found is within the
