@@ -28,6 +28,7 @@ struct ExperimentCliOptions {
   int threads = 1;
   std::uint64_t seed = 1;
   std::string detector;
+  std::string export_cases;
 };
 
 std::string duration_text(double seconds) {
@@ -113,6 +114,7 @@ int run_experiment_command(const ExperimentCliOptions& o) {
     options.num_threads = o.threads;
     options.seed = o.seed;
     options.detector = o.detector;
+    options.export_cases = o.export_cases;
     options.progress = [printer](const experiments::ProgressUpdate& u) { (*printer)(u); };
     const experiments::ExperimentOutput out = experiments::run_experiment(name, options);
     printer->finish(name, out.cases);
@@ -146,6 +148,10 @@ Command add_experiment_command(CLI::App& parent) {
   command.app->add_option("--detector", options->detector,
                           "suite: the recalibration's first keypoint detector, e.g. 'orb' or 'akaze:max=800' (default: fast+brief; "
                           "ORB stays the fallback)");
+  command.app->add_option("--export-cases", options->export_cases,
+                          "generalization: also write each case's clouds (binary PLY, camera frame, every second "
+                          "pixel) and its truth (case.json) into DIR/NNN/, for the peers "
+                          "(bench/peers/generalization_open3d.py)");
   command.run = [options] { return run_experiment_command(*options); };
   return command;
 }

@@ -2,16 +2,21 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "case_runner.hpp"
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
 #include "recal/experiments/csv.hpp"
 #include "recal/experiments/report.hpp"
+#include "recal/geometry/backproject.hpp"
 #include "recal/io/importers.hpp"
+#include "recal/io/point_cloud_io.hpp"
 #include "recal/io/recording.hpp"
 #include "recal/pipeline/recalibrator.hpp"
 #include "recal/sim/procedural_cell.hpp"
@@ -459,6 +464,48 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   return md;
 }
 
+// ---------------------------------------------------------------------------------------------------------------
+// The cases for the peers: the same frames as clouds another library can read.
+
+// Every second pixel of every second row of a frame's valid depth, camera frame [m]: a few centimetres' voxels,
+// which point-to-plane peers register at, keep the same points.
+PointCloud peer_cloud(const Backprojector& lens, const Frame& frame) {
+  PointCloud organized;
+  lens.backproject(frame.depth, organized);
+  PointCloud cloud;
+  for (std::size_t v = 0; v < organized.height; v += 2) {
+    for (std::size_t u = 0; u < organized.width; u += 2) {
+      const std::size_t i = v * organized.width + u;
+      if (organized.is_valid(i)) cloud.push_back(organized.points[i]);
+    }
+  }
+  return cloud;
+}
+
+// DIR/NNN/reference.ply (the first reference frame), current.ply and case.json (family, id, what success means,
+// the truth T_reference_current as a row-major 4x4).
+void export_case(const Case& c, std::size_t index, const fs::path& directory) {
+  char name[16];
+  std::snprintf(name, sizeof name, "%03zu", index);
+  const fs::path dir = directory / name;
+  fs::create_directories(dir);
+  const Backprojector lens(c.calibration);
+  write_ply(dir / "reference.ply", peer_cloud(lens, c.reference.front()));
+  write_ply(dir / "current.ply", peer_cloud(lens, c.current));
+  nlohmann::json truth = nlohmann::json::array();
+  for (int row = 0; row < 4; ++row) {
+    for (int col = 0; col < 4; ++col) truth.push_back(c.truth.matrix()(row, col));
+  }
+  const nlohmann::json json = {{"family", c.family},
+                               {"case", c.id},
+                               {"expected", expectation_text(c.expectation)},
+                               {"max_translation_error_m", c.max_translation_error_m},
+                               {"max_rotation_error_deg", c.max_rotation_error_deg},
+                               {"has_ir", has_keypoint_image(c.current)},
+                               {"T_reference_current", truth}};
+  std::ofstream(dir / "case.json") << json.dump(2) << '\n';
+}
+
 }  // namespace
 
 ExperimentOutput run_generalization(const ExperimentOptions& options, const std::filesystem::path& directory) {
@@ -482,6 +529,7 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
   const auto start = Clock::now();
   run_cases(cases.size(), options.num_threads, progress, [&](std::size_t k) {
     const Case c = families[cases[k].first].make(cases[k].second);
+    if (!options.export_cases.empty()) export_case(c, k, options.export_cases);
     for (const bool ir : {true, false}) {
       if (ir && !has_keypoint_image(c.current)) continue;
       for (Run& run : run_case(c, ir, 1)) results[k].push_back(std::move(run));

@@ -3,10 +3,15 @@
 // frames without IR refused as coarse_failed, benches refused as degenerate) fails here.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "recal/experiments/csv.hpp"
 #include "recal/experiments/experiment.hpp"
+#include "recal/io/point_cloud_io.hpp"
 #include "support/test_data.hpp"
 
 namespace recal::experiments {
@@ -20,6 +25,7 @@ TEST(GeneralizationExperiment, QuickRunAcceptsWhatIsRightRefusesWhatCannotBePinn
   options.data_dir = data.parent_path();
   options.quick = true;
   options.num_threads = 2;
+  options.export_cases = dir.path() / "cases";
   const ExperimentOutput out = run_experiment("generalization", options);
   const CsvTable csv = read_csv(out.directory / "generalization.csv");
   std::set<std::string> families;
@@ -40,6 +46,31 @@ TEST(GeneralizationExperiment, QuickRunAcceptsWhatIsRightRefusesWhatCannotBePinn
       EXPECT_EQ(row[csv.column("translation_within_bound")], "1") << what;
     }
   }
+  // The cases as the peers read them (bench/peers/generalization_open3d.py): both clouds, and the truth of the run
+  // of the same case in the CSV.
+  std::size_t exported = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(options.export_cases)) {
+    ++exported;
+    const nlohmann::json json = nlohmann::json::parse(std::ifstream(entry.path() / "case.json"));
+    const PointCloud reference = read_point_cloud(entry.path() / "reference.ply");
+    const PointCloud current = read_point_cloud(entry.path() / "current.ply");
+    EXPECT_GT(reference.size(), 1000u) << entry.path();
+    EXPECT_GT(current.size(), 1000u) << entry.path();
+    const std::vector<double> m = json.at("T_reference_current").get<std::vector<double>>();
+    ASSERT_EQ(m.size(), 16u);
+    const double moved = std::hypot(m[3], m[7], m[11]);
+    bool found = false;
+    for (const auto& row : csv.rows) {
+      if (row[csv.column("case")] != json.at("case").get<std::string>() ||
+          row[csv.column("family")] != json.at("family").get<std::string>()) {
+        continue;
+      }
+      found = true;
+      EXPECT_NEAR(std::stod(row[csv.column("true_translation_m")]), moved, 1e-6) << entry.path();
+    }
+    EXPECT_TRUE(found) << json.at("case");
+  }
+  EXPECT_GE(exported, families.size());
   for (const char* family : {"re-seen 7-Scenes", "re-seen TUM fr1/xyz", "re-seen Redwood living room",
                              "re-seen Azure Kinect", "procedural cells", "unmoved cells", "degenerate cells",
                              "rearranged benches", "dataset pairs"}) {

@@ -41,6 +41,9 @@ struct ExperimentOptions {
   std::filesystem::path reference;
   /// suite: the recalibration's keypoint detector spec (feature_config.hpp), e.g. "fast+brief"; empty: the default.
   std::string detector;
+  /// generalization: also write every case's clouds and truth here, for the peers (bench/peers/generalization_open3d.py);
+  /// empty: none written.
+  std::filesystem::path export_cases;
 };
 
 struct ExperimentOutput {
