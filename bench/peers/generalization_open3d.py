@@ -98,6 +98,16 @@ def run_cases(cases_dir):
     return rows
 
 
+def read_rows(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    for row in rows:
+        row["within"] = row["within"] == "True"
+        for key in ("fitness", "translation_error_m", "rotation_error_deg", "ms"):
+            row[key] = float(row[key])
+    return rows
+
+
 def recal_success(path):
     """(family, 'keypoints'|'depth') -> (successes, runs) at the 5 mm / 0.25 deg tolerance."""
     out = {}
@@ -138,12 +148,16 @@ def report(rows, recal):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("cases", help="the directory given to --export-cases")
+    parser.add_argument("cases", nargs="?", help="the directory given to --export-cases")
     parser.add_argument("--recal", help="the experiment's generalization.csv, for recal's columns")
     parser.add_argument("--out", help="write the markdown table here (also printed)")
     parser.add_argument("--csv", help="write one row per case and method here")
+    parser.add_argument("--from-csv", help="do not register: read the rows an earlier --csv wrote (the table again "
+                                           "beside a newer recal run)")
     args = parser.parse_args()
-    rows = run_cases(args.cases)
+    if not args.from_csv and not args.cases:
+        parser.error("the cases directory (or --from-csv) is needed")
+    rows = read_rows(args.from_csv) if args.from_csv else run_cases(args.cases)
     table = report(rows, recal_success(args.recal) if args.recal else None)
     print(table)
     if args.out:
