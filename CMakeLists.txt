@@ -88,8 +88,11 @@ if(RECAL_BUILD_PYTHON AND NOT (Python3_FOUND AND pybind11_FOUND))
                       "pybind11-dev; scripts/deps.sh installs them); interpreter: ${Python3_EXECUTABLE}")
 endif()
 
+# The product: the library's areas (src/, include/recal/), the CLI (apps/) and the examples.
 add_subdirectory(src)
 if(RECAL_BUILD_CLI)
+  # The research harness (lab/): the study's experiments behind `recal experiment`, never installed.
+  add_subdirectory(lab)
   find_package(CLI11 REQUIRED)
   add_subdirectory(apps)
 endif()

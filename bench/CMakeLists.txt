@@ -13,3 +13,5 @@ endforeach()
 if(RECAL_BUILD_PEERS)
   add_subdirectory(peers)
 endif()
+# bench_features runs the study's baseline (study_keypoint_icp) beside recal's coarse stage.
+target_link_libraries(bench_features PRIVATE recal::lab)

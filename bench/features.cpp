@@ -38,7 +38,7 @@
 #include "recal/features/keypoint_registration.hpp"
 #include "recal/features/lifting.hpp"
 #include "recal/features/matching.hpp"
-#include "recal/features/study_keypoint_icp.hpp"
+#include "recal/lab/study_keypoint_icp.hpp"
 #include "recal/features/surf.hpp"
 #include "recal/features/tone_map.hpp"
 #include "recal/io/importers.hpp"

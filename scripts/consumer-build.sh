@@ -15,7 +15,10 @@ jobs=${RECAL_JOBS:-$(nproc)}
 fail() { echo "[recal] consumer build: $*" >&2; exit 1; }
 
 cmake --install "$build_dir" --prefix "$prefix" >/dev/null
-[[ ! -e "$prefix/include/recal/experiments" ]] || fail "the study's experiments headers were installed"
+# The research harness (lab/: the study's experiments, its baseline, plotting) is not library API.
+if find "$prefix" \( -path "*/recal/lab*" -o -name "study_keypoint_icp*" -o -name "*recal_lab*" -o -name "*recal-lab*" \) | grep -q .; then
+  fail "the research harness (lab/) was installed"
+fi
 echo "[recal] consumer build: installed $(find "$prefix" -type f | wc -l) files, $(du -sh "$prefix" | cut -f1)"
 
 # The consumer sees only the installed tree: no package registry, no source tree.

@@ -11,5 +11,3 @@ add_subdirectory(io)
 add_subdirectory(features)
 add_subdirectory(sim)
 add_subdirectory(pipeline)
-# The study's harness: built for `recal experiment` and its tests, never installed.
-add_subdirectory(experiments)

@@ -25,7 +25,7 @@ if(TARGET test_pipeline)
 endif()
 # The study's experiments and the generalization corpus in quick mode: under the sanitizers on a loaded 2-core
 # machine they take 7-8 minutes.
-recal_add_test_suite(experiments DEPS recal::experiments recal::io opencv_imgcodecs TIMEOUT 1200)
+recal_add_test_suite(experiments DEPS recal::lab recal::io opencv_imgcodecs TIMEOUT 1200)
 recal_add_test_suite(cli DEPS recal::io recal::pipeline nlohmann_json::nlohmann_json)
 # Bad input through the CLI, concurrent use of shared objects (docs/RELIABILITY.md).
 # The fixtures write YAML calibrations and JPEGs with OpenCV themselves (the pipeline no longer brings it).

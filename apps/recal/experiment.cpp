@@ -11,7 +11,7 @@
 
 #include "commands.hpp"
 #include "recal/core/error.hpp"
-#include "recal/experiments/experiment.hpp"
+#include "recal/lab/experiment.hpp"
 
 namespace recal::cli {
 namespace {

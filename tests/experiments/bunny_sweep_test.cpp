@@ -1,5 +1,5 @@
 // The sweep's definition against the study's Table 2 and parameters, and the methods it runs.
-#include "recal/experiments/bunny_sweep.hpp"
+#include "recal/lab/bunny_sweep.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
-#include "recal/experiments/study_parameters.hpp"
+#include "recal/lab/study_parameters.hpp"
 #include "recal/geometry/normals.hpp"
 #include "recal/io/point_cloud_io.hpp"
 #include "support/test_data.hpp"

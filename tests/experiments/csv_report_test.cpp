@@ -4,8 +4,8 @@
 #include <limits>
 
 #include "recal/core/error.hpp"
-#include "recal/experiments/csv.hpp"
-#include "recal/experiments/report.hpp"
+#include "recal/lab/csv.hpp"
+#include "recal/lab/report.hpp"
 #include "support/test_data.hpp"
 
 namespace recal::experiments {

@@ -7,8 +7,8 @@
 #include <set>
 
 #include "recal/core/error.hpp"
-#include "recal/experiments/csv.hpp"
-#include "recal/experiments/experiment.hpp"
+#include "recal/lab/csv.hpp"
+#include "recal/lab/experiment.hpp"
 #include "experiments/output_checks.hpp"
 #include "support/test_data.hpp"
 

@@ -5,8 +5,8 @@
 
 #include <set>
 
-#include "recal/experiments/csv.hpp"
-#include "recal/experiments/experiment.hpp"
+#include "recal/lab/csv.hpp"
+#include "recal/lab/experiment.hpp"
 #include "support/test_data.hpp"
 
 namespace recal::experiments {

@@ -4,8 +4,8 @@
 
 #include <filesystem>
 
-#include "recal/experiments/csv.hpp"
-#include "recal/experiments/experiment.hpp"
+#include "recal/lab/csv.hpp"
+#include "recal/lab/experiment.hpp"
 #include "support/test_data.hpp"
 
 namespace recal::experiments {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "recal/experiments/csv.hpp"
+#include "recal/lab/csv.hpp"
 
 namespace recal::experiments::testing_checks {
 

@@ -1,4 +1,4 @@
-#include "recal/experiments/plot.hpp"
+#include "recal/lab/plot.hpp"
 
 #include <gtest/gtest.h>
 

@@ -7,12 +7,12 @@
 #include <set>
 
 #include "recal/core/pose.hpp"
-#include "recal/experiments/csv.hpp"
-#include "recal/experiments/experiment.hpp"
-#include "recal/experiments/keypoints.hpp"
-#include "recal/experiments/select_detector.hpp"
-#include "recal/experiments/suite.hpp"
-#include "recal/experiments/workcell.hpp"
+#include "recal/lab/csv.hpp"
+#include "recal/lab/experiment.hpp"
+#include "recal/lab/keypoints.hpp"
+#include "recal/lab/select_detector.hpp"
+#include "recal/lab/suite.hpp"
+#include "recal/lab/workcell.hpp"
 #include "recal/features/feature_config.hpp"
 #include "recal/features/keypoint_registration.hpp"
 #include "recal/io/calibration_io.hpp"
