@@ -71,6 +71,10 @@ function(recal_register_component area)
     install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/recal/${area}" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/recal"
             ${_excludes})
   endif()
+  # The area's entry header beside its folder (recal/registration.hpp), where it has one.
+  if(EXISTS "${PROJECT_SOURCE_DIR}/include/recal/${area}.hpp")
+    install(FILES "${PROJECT_SOURCE_DIR}/include/recal/${area}.hpp" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/recal")
+  endif()
 endfunction()
 
 # recal-<area>.pc for every component and recal.pc for all of them. The libraries are static, so their packages

@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "recal/core/pose.hpp"
-#include "recal/registration/registration.hpp"
+#include "recal/registration.hpp"
 
 namespace {
 

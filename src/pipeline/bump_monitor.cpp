@@ -4,10 +4,10 @@
 #include <cmath>
 
 #include "recal/core/error.hpp"
-#include "recal/registration/associator.hpp"
-#include "recal/registration/point_to_plane.hpp"
-#include "recal/registration/registration_loop.hpp"
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/associator.hpp"
+#include "recal/registration/engine/point_to_plane.hpp"
+#include "recal/registration/engine/registration_loop.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 
 namespace recal {
 

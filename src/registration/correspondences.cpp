@@ -1,4 +1,4 @@
-#include "recal/registration/correspondences.hpp"
+#include "recal/registration/engine/correspondences.hpp"
 
 namespace recal {
 

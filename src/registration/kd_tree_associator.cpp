@@ -1,4 +1,4 @@
-#include "recal/registration/kd_tree_associator.hpp"
+#include "recal/registration/engine/kd_tree_associator.hpp"
 
 #include <algorithm>
 #include <cmath>

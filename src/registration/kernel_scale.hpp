@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "recal/registration/correspondences.hpp"
+#include "recal/registration/engine/correspondences.hpp"
 #include "recal/registration/robust_kernel.hpp"
 
 namespace recal::detail {

@@ -1,4 +1,4 @@
-#include "recal/registration/line_search.hpp"
+#include "recal/registration/engine/line_search.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "recal/registration/ndt.hpp"
+#include "recal/registration/engine/ndt.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -8,7 +8,7 @@
 #include "normal_equations.hpp"
 #include "pair_passes.hpp"
 #include "recal/core/error.hpp"
-#include "recal/registration/line_search.hpp"
+#include "recal/registration/engine/line_search.hpp"
 #include "tangent_solve.hpp"
 
 namespace recal {

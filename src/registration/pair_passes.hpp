@@ -6,7 +6,7 @@
 
 #include "block_reduction.hpp"
 #include "normal_equations.hpp"
-#include "recal/registration/correspondences.hpp"
+#include "recal/registration/engine/correspondences.hpp"
 
 namespace recal::detail {
 

@@ -1,4 +1,4 @@
-#include "recal/registration/plane_to_plane.hpp"
+#include "recal/registration/engine/plane_to_plane.hpp"
 
 #include <Eigen/Cholesky>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "recal/registration/point_to_plane.hpp"
+#include "recal/registration/engine/point_to_plane.hpp"
 
 #include <cmath>
 

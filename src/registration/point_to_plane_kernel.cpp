@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "recal/registration/correspondences.hpp"
+#include "recal/registration/engine/correspondences.hpp"
 #include "simd_clones.hpp"
 #include "simd_rows.hpp"
 

@@ -1,4 +1,4 @@
-#include "recal/registration/point_to_point.hpp"
+#include "recal/registration/engine/point_to_point.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "recal/registration/projective_associator.hpp"
+#include "recal/registration/engine/projective_associator.hpp"
 
 #include <cmath>
 #include <limits>

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "recal/registration/correspondences.hpp"
+#include "recal/registration/engine/correspondences.hpp"
 #include "simd_clones.hpp"
 #include "simd_rows.hpp"
 

@@ -8,13 +8,13 @@
 
 #include "recal/core/error.hpp"
 #include "recal/geometry/filters.hpp"
-#include "recal/registration/kd_tree_associator.hpp"
-#include "recal/registration/plane_to_plane.hpp"
-#include "recal/registration/point_to_plane.hpp"
-#include "recal/registration/point_to_point.hpp"
-#include "recal/registration/projective_associator.hpp"
-#include "recal/registration/registration_loop.hpp"
-#include "recal/registration/symmetric_point_to_plane.hpp"
+#include "recal/registration/engine/kd_tree_associator.hpp"
+#include "recal/registration/engine/plane_to_plane.hpp"
+#include "recal/registration/engine/point_to_plane.hpp"
+#include "recal/registration/engine/point_to_point.hpp"
+#include "recal/registration/engine/projective_associator.hpp"
+#include "recal/registration/engine/registration_loop.hpp"
+#include "recal/registration/engine/symmetric_point_to_plane.hpp"
 
 namespace recal {
 

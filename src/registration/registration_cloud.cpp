@@ -1,4 +1,4 @@
-#include "recal/registration/registration_cloud.hpp"
+#include "recal/registration/engine/registration_cloud.hpp"
 
 #include <cmath>
 #include <limits>

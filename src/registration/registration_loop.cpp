@@ -1,4 +1,4 @@
-#include "recal/registration/registration_loop.hpp"
+#include "recal/registration/engine/registration_loop.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 
 #include <cmath>
 

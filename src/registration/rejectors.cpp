@@ -1,4 +1,4 @@
-#include "recal/registration/rejectors.hpp"
+#include "recal/registration/engine/rejectors.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "recal/registration/residual_model.hpp"
+#include "recal/registration/engine/residual_model.hpp"
 
 #include <Eigen/Eigenvalues>
 

@@ -1,4 +1,4 @@
-#include "recal/registration/symmetric_point_to_plane.hpp"
+#include "recal/registration/engine/symmetric_point_to_plane.hpp"
 
 #include <cmath>
 

@@ -5,8 +5,8 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
-#include "recal/registration/kd_tree_associator.hpp"
-#include "recal/registration/ndt.hpp"
+#include "recal/registration/engine/kd_tree_associator.hpp"
+#include "recal/registration/engine/ndt.hpp"
 
 namespace recal {
 namespace {

@@ -4,10 +4,10 @@
 
 #include "recal/core/error.hpp"
 #include "recal/geometry/filters.hpp"
-#include "recal/registration/kd_tree_associator.hpp"
-#include "recal/registration/point_to_plane.hpp"
+#include "recal/registration/engine/kd_tree_associator.hpp"
+#include "recal/registration/engine/point_to_plane.hpp"
 #include "recal/registration/registration.hpp"
-#include "recal/registration/registration_loop.hpp"
+#include "recal/registration/engine/registration_loop.hpp"
 #include "support/box_scenes.hpp"
 
 namespace recal {

@@ -7,9 +7,9 @@
 
 #include "recal/core/error.hpp"
 #include "recal/io/point_cloud_io.hpp"
-#include "recal/registration/line_search.hpp"
-#include "recal/registration/ndt.hpp"
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/line_search.hpp"
+#include "recal/registration/engine/ndt.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {

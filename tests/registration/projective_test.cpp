@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "recal/core/error.hpp"
-#include "recal/registration/projective_associator.hpp"
+#include "recal/registration/engine/projective_associator.hpp"
 #include "recal/registration/registration.hpp"
 #include "support/box_scenes.hpp"
 

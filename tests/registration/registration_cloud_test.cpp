@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "recal/core/error.hpp"
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 
 namespace recal {
 namespace {

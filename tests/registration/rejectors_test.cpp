@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "recal/core/error.hpp"
-#include "recal/registration/rejectors.hpp"
+#include "recal/registration/engine/rejectors.hpp"
 
 namespace recal {
 namespace {

@@ -6,11 +6,11 @@
 #include <random>
 
 #include "recal/core/point_cloud.hpp"
-#include "recal/registration/ndt.hpp"
-#include "recal/registration/plane_to_plane.hpp"
-#include "recal/registration/point_to_plane.hpp"
-#include "recal/registration/point_to_point.hpp"
-#include "recal/registration/symmetric_point_to_plane.hpp"
+#include "recal/registration/engine/ndt.hpp"
+#include "recal/registration/engine/plane_to_plane.hpp"
+#include "recal/registration/engine/point_to_plane.hpp"
+#include "recal/registration/engine/point_to_point.hpp"
+#include "recal/registration/engine/symmetric_point_to_plane.hpp"
 
 namespace recal {
 namespace {

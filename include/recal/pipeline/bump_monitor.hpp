@@ -28,7 +28,7 @@
 #include "recal/core/frame.hpp"
 #include "recal/pipeline/depth_consistency.hpp"
 #include "recal/pipeline/reference_model.hpp"
-#include "recal/registration/registration_cloud.hpp"
+#include "recal/registration/engine/registration_cloud.hpp"
 
 namespace recal {
 

@@ -1,7 +1,7 @@
 #pragma once
 // register_clouds(): the registration engine with plain-value settings, for the pipeline and the CLI.
 //
-// It turns RegistrationSettings into the loop's pieces (registration_loop.hpp), runs the optional coarse-to-fine
+// It turns RegistrationSettings into the loop's pieces (engine/registration_loop.hpp), runs the optional coarse-to-fine
 // schedule and returns one RegistrationResult. Methods:
 //   icp        point-to-point (Besl & McKay 1992), closed-form update
 //   nicp       point-to-plane (Chen & Medioni 1991), needs target normals
@@ -25,8 +25,8 @@
 #include "recal/core/point_cloud.hpp"
 #include "recal/geometry/normals.hpp"
 #include "recal/registration/convergence.hpp"
-#include "recal/registration/ndt.hpp"
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/ndt.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 #include "recal/registration/registration_result.hpp"
 #include "recal/registration/robust_kernel.hpp"
 

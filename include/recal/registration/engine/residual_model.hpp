@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "recal/core/pose.hpp"
-#include "recal/registration/correspondences.hpp"
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/correspondences.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 #include "recal/registration/robust_kernel.hpp"
 
 namespace recal {

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "recal/core/intrinsics.hpp"
-#include "recal/registration/associator.hpp"
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/associator.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 
 namespace recal {
 

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "recal/registration/residual_model.hpp"
+#include "recal/registration/engine/residual_model.hpp"
 
 namespace recal {
 

@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "recal/registration/residual_model.hpp"
+#include "recal/registration/engine/residual_model.hpp"
 
 namespace recal {
 

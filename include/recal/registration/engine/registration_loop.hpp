@@ -13,12 +13,12 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#include "recal/registration/associator.hpp"
+#include "recal/registration/engine/associator.hpp"
 #include "recal/registration/convergence.hpp"
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 #include "recal/registration/registration_result.hpp"
-#include "recal/registration/rejectors.hpp"
-#include "recal/registration/residual_model.hpp"
+#include "recal/registration/engine/rejectors.hpp"
+#include "recal/registration/engine/residual_model.hpp"
 #include "recal/registration/robust_kernel.hpp"
 
 namespace recal {

@@ -8,8 +8,8 @@
 #include <optional>
 #include <vector>
 
-#include "recal/registration/associator.hpp"
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/associator.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 #include "recal/search/kd_tree.hpp"
 
 namespace recal {

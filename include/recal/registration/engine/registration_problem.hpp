@@ -13,7 +13,7 @@
 #include <string>
 
 #include "recal/core/pose.hpp"
-#include "recal/registration/registration_cloud.hpp"
+#include "recal/registration/engine/registration_cloud.hpp"
 
 namespace recal {
 

@@ -11,7 +11,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
-#include "recal/registration/correspondences.hpp"
+#include "recal/registration/engine/correspondences.hpp"
 
 namespace recal {
 

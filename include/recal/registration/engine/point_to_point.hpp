@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "recal/registration/residual_model.hpp"
+#include "recal/registration/engine/residual_model.hpp"
 #include "recal/registration/umeyama.hpp"
 
 namespace recal {

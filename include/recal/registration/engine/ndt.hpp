@@ -38,9 +38,9 @@
 #include <optional>
 #include <vector>
 
-#include "recal/registration/associator.hpp"
-#include "recal/registration/line_search.hpp"
-#include "recal/registration/residual_model.hpp"
+#include "recal/registration/engine/associator.hpp"
+#include "recal/registration/engine/line_search.hpp"
+#include "recal/registration/engine/residual_model.hpp"
 
 namespace recal {
 

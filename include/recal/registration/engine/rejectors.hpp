@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "recal/registration/correspondences.hpp"
-#include "recal/registration/registration_problem.hpp"
+#include "recal/registration/engine/correspondences.hpp"
+#include "recal/registration/engine/registration_problem.hpp"
 
 namespace recal {
 
