@@ -81,6 +81,7 @@ BumpMonitor::BumpMonitor(std::shared_ptr<const ReferenceModel> reference, Monito
     throw Error("monitor: stride, confirm_frames and quiet_frames must be at least 1, tiles in [1, 64]",
                 ErrorKind::kUsage);
   }
+  history_ = MoveHistory(options_);
   const PointCloud& cloud = model.cloud();
   const std::size_t stride = static_cast<std::size_t>(options_.stride);
   for (std::size_t v = stride / 2; v < cloud.height; v += stride) {
@@ -111,9 +112,7 @@ BumpMonitor::BumpMonitor(ReferenceModel reference, MonitorOptions options)
     : BumpMonitor(std::make_shared<const ReferenceModel>(std::move(reference)), options) {}
 
 void BumpMonitor::reset() {
-  moved_run_ = 0;
-  quiet_run_ = 0;
-  confirmed_ = false;
+  history_.reset();
   std::fill(previous_depth_m_.begin(), previous_depth_m_.end(), std::numeric_limits<float>::quiet_NaN());
 }
 
@@ -152,27 +151,42 @@ bool BumpMonitor::texture_changed(const Frame& frame, std::size_t tile_count, Mo
              options_.max_changed_texture_fraction * static_cast<double>(observation.textured_tiles);
 }
 
-MonitorObservation BumpMonitor::observe(const Frame& frame) {
-  const auto start = std::chrono::steady_clock::now();
-  const Calibration& calibration = reference_->calibration();
-  if (!frame.depth.same_size(calibration.camera.width, calibration.camera.height)) {
-    throw Error("monitor: frame " + std::to_string(frame.index) + " is " + std::to_string(frame.depth.width) + "x" +
-                std::to_string(frame.depth.height) + ", the reference is " +
-                std::to_string(calibration.camera.width) + "x" + std::to_string(calibration.camera.height));
-  }
-  MonitorObservation observation;
-  observation.frame_index = frame.index;
-  observation.samples = pixels_.size();
+// The per-sample outcome of one frame, for the decisions that follow.
+struct BumpMonitor::SampleComparison {
+  PointCloud source;  ///< the current points at the samples (NaN where the depth is invalid), unorganized
+  std::vector<std::uint32_t> tile_visible;      ///< per image tile: samples visible against the reference
+  std::vector<std::uint32_t> tile_disagreeing;  ///< of those, near misses and samples behind the reference
+  std::size_t far_behind = 0;      ///< unrelated samples behind the reference (the scene itself moved)
+  std::size_t quiet_compared = 0;  ///< samples compared with the previous frame (jumps beyond the gross gate left out)
+  std::size_t quiet_agreeing = 0;  ///< of those, unchanged within 2 tau
+};
 
-  // The current points at the sampled pixels, and their agreement with the reference at the identity pose.
+namespace {
+
+// Frame to frame: a still scene changes only where people move, by far more than the gross gate; a camera still
+// swinging changes everywhere by a little. So jumps beyond the gate are left out.
+void compare_with_previous(float z, float previous, float gross_m, float tau_m, std::size_t& compared,
+                           std::size_t& agreeing) {
+  if (previous != previous) return;  // no depth there in the previous frame
+  const float change = std::abs(z - previous);
+  if (change <= gross_m) {
+    ++compared;
+    agreeing += change <= 2 * tau_m;
+  }
+}
+
+}  // namespace
+
+BumpMonitor::SampleComparison BumpMonitor::compare_samples(const Frame& frame, ConsistencyCounts& counts) {
+  const Calibration& calibration = reference_->calibration();
   const RayTable& rays = reference_->backprojector().rays();
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  PointCloud source;
-  source.points.resize(pixels_.size());
-  std::size_t quiet_compared = 0, quiet_agreeing = 0, far_behind = 0;
   const std::size_t tile_count = static_cast<std::size_t>(options_.tiles * options_.tiles);
-  std::vector<std::uint32_t> tile_visible(tile_count, 0), tile_disagreeing(tile_count, 0);
-  ConsistencyCounts& counts = observation.counts;
+  SampleComparison comparison;
+  PointCloud& source = comparison.source;
+  source.points.resize(pixels_.size());
+  comparison.tile_visible.assign(tile_count, 0);
+  comparison.tile_disagreeing.assign(tile_count, 0);
   const DepthClassifier classifier(options_.consistency, calibration.camera.fx);  // the calibration's noise model
   for (std::size_t k = 0; k < pixels_.size(); ++k) {
     const std::uint32_t i = pixels_[k];
@@ -193,118 +207,146 @@ MonitorObservation BumpMonitor::observe(const Frame& frame) {
       case DepthRelation::kConsistent:
         ++counts.consistent;
         counts.sum_sq_residual_m2 += static_cast<double>(r) * r;
-        ++tile_visible[tile];
+        ++comparison.tile_visible[tile];
         break;
       case DepthRelation::kNearMiss:
         ++counts.near_miss;
-        ++tile_visible[tile];
-        ++tile_disagreeing[tile];
+        ++comparison.tile_visible[tile];
+        ++comparison.tile_disagreeing[tile];
         break;
       case DepthRelation::kUnrelated:
         ++counts.unrelated;
         // People are only ever in front; the scene behind the reference means it moved (or uncovered what a
         // person hid in the reference).
         if (z > q.z()) {
-          ++far_behind;
-          ++tile_visible[tile];
-          ++tile_disagreeing[tile];
+          ++comparison.far_behind;
+          ++comparison.tile_visible[tile];
+          ++comparison.tile_disagreeing[tile];
         }
         break;
     }
-    const float tau = classifier.tau_m(q.z());
-    const float previous = previous_depth_m_[k];
-    if (previous == previous) {
-      // Frame to frame: a still scene changes only where people move, by far more than the gross gate; a camera
-      // still swinging changes everywhere by a little. So jumps beyond the gate are left out.
-      const float change = std::abs(z - previous);
-      if (change <= classifier.gross_m(q.z())) {
-        ++quiet_compared;
-        quiet_agreeing += change <= 2 * tau;
-      }
-    }
+    compare_with_previous(z, previous_depth_m_[k], classifier.gross_m(q.z()), classifier.tau_m(q.z()),
+                          comparison.quiet_compared, comparison.quiet_agreeing);
     previous_depth_m_[k] = z;
   }
   source.width = source.points.size();
   source.height = 1;
   counts.outside = pixels_.size() - counts.compared;
+  return comparison;
+}
 
-  const std::size_t visible = counts.consistent + counts.near_miss + far_behind;
+bool BumpMonitor::disagreement_everywhere(const SampleComparison& comparison, MonitorObservation& observation) const {
+  std::size_t judged_tiles = 0, disagreeing_tiles = 0;
+  for (std::size_t t = 0; t < comparison.tile_visible.size(); ++t) {
+    if (comparison.tile_visible[t] < 10) continue;  // too little of the tile visible to judge it
+    ++judged_tiles;
+    disagreeing_tiles += comparison.tile_disagreeing[t] > options_.tile_disagreement * comparison.tile_visible[t];
+  }
+  observation.judged_tiles = judged_tiles;
+  observation.disagreeing_tiles = disagreeing_tiles;
+  return static_cast<double>(disagreeing_tiles) >
+         options_.max_disagreeing_tile_fraction * static_cast<double>(std::max<std::size_t>(judged_tiles, 1));
+}
+
+bool BumpMonitor::significant_motion(const PointCloud& source, MonitorObservation& observation) const {
+  // The motion that explains the differences: a few Gauss-Newton steps of the registration loop with same-pixel
+  // pairs; the Tukey scale is a few sensor sigmas, so occluders have no weight at all.
+  const PointToPlaneModel model;
+  const RegistrationProblem problem(source, loop_target_, model.attributes());
+  const double noise = reference_->difference_noise_m();
+  const SamePixelAssociator associator(problem, 0.05);
+  const TukeyKernel kernel;
+  RegistrationPieces pieces;
+  pieces.associator = &associator;
+  pieces.model = &model;
+  pieces.kernel = &kernel;
+  pieces.kernel_scale.value = std::max(0.005, 5 * noise);
+  LoopSettings loop;
+  loop.criteria.max_iterations = 3;
+  loop.min_correspondences = 50;
+  const RegistrationResult fit = run_registration_loop(problem, pieces, Eigen::Isometry3d::Identity(), loop);
+  const Eigen::Isometry3d& T = fit.T_target_source;
+  observation.translation_m = T.translation().norm();
+  observation.rotation_deg = rad_to_deg(rotation_angle_rad(T));
+  const Vector6d xi = se3_log(T);
+  const double z_rotation = z_score(xi.head<3>(), fit.covariance.topLeftCorner<3, 3>());
+  const double z_translation = z_score(T.translation(), fit.covariance.bottomRightCorner<3, 3>());
+  observation.z_score = std::max(z_rotation, z_translation);
+  const bool significant_translation =
+      observation.translation_m > options_.min_translation_m && z_translation > options_.significance;
+  const bool significant_rotation =
+      observation.rotation_deg > options_.min_rotation_deg && z_rotation > options_.significance;
+  return significant_translation || significant_rotation;
+}
+
+// Stages: compare the samples (against the reference and the previous frame); unless too little is visible, judge
+// the tiles' depth, the IR texture and the fitted motion; then advance the move history.
+MonitorObservation BumpMonitor::observe(const Frame& frame) {
+  const auto start = std::chrono::steady_clock::now();
+  const Calibration& calibration = reference_->calibration();
+  if (!frame.depth.same_size(calibration.camera.width, calibration.camera.height)) {
+    throw Error("monitor: frame " + std::to_string(frame.index) + " is " + std::to_string(frame.depth.width) + "x" +
+                std::to_string(frame.depth.height) + ", the reference is " +
+                std::to_string(calibration.camera.width) + "x" + std::to_string(calibration.camera.height));
+  }
+  MonitorObservation observation;
+  observation.frame_index = frame.index;
+  observation.samples = pixels_.size();
+
+  const SampleComparison comparison = compare_samples(frame, observation.counts);
+  const ConsistencyCounts& counts = observation.counts;
+  const std::size_t visible = counts.consistent + counts.near_miss + comparison.far_behind;
   const bool occluded = pixels_.empty() || static_cast<double>(visible) <
                                                options_.min_visible_fraction * static_cast<double>(pixels_.size());
-
-  if (!occluded) {
-    const bool texture_moved = texture_changed(frame, tile_count, observation);
-    std::size_t judged_tiles = 0, disagreeing_tiles = 0;
-    for (std::size_t t = 0; t < tile_count; ++t) {
-      if (tile_visible[t] < 10) continue;  // too little of the tile visible to judge it
-      ++judged_tiles;
-      disagreeing_tiles += tile_disagreeing[t] > options_.tile_disagreement * tile_visible[t];
-    }
-    observation.judged_tiles = judged_tiles;
-    observation.disagreeing_tiles = disagreeing_tiles;
-    const bool disagreement_everywhere =
-        static_cast<double>(disagreeing_tiles) >
-        options_.max_disagreeing_tile_fraction * static_cast<double>(std::max<std::size_t>(judged_tiles, 1));
-    // The motion that explains the differences: a few Gauss-Newton steps of the registration loop with same-pixel
-    // pairs; the Tukey scale is a few sensor sigmas, so occluders have no weight at all.
-    const PointToPlaneModel model;
-    const RegistrationProblem problem(source, loop_target_, model.attributes());
-    const double noise = reference_->difference_noise_m();
-    const SamePixelAssociator associator(problem, 0.05);
-    const TukeyKernel kernel;
-    RegistrationPieces pieces;
-    pieces.associator = &associator;
-    pieces.model = &model;
-    pieces.kernel = &kernel;
-    pieces.kernel_scale.value = std::max(0.005, 5 * noise);
-    LoopSettings loop;
-    loop.criteria.max_iterations = 3;
-    loop.min_correspondences = 50;
-    const RegistrationResult fit =
-        run_registration_loop(problem, pieces, Eigen::Isometry3d::Identity(), loop);
-    const Eigen::Isometry3d& T = fit.T_target_source;
-    observation.translation_m = T.translation().norm();
-    observation.rotation_deg = rad_to_deg(rotation_angle_rad(T));
-    const Vector6d xi = se3_log(T);
-    const double z_rotation = z_score(xi.head<3>(), fit.covariance.topLeftCorner<3, 3>());
-    const double z_translation = z_score(T.translation(), fit.covariance.bottomRightCorner<3, 3>());
-    observation.z_score = std::max(z_rotation, z_translation);
-    const bool significant_translation =
-        observation.translation_m > options_.min_translation_m && z_translation > options_.significance;
-    const bool significant_rotation =
-        observation.rotation_deg > options_.min_rotation_deg && z_rotation > options_.significance;
-    observation.moved = disagreement_everywhere || texture_moved || significant_translation ||
-                        significant_rotation;
-  }
-
-  // States.
-  const bool quiet = quiet_compared > 0 && static_cast<double>(quiet_agreeing) >=
-                                               options_.quiet_agreement * static_cast<double>(quiet_compared);
   if (occluded) {
     observation.state = MonitorState::kOccluded;
   } else {
-    moved_run_ = observation.moved ? moved_run_ + 1 : 0;
-    if (!confirmed_) {
-      if (moved_run_ >= options_.confirm_frames) {
-        confirmed_ = true;
-        observation.event = true;
-        quiet_run_ = 0;
-        observation.state = MonitorState::kMoved;
-      } else {
-        observation.state = observation.moved ? MonitorState::kSuspect : MonitorState::kStatic;
-      }
-    } else if (!observation.moved && moved_run_ == 0 && quiet) {
-      // Back where the reference was (the camera was put back): nothing to recalibrate.
-      confirmed_ = false;
-      observation.state = MonitorState::kStatic;
-    } else {
-      quiet_run_ = quiet ? quiet_run_ + 1 : 0;
-      observation.state = quiet_run_ >= options_.quiet_frames ? MonitorState::kSettled : MonitorState::kMoved;
-    }
+    const bool texture_moved = texture_changed(frame, comparison.tile_visible.size(), observation);
+    const bool disagreement = disagreement_everywhere(comparison, observation);
+    const bool motion = significant_motion(comparison.source, observation);
+    observation.moved = disagreement || texture_moved || motion;
+    const bool quiet = comparison.quiet_compared > 0 &&
+                       static_cast<double>(comparison.quiet_agreeing) >=
+                           options_.quiet_agreement * static_cast<double>(comparison.quiet_compared);
+    const MoveHistory::Step step = history_.next(observation.moved, quiet);
+    observation.state = step.state;
+    observation.event = step.event;
   }
   observation.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return observation;
+}
+
+MoveHistory::MoveHistory(const MonitorOptions& options)
+    : confirm_frames_(std::max(1, options.confirm_frames)), quiet_frames_(std::max(1, options.quiet_frames)) {}
+
+MoveHistory::Step MoveHistory::next(bool moved, bool quiet) {
+  Step step;
+  moved_run_ = moved ? moved_run_ + 1 : 0;
+  if (!confirmed_) {
+    if (moved_run_ >= confirm_frames_) {
+      confirmed_ = true;
+      step.event = true;
+      quiet_run_ = 0;
+      step.state = MonitorState::kMoved;
+    } else {
+      step.state = moved ? MonitorState::kSuspect : MonitorState::kStatic;
+    }
+  } else if (!moved && quiet) {
+    // Back where the reference was (the camera was put back): nothing to recalibrate.
+    confirmed_ = false;
+    step.state = MonitorState::kStatic;
+  } else {
+    quiet_run_ = quiet ? quiet_run_ + 1 : 0;
+    step.state = quiet_run_ >= quiet_frames_ ? MonitorState::kSettled : MonitorState::kMoved;
+  }
+  return step;
+}
+
+void MoveHistory::reset() {
+  moved_run_ = 0;
+  quiet_run_ = 0;
+  confirmed_ = false;
 }
 
 }  // namespace recal

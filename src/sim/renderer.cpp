@@ -216,24 +216,80 @@ Renderer::Renderer(const Intrinsics& intrinsics, const SensorModel& sensor) : se
   }
 }
 
-RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3d& T_room_camera,
-                              const RenderOptions& options) const {
-  if (scene.primitives.size() >= 65535) throw Error("render: at most 65534 primitives per scene", ErrorKind::kUsage);
+// One render() call, in stages: prepare the primitives for the pose, cull them per tile, cast every pixel's centre
+// ray (pass 1), then measure every pixel as the sensor would (pass 2).
+class Renderer::FrameRender {
+ public:
+  // Throws recal::Error (kUsage) for invalid options.
+  FrameRender(const Renderer& renderer, const RenderOptions& options);
+
+  // The primitives in the camera frame with their bounds on the image plane; those behind the camera are dropped.
+  void prepare_primitives(const SceneSnapshot& scene, const Eigen::Isometry3d& T_room_camera);
+  // Per tile: the primitives whose bounds overlap it, nearest first (ties by index, so the order is total).
+  void cull_tiles();
+  // Pass 1: the pixel-centre ray of every pixel.
+  void cast_centre_rays();
+  // Pass 2: mixed pixels, lateral and axial noise, validity, IR noise.
+  RenderResult measure_pixels() const;
+
+ private:
+  // What pass 2 has of one pixel before the noise: the centre ray's hit, changed at depth edges.
+  struct Measurement {
+    bool hit = false;
+    bool removed = false;  // by the edge filter
+    bool person = false;   // a person contributes to the measurement
+    bool mixed = false;    // the footprint mixes surfaces at different depths
+    double z = 0.0, cos_theta = 0.0, amplitude = 0.0;
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // camera frame; zero: the centre ray's
+  };
+
+  std::size_t tile_of(int u, int v) const {
+    return static_cast<std::size_t>((v / kTile) * renderer_.tiles_x_ + (u / kTile));
+  }
+  RenderResult allocate_result() const;
+  void measure_pixel(int u, int v, std::uint64_t frame_stream, RenderResult& result) const;
+  bool on_depth_edge(int u, int v, float z_centre) const;
+  void mix_footprint(int u, int v, double jitter_u, double jitter_v, double filter_variate, Measurement& m) const;
+  void measure_jittered(int u, int v, double jitter_u, double jitter_v, Measurement& m) const;
+  void add_multipath(std::size_t i, Measurement& m) const;
+  void record(std::size_t i, const Measurement& m, double depth_variate, double ir_variate,
+              RenderResult& result) const;
+
+  const Renderer& renderer_;
+  const RenderOptions& options_;
+  SensorModel sensor_;  // the renderer's, with the call's IR gain and noise scales
+  int width_, height_;
+  std::size_t pixels_;
+  double focal_px_;
+  int threads_ = 1;
+  std::vector<Prepared> prims_;
+  std::vector<std::uint32_t> tile_begin_;  // tile t's primitives are tile_ids_[tile_begin_[t], tile_begin_[t + 1])
+  std::vector<std::uint16_t> tile_ids_;
+  // One record per pixel (array of structs: pass 2 reads all fields of a pixel together). Every record is written
+  // in pass 1, so the buffer is left uninitialised.
+  std::unique_ptr<CentreSample[]> centre_;
+};
+
+Renderer::FrameRender::FrameRender(const Renderer& renderer, const RenderOptions& options)
+    : renderer_(renderer),
+      options_(options),
+      sensor_(renderer.sensor_),
+      width_(renderer.rays_.width()),
+      height_(renderer.rays_.height()),
+      pixels_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_)),
+      focal_px_(0.5 * (renderer.intrinsics().fx + renderer.intrinsics().fy)) {
   if (options.num_threads < 0) throw Error("render: num_threads must be >= 0", ErrorKind::kUsage);
-  const int width = rays_.width(), height = rays_.height();
-  const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-  const double focal_px = 0.5 * (intrinsics().fx + intrinsics().fy);
   if (!(options.ir_gain_scale > 0) || !(options.noise_scale >= 0)) {
     throw Error("render: ir_gain_scale must be > 0 and noise_scale >= 0", ErrorKind::kUsage);
   }
-  SensorModel sensor = sensor_;
-  sensor.ir_gain *= options.ir_gain_scale;
-  sensor.noise_scale *= options.noise_scale;
+  sensor_.ir_gain *= options.ir_gain_scale;
+  sensor_.noise_scale *= options.noise_scale;
+  threads_ = options.num_threads == 0 ? omp_get_max_threads() : options.num_threads;
+}
 
-  // --- per-pose preparation: primitives in the camera frame, culled per tile ---
+void Renderer::FrameRender::prepare_primitives(const SceneSnapshot& scene, const Eigen::Isometry3d& T_room_camera) {
   const Eigen::Isometry3d T_camera_room = T_room_camera.inverse();
-  std::vector<Prepared> prims;
-  prims.reserve(scene.primitives.size());
+  prims_.reserve(scene.primitives.size());
   for (const PlacedPrimitive& placed : scene.primitives) {
     Prepared p(placed);
     const Eigen::Isometry3d T_camera_shape = T_camera_room * placed.T_room_shape;
@@ -241,55 +297,54 @@ RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3
     p.R_camera_shape = T_camera_shape.linear();
     p.R_shape_camera = p.R_camera_shape.transpose();
     p.origin_shape = -(p.R_shape_camera * T_camera_shape.translation());
-    prims.push_back(p);
+    prims_.push_back(p);
   }
-  std::vector<std::uint32_t> tile_begin(tile_bounds_.size() + 1, 0);
-  std::vector<std::uint16_t> tile_ids;
-  tile_ids.reserve(tile_bounds_.size() * 8);
-  std::vector<TileBounds> prim_bounds(prims.size());  // compact copy: the culling loop touches nothing else
-  for (std::size_t k = 0; k < prims.size(); ++k) {
-    prim_bounds[k] = TileBounds{static_cast<float>(prims[k].x0), static_cast<float>(prims[k].x1),
-                                static_cast<float>(prims[k].y0), static_cast<float>(prims[k].y1)};
+}
+
+void Renderer::FrameRender::cull_tiles() {
+  const std::vector<TileBounds>& tile_bounds = renderer_.tile_bounds_;
+  tile_begin_.assign(tile_bounds.size() + 1, 0);
+  tile_ids_.reserve(tile_bounds.size() * 8);
+  std::vector<TileBounds> prim_bounds(prims_.size());  // compact copy: the culling loop touches nothing else
+  for (std::size_t k = 0; k < prims_.size(); ++k) {
+    prim_bounds[k] = TileBounds{static_cast<float>(prims_[k].x0), static_cast<float>(prims_[k].x1),
+                                static_cast<float>(prims_[k].y0), static_cast<float>(prims_[k].y1)};
   }
-  for (std::size_t t = 0; t < tile_bounds_.size(); ++t) {
-    const TileBounds& b = tile_bounds_[t];
-    const std::size_t first = tile_ids.size();
-    for (std::size_t k = 0; k < prims.size(); ++k) {
+  for (std::size_t t = 0; t < tile_bounds.size(); ++t) {
+    const TileBounds& b = tile_bounds[t];
+    const std::size_t first = tile_ids_.size();
+    for (std::size_t k = 0; k < prims_.size(); ++k) {
       const TileBounds& p = prim_bounds[k];
       if (p.x1 < b.x0 || p.x0 > b.x1 || p.y1 < b.y0 || p.y0 > b.y1) continue;
-      tile_ids.push_back(static_cast<std::uint16_t>(k));
+      tile_ids_.push_back(static_cast<std::uint16_t>(k));
     }
-    std::sort(tile_ids.begin() + static_cast<std::ptrdiff_t>(first), tile_ids.end(),
+    std::sort(tile_ids_.begin() + static_cast<std::ptrdiff_t>(first), tile_ids_.end(),
               [&](std::uint16_t a, std::uint16_t c) {
-                return prims[a].z_min < prims[c].z_min || (prims[a].z_min == prims[c].z_min && a < c);
+                return prims_[a].z_min < prims_[c].z_min || (prims_[a].z_min == prims_[c].z_min && a < c);
               });
-    tile_begin[t + 1] = static_cast<std::uint32_t>(tile_ids.size());
+    tile_begin_[t + 1] = static_cast<std::uint32_t>(tile_ids_.size());
   }
-  auto tile_of = [&](int u, int v) {
-    return static_cast<std::size_t>((v / kTile) * tiles_x_ + (u / kTile));
-  };
+}
 
-  // --- pass 1: the pixel-centre ray of every pixel ---
-  // One record per pixel (array of structs: pass 2 reads all fields of a pixel together). Every record is written
-  // in pass 1, so the buffer is left uninitialised.
-  std::unique_ptr<CentreSample[]> centre(new CentreSample[pixels]);
-  const int threads = options.num_threads == 0 ? omp_get_max_threads() : options.num_threads;
-  const std::vector<float>& ray_x = rays_.x();
-  const std::vector<float>& ray_y = rays_.y();
-
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
-  for (int v = 0; v < height; ++v) {
-    for (int u = 0; u < width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
+void Renderer::FrameRender::cast_centre_rays() {
+  centre_.reset(new CentreSample[pixels_]);
+  const std::vector<float>& ray_x = renderer_.rays_.x();
+  const std::vector<float>& ray_y = renderer_.rays_.y();
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads_)
+  for (int v = 0; v < height_; ++v) {
+    for (int u = 0; u < width_; ++u) {
+      const std::size_t i =
+          static_cast<std::size_t>(v) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(u);
       const std::size_t tile = tile_of(u, v);
       CastHit hit;
       const double rx = ray_x[i], ry = ray_y[i];
-      CentreSample& c = centre[i];
-      if (!cast_ray(prims, tile_ids.data() + tile_begin[tile], tile_begin[tile + 1] - tile_begin[tile], rx, ry, hit)) {
+      CentreSample& c = centre_[i];
+      if (!cast_ray(prims_, tile_ids_.data() + tile_begin_[tile], tile_begin_[tile + 1] - tile_begin_[tile], rx, ry,
+                    hit)) {
         c = CentreSample{kMiss, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, -1};
         continue;
       }
-      const Surface s = shade(prims[static_cast<std::size_t>(hit.prim)], hit, rx, ry, sensor, focal_px);
+      const Surface s = shade(prims_[static_cast<std::size_t>(hit.prim)], hit, rx, ry, sensor_, focal_px_);
       c.z = static_cast<float>(s.z);
       c.cos_theta = static_cast<float>(s.cos_theta);
       c.amplitude = static_cast<float>(s.amplitude);
@@ -299,166 +354,201 @@ RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3
       c.prim = hit.prim;
     }
   }
+}
 
-  // --- pass 2: mixed pixels, lateral and axial noise, validity, IR noise ---
+RenderResult Renderer::FrameRender::allocate_result() const {
   RenderResult result;
-  result.frame.depth = DepthImage(width, height, sensor.invalid_depth);
-  result.frame.ir = IrImage(width, height, 0);
-  result.people_mask = GrayImage(width, height, 0);
-  if (options.float_depth) result.depth_m = Image<float>(width, height, std::numeric_limits<float>::quiet_NaN());
-  if (options.true_depth) result.true_depth_m = Image<float>(width, height, std::numeric_limits<float>::quiet_NaN());
-  if (options.labels) {
-    result.group = Image<std::uint8_t>(width, height, 0);
-    result.object_id = Image<std::uint16_t>(width, height, 0);
-    result.mixed_mask = GrayImage(width, height, 0);
-  }
-  const double sigma_lateral = sensor.lateral_noise_px;
-  const std::uint64_t frame_stream = hash_keys(options.seed, options.frame_key);  // per-pixel streams branch off it
-  const bool check_edges = sensor.flying_pixels || sigma_lateral > 0.0;
-
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
-  for (int v = 0; v < height; ++v) {
-    for (int u = 0; u < width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
-      RandomStream random = RandomStream::from_mixed(hash_keys(frame_stream, i));
-      // Variates are drawn in a fixed order, so one setting never reshuffles another's noise.
-      double depth_variate, ir_variate;
-      random.gaussian_pair(depth_variate, ir_variate);
-      const double filter_variate = random.uniform();
-
-      const std::size_t tile = tile_of(u, v);
-      const std::uint16_t* ids = tile_ids.data() + tile_begin[tile];
-      const std::size_t count = tile_begin[tile + 1] - tile_begin[tile];
-      const CentreSample& c = centre[i];
-      const float z_centre = c.z;
-      const int prim_centre = c.prim;
-
-      bool edge = false;
-      if (check_edges) {
-        for (int dv = -1; dv <= 1 && !edge; ++dv) {
-          for (int du = -1; du <= 1; ++du) {
-            const int nu = u + du, nv = v + dv;
-            if ((du == 0 && dv == 0) || nu < 0 || nv < 0 || nu >= width || nv >= height) continue;
-            const float zn = centre[static_cast<std::size_t>(nv) * static_cast<std::size_t>(width) +
-                                    static_cast<std::size_t>(nu)].z;
-            if (std::isinf(zn) != std::isinf(z_centre) ||
-                (!std::isinf(zn) && std::abs(zn - z_centre) > sensor.edge_depth_jump_m)) {
-              edge = true;
-              break;
-            }
-          }
-        }
-      }
-
-      // Lateral jitter is drawn last and only where it is used (edge pixels).
-      double jitter_u = 0.0, jitter_v = 0.0;
-      if (edge && sigma_lateral > 0.0) {
-        random.gaussian_pair(jitter_u, jitter_v);
-        jitter_u = std::clamp(sigma_lateral * jitter_u, -3 * sigma_lateral, 3 * sigma_lateral);
-        jitter_v = std::clamp(sigma_lateral * jitter_v, -3 * sigma_lateral, 3 * sigma_lateral);
-      }
-
-      bool hit = prim_centre >= 0;
-      bool removed = false;
-      bool person = hit && prims[static_cast<std::size_t>(prim_centre)].source->group == SurfaceGroup::kPerson;
-      double z = z_centre, cos_theta = c.cos_theta, amplitude = c.amplitude;
-      Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-      bool mixed = false;
-
-      if (edge && sensor.flying_pixels) {
-        // The pixel's footprint straddles surfaces at different depths: the sensor measures the amplitude-
-        // weighted mixture of their returns (2x2 sub-samples of the footprint, shifted by the lateral jitter).
-        double sum_a = 0.0, sum_az = 0.0, z_lo = 1e300, z_hi = -1e300, best_a = -1.0;
-        int hits = 0;
-        for (int k = 0; k < 4; ++k) {
-          const double su = u + jitter_u + ((k & 1) ? 0.25 : -0.25);
-          const double sv = v + jitter_v + ((k & 2) ? 0.25 : -0.25);
-          const Eigen::Vector3f r = rays_.ray_bilinear(su, sv);
-          CastHit sub;
-          if (!cast_ray(prims, ids, count, r.x(), r.y(), sub)) continue;
-          const Prepared& p = prims[static_cast<std::size_t>(sub.prim)];
-          const Surface s = shade(p, sub, r.x(), r.y(), sensor, focal_px);
-          ++hits;
-          sum_a += s.amplitude;
-          sum_az += s.amplitude * s.z;
-          z_lo = std::min(z_lo, s.z);
-          z_hi = std::max(z_hi, s.z);
-          if (p.source->group == SurfaceGroup::kPerson) person = true;
-          if (s.amplitude > best_a) {
-            best_a = s.amplitude;
-            cos_theta = s.cos_theta;
-            normal = s.normal_camera;
-          }
-        }
-        hit = hits > 0 && sum_a > 0.0;
-        if (hit) {
-          z = sum_az / sum_a;
-          amplitude = sum_a / 4.0;
-          mixed = z_hi - z_lo > sensor.edge_depth_jump_m;
-          removed = mixed && filter_variate < sensor.edge_filter_removal;
-        }
-      } else if (hit && sigma_lateral > 0.0 && edge) {
-        // Lateral noise moves depth edges (Fankhauser et al. measure it as the spread of an edge's position): at an
-        // edge pixel the depth is measured along the jittered ray. On smooth surfaces it adds nothing beyond the
-        // axial model, whose incidence term was measured on tilted planes and so already holds the effect of
-        // lateral spread there.
-        const Eigen::Vector3f r = rays_.ray_bilinear(u + jitter_u, v + jitter_v);
-        CastHit jittered;
-        if (cast_ray(prims, ids, count, r.x(), r.y(), jittered)) {
-          const Prepared& q = prims[static_cast<std::size_t>(jittered.prim)];
-          const Surface s = shade(q, jittered, r.x(), r.y(), sensor, focal_px);
-          z = s.z;
-          cos_theta = s.cos_theta;
-          normal = s.normal_camera;
-          person = q.source->group == SurfaceGroup::kPerson;
-        } else {
-          hit = false;
-        }
-      }
-
-      if (hit && sensor.multipath && !mixed) {
-        const Eigen::Vector3d ray(ray_x[i], ray_y[i], 1.0);
-        if (normal.isZero()) normal = Eigen::Vector3d(c.nx, c.ny, c.nz);
-        if (!normal.isZero()) {
-          const Eigen::Vector3d towards_camera = normal.dot(ray) > 0 ? Eigen::Vector3d(-normal) : normal;
-          const Eigen::Vector3d point = z * ray;
-          const double bias = multipath_bias(prims, point, towards_camera, cos_theta, sensor, focal_px);
-          z *= (point.norm() + bias) / point.norm();
-        }
-      }
-
-      if (person) result.people_mask.pixels[i] = 255;
-      if (options.true_depth && prim_centre >= 0) result.true_depth_m.pixels[i] = z_centre;
-      if (options.labels && prim_centre >= 0) {
-        const PlacedPrimitive& source = *prims[static_cast<std::size_t>(prim_centre)].source;
-        result.group.pixels[i] = static_cast<std::uint8_t>(source.group);
-        result.object_id.pixels[i] = source.object_id;
-      }
-      if (options.labels && mixed) result.mixed_mask.pixels[i] = 255;
-
-      // IR: expected amplitude plus shot and read noise, clipped at saturation.
-      double ir = hit ? amplitude : 0.0;
-      if (sensor.ir_noise) {
-        ir += std::sqrt(sensor.ir_shot_noise_gain * ir + sensor.ir_read_noise * sensor.ir_read_noise) * ir_variate;
-      }
-      result.frame.ir->pixels[i] = static_cast<std::uint16_t>(std::clamp(ir, 0.0, sensor.ir_saturation) + 0.5);
-
-      // Depth: valid only for a strong, unsaturated, in-range return that the edge filter kept.
-      if (!hit || removed || amplitude < sensor.min_amplitude || amplitude >= sensor.ir_saturation) continue;
-      double measured = z;
-      if (sensor.axial_noise) {
-        const double weak = amplitude < sensor.noise_reference_amplitude
-                                ? std::sqrt(sensor.noise_reference_amplitude / amplitude)
-                                : 1.0;
-        const double theta = std::acos(std::clamp(cos_theta, 0.0, 1.0));
-        measured += SensorModel::axial_sigma_m(z, theta) * sensor.noise_scale * weak * depth_variate;
-      }
-      if (measured < sensor.min_depth_m || measured > sensor.max_depth_m) continue;
-      if (options.float_depth) result.depth_m.pixels[i] = static_cast<float>(measured);
-      result.frame.depth.pixels[i] = static_cast<std::uint16_t>(measured / sensor.depth_step_m + 0.5);
-    }
+  result.frame.depth = DepthImage(width_, height_, sensor_.invalid_depth);
+  result.frame.ir = IrImage(width_, height_, 0);
+  result.people_mask = GrayImage(width_, height_, 0);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (options_.float_depth) result.depth_m = Image<float>(width_, height_, nan);
+  if (options_.true_depth) result.true_depth_m = Image<float>(width_, height_, nan);
+  if (options_.labels) {
+    result.group = Image<std::uint8_t>(width_, height_, 0);
+    result.object_id = Image<std::uint16_t>(width_, height_, 0);
+    result.mixed_mask = GrayImage(width_, height_, 0);
   }
   return result;
+}
+
+RenderResult Renderer::FrameRender::measure_pixels() const {
+  RenderResult result = allocate_result();
+  const std::uint64_t frame_stream = hash_keys(options_.seed, options_.frame_key);  // per-pixel streams branch off it
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads_)
+  for (int v = 0; v < height_; ++v) {
+    for (int u = 0; u < width_; ++u) measure_pixel(u, v, frame_stream, result);
+  }
+  return result;
+}
+
+void Renderer::FrameRender::measure_pixel(int u, int v, std::uint64_t frame_stream, RenderResult& result) const {
+  const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(u);
+  RandomStream random = RandomStream::from_mixed(hash_keys(frame_stream, i));
+  // Variates are drawn in a fixed order, so one setting never reshuffles another's noise.
+  double depth_variate, ir_variate;
+  random.gaussian_pair(depth_variate, ir_variate);
+  const double filter_variate = random.uniform();
+
+  const CentreSample& c = centre_[i];
+  const double sigma_lateral = sensor_.lateral_noise_px;
+  const bool check_edges = sensor_.flying_pixels || sigma_lateral > 0.0;
+  const bool edge = check_edges && on_depth_edge(u, v, c.z);
+
+  // Lateral jitter is drawn last and only where it is used (edge pixels).
+  double jitter_u = 0.0, jitter_v = 0.0;
+  if (edge && sigma_lateral > 0.0) {
+    random.gaussian_pair(jitter_u, jitter_v);
+    jitter_u = std::clamp(sigma_lateral * jitter_u, -3 * sigma_lateral, 3 * sigma_lateral);
+    jitter_v = std::clamp(sigma_lateral * jitter_v, -3 * sigma_lateral, 3 * sigma_lateral);
+  }
+
+  Measurement m;
+  m.hit = c.prim >= 0;
+  m.person = m.hit && prims_[static_cast<std::size_t>(c.prim)].source->group == SurfaceGroup::kPerson;
+  m.z = c.z;
+  m.cos_theta = c.cos_theta;
+  m.amplitude = c.amplitude;
+  if (edge && sensor_.flying_pixels) {
+    mix_footprint(u, v, jitter_u, jitter_v, filter_variate, m);
+  } else if (m.hit && sigma_lateral > 0.0 && edge) {
+    measure_jittered(u, v, jitter_u, jitter_v, m);
+  }
+  if (m.hit && sensor_.multipath && !m.mixed) add_multipath(i, m);
+  record(i, m, depth_variate, ir_variate, result);
+}
+
+// Whether a neighbour's centre ray hits at a depth that differs by more than the edge jump (or hits where this one
+// misses, or the reverse).
+bool Renderer::FrameRender::on_depth_edge(int u, int v, float z_centre) const {
+  for (int dv = -1; dv <= 1; ++dv) {
+    for (int du = -1; du <= 1; ++du) {
+      const int nu = u + du, nv = v + dv;
+      if ((du == 0 && dv == 0) || nu < 0 || nv < 0 || nu >= width_ || nv >= height_) continue;
+      const float zn = centre_[static_cast<std::size_t>(nv) * static_cast<std::size_t>(width_) +
+                               static_cast<std::size_t>(nu)].z;
+      if (std::isinf(zn) != std::isinf(z_centre) ||
+          (!std::isinf(zn) && std::abs(zn - z_centre) > sensor_.edge_depth_jump_m)) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+// The pixel's footprint straddles surfaces at different depths: the sensor measures the amplitude-weighted mixture
+// of their returns (2x2 sub-samples of the footprint, shifted by the lateral jitter).
+void Renderer::FrameRender::mix_footprint(int u, int v, double jitter_u, double jitter_v, double filter_variate,
+                                          Measurement& m) const {
+  const std::size_t tile = tile_of(u, v);
+  const std::uint16_t* ids = tile_ids_.data() + tile_begin_[tile];
+  const std::size_t count = tile_begin_[tile + 1] - tile_begin_[tile];
+  double sum_a = 0.0, sum_az = 0.0, z_lo = 1e300, z_hi = -1e300, best_a = -1.0;
+  int hits = 0;
+  for (int k = 0; k < 4; ++k) {
+    const double su = u + jitter_u + ((k & 1) ? 0.25 : -0.25);
+    const double sv = v + jitter_v + ((k & 2) ? 0.25 : -0.25);
+    const Eigen::Vector3f r = renderer_.rays_.ray_bilinear(su, sv);
+    CastHit sub;
+    if (!cast_ray(prims_, ids, count, r.x(), r.y(), sub)) continue;
+    const Prepared& p = prims_[static_cast<std::size_t>(sub.prim)];
+    const Surface s = shade(p, sub, r.x(), r.y(), sensor_, focal_px_);
+    ++hits;
+    sum_a += s.amplitude;
+    sum_az += s.amplitude * s.z;
+    z_lo = std::min(z_lo, s.z);
+    z_hi = std::max(z_hi, s.z);
+    if (p.source->group == SurfaceGroup::kPerson) m.person = true;
+    if (s.amplitude > best_a) {
+      best_a = s.amplitude;
+      m.cos_theta = s.cos_theta;
+      m.normal = s.normal_camera;
+    }
+  }
+  m.hit = hits > 0 && sum_a > 0.0;
+  if (m.hit) {
+    m.z = sum_az / sum_a;
+    m.amplitude = sum_a / 4.0;
+    m.mixed = z_hi - z_lo > sensor_.edge_depth_jump_m;
+    m.removed = m.mixed && filter_variate < sensor_.edge_filter_removal;
+  }
+}
+
+// Lateral noise moves depth edges (Fankhauser et al. measure it as the spread of an edge's position): at an edge
+// pixel the depth is measured along the jittered ray. On smooth surfaces it adds nothing beyond the axial model,
+// whose incidence term was measured on tilted planes and so already holds the effect of lateral spread there.
+void Renderer::FrameRender::measure_jittered(int u, int v, double jitter_u, double jitter_v, Measurement& m) const {
+  const std::size_t tile = tile_of(u, v);
+  const Eigen::Vector3f r = renderer_.rays_.ray_bilinear(u + jitter_u, v + jitter_v);
+  CastHit jittered;
+  if (!cast_ray(prims_, tile_ids_.data() + tile_begin_[tile], tile_begin_[tile + 1] - tile_begin_[tile], r.x(), r.y(),
+                jittered)) {
+    m.hit = false;
+    return;
+  }
+  const Prepared& q = prims_[static_cast<std::size_t>(jittered.prim)];
+  const Surface s = shade(q, jittered, r.x(), r.y(), sensor_, focal_px_);
+  m.z = s.z;
+  m.cos_theta = s.cos_theta;
+  m.normal = s.normal_camera;
+  m.person = q.source->group == SurfaceGroup::kPerson;
+}
+
+// The range bias of light reaching the surface by way of another (multipath_bias), along the pixel-centre ray.
+void Renderer::FrameRender::add_multipath(std::size_t i, Measurement& m) const {
+  const Eigen::Vector3d ray(renderer_.rays_.x()[i], renderer_.rays_.y()[i], 1.0);
+  const CentreSample& c = centre_[i];
+  if (m.normal.isZero()) m.normal = Eigen::Vector3d(c.nx, c.ny, c.nz);
+  if (m.normal.isZero()) return;
+  const Eigen::Vector3d towards_camera = m.normal.dot(ray) > 0 ? Eigen::Vector3d(-m.normal) : m.normal;
+  const Eigen::Vector3d point = m.z * ray;
+  const double bias = multipath_bias(prims_, point, towards_camera, m.cos_theta, sensor_, focal_px_);
+  m.z *= (point.norm() + bias) / point.norm();
+}
+
+// The pixel's outputs: masks and labels, the IR with its noise, and the depth with its noise where it is valid.
+void Renderer::FrameRender::record(std::size_t i, const Measurement& m, double depth_variate, double ir_variate,
+                                   RenderResult& result) const {
+  const CentreSample& c = centre_[i];
+  if (m.person) result.people_mask.pixels[i] = 255;
+  if (options_.true_depth && c.prim >= 0) result.true_depth_m.pixels[i] = c.z;
+  if (options_.labels && c.prim >= 0) {
+    const PlacedPrimitive& source = *prims_[static_cast<std::size_t>(c.prim)].source;
+    result.group.pixels[i] = static_cast<std::uint8_t>(source.group);
+    result.object_id.pixels[i] = source.object_id;
+  }
+  if (options_.labels && m.mixed) result.mixed_mask.pixels[i] = 255;
+
+  // IR: expected amplitude plus shot and read noise, clipped at saturation.
+  double ir = m.hit ? m.amplitude : 0.0;
+  if (sensor_.ir_noise) {
+    ir += std::sqrt(sensor_.ir_shot_noise_gain * ir + sensor_.ir_read_noise * sensor_.ir_read_noise) * ir_variate;
+  }
+  result.frame.ir->pixels[i] = static_cast<std::uint16_t>(std::clamp(ir, 0.0, sensor_.ir_saturation) + 0.5);
+
+  // Depth: valid only for a strong, unsaturated, in-range return that the edge filter kept.
+  if (!m.hit || m.removed || m.amplitude < sensor_.min_amplitude || m.amplitude >= sensor_.ir_saturation) return;
+  double measured = m.z;
+  if (sensor_.axial_noise) {
+    const double weak = m.amplitude < sensor_.noise_reference_amplitude
+                            ? std::sqrt(sensor_.noise_reference_amplitude / m.amplitude)
+                            : 1.0;
+    const double theta = std::acos(std::clamp(m.cos_theta, 0.0, 1.0));
+    measured += SensorModel::axial_sigma_m(m.z, theta) * sensor_.noise_scale * weak * depth_variate;
+  }
+  if (measured < sensor_.min_depth_m || measured > sensor_.max_depth_m) return;
+  if (options_.float_depth) result.depth_m.pixels[i] = static_cast<float>(measured);
+  result.frame.depth.pixels[i] = static_cast<std::uint16_t>(measured / sensor_.depth_step_m + 0.5);
+}
+
+RenderResult Renderer::render(const SceneSnapshot& scene, const Eigen::Isometry3d& T_room_camera,
+                              const RenderOptions& options) const {
+  if (scene.primitives.size() >= 65535) throw Error("render: at most 65534 primitives per scene", ErrorKind::kUsage);
+  FrameRender frame(*this, options);
+  frame.prepare_primitives(scene, T_room_camera);
+  frame.cull_tiles();
+  frame.cast_centre_rays();
+  return frame.measure_pixels();
 }
 
 }  // namespace recal::sim

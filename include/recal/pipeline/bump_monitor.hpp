@@ -90,6 +90,32 @@ struct MonitorObservation {
   double time_ms = 0;
 };
 
+/// The monitor's move history, one visible frame at a time (MonitorState without kOccluded): a move is confirmed
+/// after `confirm_frames` moved frames in a row; after a confirmed move, the scene is settled once `quiet_frames`
+/// frames in a row were quiet, or static again at a quiet frame without motion (the camera was put back where the
+/// reference was). Occluded frames are not given to it: they leave the history as it is.
+/// Thread-safety: next() and reset() change the history; one per stream.
+class MoveHistory {
+ public:
+  /// Reads confirm_frames and quiet_frames (a count below 1 counts as 1).
+  explicit MoveHistory(const MonitorOptions& options = {});
+
+  struct Step {
+    MonitorState state = MonitorState::kStatic;
+    bool event = false;  ///< the move was confirmed at this frame
+  };
+  /// The next frame: whether it moved against the reference, and whether its depth agreed with the frame before.
+  Step next(bool moved, bool quiet);
+  void reset();
+
+ private:
+  int confirm_frames_;
+  int quiet_frames_;
+  int moved_run_ = 0;
+  int quiet_run_ = 0;
+  bool confirmed_ = false;
+};
+
 class BumpMonitor {
  public:
   /// Shares ownership of `reference`. Throws recal::Error (kUsage) for a null model or out-of-range options.
@@ -111,16 +137,23 @@ class BumpMonitor {
   MonitorOptions options_;
   std::vector<std::uint32_t> pixels_;  ///< sampled pixel indices
   std::vector<std::uint16_t> tile_of_; ///< per sample: its image tile (row-major, options_.tiles per side)
-  /// Whether the IR texture moved (see MonitorOptions::min_ir_contrast); fills the observation's tile counts.
+  // The stages of observe(), in order (bump_monitor.cpp).
+  struct SampleComparison;
+  /// The current depth at the samples against the reference at the identity pose (fills `counts`), and against the
+  /// previous frame (and remembers this frame's depth for the next).
+  SampleComparison compare_samples(const Frame& frame, ConsistencyCounts& counts);
+  /// Whether most judged image tiles disagree in depth; fills the observation's tile counts.
+  bool disagreement_everywhere(const SampleComparison& comparison, MonitorObservation& observation) const;
+  /// Whether the IR texture moved (see MonitorOptions::min_ir_contrast); fills the observation's texture counts.
   bool texture_changed(const Frame& frame, std::size_t tile_count, MonitorObservation& observation) const;
+  /// Whether the motion fitted to the samples is above the floors and significant; fills the observation's motion.
+  bool significant_motion(const PointCloud& source, MonitorObservation& observation) const;
 
   std::vector<float> reference_log_ir_; ///< per sample: log(1 + IR) of the reference; empty without IR
   PointCloud target_;                  ///< the reference at the samples, with normals (unorganized)
   std::shared_ptr<const RegistrationCloud> loop_target_;  ///< target_ laid out for the motion fit, once
   std::vector<float> previous_depth_m_;  ///< last frame's depth at the samples (NaN: none), for quietness
-  int moved_run_ = 0;
-  int quiet_run_ = 0;
-  bool confirmed_ = false;
+  MoveHistory history_;
 };
 
 }  // namespace recal

@@ -64,6 +64,7 @@ class Renderer {
   struct TileBounds {
     float x0, x1, y0, y1;  ///< range of x/z and y/z of the rays that may be cast in the tile
   };
+  class FrameRender;  ///< the stages of one render() call (renderer.cpp)
   SensorModel sensor_;
   RayTable rays_;
   int tiles_x_ = 0, tiles_y_ = 0;
