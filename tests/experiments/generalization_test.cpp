@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "recal/experiments/csv.hpp"
-#include "recal/experiments/experiment.hpp"
 #include "recal/io/point_cloud_io.hpp"
+#include "recal/lab/csv.hpp"
+#include "recal/lab/experiment.hpp"
 #include "support/test_data.hpp"
 
 namespace recal::experiments {
