@@ -175,7 +175,10 @@ TEST(ExperimentCli, UnknownNameListsTheExperiments) {
   EXPECT_NE(r.err.find("bunny-sweep"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("real"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "nonsense"));
-  EXPECT_THROW(run_experiment("nonsense", ExperimentOptions{dir.path(), {}, true, 1, 1, {}, {}, {}}), Error);
+  ExperimentOptions options;
+  options.out_dir = dir.path();
+  options.quick = true;
+  EXPECT_THROW(run_experiment("nonsense", options), Error);
 }
 
 TEST(ExperimentCli, AnUnknownSuiteDetectorIsAUsageErrorBeforeAnyScenarioRuns) {
