@@ -18,7 +18,8 @@ recal_add_test_suite(sim DEPS recal::sim recal::io recal::geometry opencv_core o
 if(TARGET test_sim)
   add_dependencies(test_sim recal)  # simulate_cli_test runs the CLI
 endif()
-recal_add_test_suite(pipeline DEPS recal::pipeline recal::sim recal::io)
+# The saved-model test compares the keypoint frames (OpenCV types) of a model read back with a built one.
+recal_add_test_suite(pipeline DEPS recal::pipeline recal::sim recal::io recal::features opencv_core)
 if(TARGET test_pipeline)
   # verdict_advice_test reads docs/USER_GUIDE.md, which must give the next steps the library prints.
   target_compile_definitions(test_pipeline PRIVATE RECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -31,6 +32,14 @@ recal_add_test_suite(cli DEPS recal::io recal::pipeline nlohmann_json::nlohmann_
 # The fixtures write YAML calibrations and JPEGs with OpenCV themselves (the pipeline no longer brings it).
 recal_add_test_suite(reliability DEPS recal::io recal::geometry recal::search recal::registration recal::pipeline
                      recal::sim nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+if(TARGET test_cli)
+  # cli_defaults_test compares the CLI's option structs with the library's settings: the sources that turn flags
+  # into settings are compiled in.
+  target_sources(test_cli PRIVATE "${PROJECT_SOURCE_DIR}/apps/recal/pipeline_options.cpp"
+                 "${PROJECT_SOURCE_DIR}/apps/recal/cell_checks.cpp" "${PROJECT_SOURCE_DIR}/apps/recal/text_format.cpp")
+  target_include_directories(test_cli PRIVATE "${PROJECT_SOURCE_DIR}/apps/recal")
+  target_link_libraries(test_cli PRIVATE recal::features recal::geometry recal::registration CLI11::CLI11 opencv_core)
+endif()
 foreach(_suite cli experiments reliability)
   if(TARGET test_${_suite})
     add_dependencies(test_${_suite} recal)

@@ -63,6 +63,15 @@ int run_monitor(const MonitorCliOptions& o) {
   RecordingReader stream = open_stream(o.stream, reference.model->calibration());
   const RecalibrationOptions recalibration = recalibration_options(o.pipeline, reference.model->calibration());
   const bool reference_has_ir = reference.recording->has_ir();
+  if (reference.saved) {
+    save_built_model(*reference.saved);  // the stream and the flags are good: keep the model for next time
+    const ModelProvenance& provenance = reference.saved->provenance;
+    if (o.json) {
+      std::cout << nlohmann::json{{"reference_model", provenance_json(provenance)}}.dump() << '\n';
+    } else {
+      std::cout << "reference model " << provenance.describe() << '\n';
+    }
+  }
 
   // The model the monitor compares with; replaced by the recalibrated frame after an accepted recalibration.
   std::shared_ptr<const ReferenceModel> model = std::move(reference.model);

@@ -2,12 +2,14 @@
 
 #include <chrono>
 #include <opencv2/core/utility.hpp>
-#include <fstream>
+#include <sstream>
 
 #include "cell_checks.hpp"
 #include "recal/core/error.hpp"
 #include "recal/features/feature_config.hpp"
 #include "recal/io/calibration_io.hpp"
+#include "recal/io/initial_guess.hpp"
+#include "recal/pipeline/reference_model_file.hpp"
 #include "recal/pipeline/reference_recording.hpp"
 #include "text_format.hpp"
 
@@ -15,20 +17,11 @@ namespace recal::cli {
 
 namespace {
 
-Eigen::Isometry3d read_initial_guess(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw Error(file, "cannot open the initial guess");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(file, std::string("not valid JSON: ") + e.what());
-  }
-  if (j.is_object()) {
-    if (!j.contains("T_reference_current")) throw Error(file, "missing field T_reference_current");
-    return pose_from_json(j["T_reference_current"], file + ": T_reference_current");
-  }
-  return pose_from_json(j, file);
+// A default as --help shows it: 1, 0.05.
+std::string number_text(double value) {
+  std::ostringstream s;
+  s << value;
+  return s.str();
 }
 
 Eigen::Vector3d parse_gravity(const std::string& text) {
@@ -51,25 +44,44 @@ void add_pipeline_options(CLI::App& app, PipelineOptions& o) {
   app.add_option("--reference-frames", o.reference_frames,
                  "Reference frames to combine (per-pixel median; drops people who walked through)")
       ->check(CLI::Range(1, 100));
-  app.add_option("--init", o.init, "Initial guess: JSON with T_reference_current (4x4 row-major); skips keypoints");
+  app.add_option("--init", o.init,
+                 "Initial guess: JSON with T_reference_current (4x4 row-major), a bare JSON 4x4 or 16 numbers; skips "
+                 "keypoints");
   app.add_option("--gravity", o.gravity,
                  "Gravity measured by an accelerometer in the current camera frame, pointing down (ax,ay,az): "
                  "fixes roll and pitch of the initial guess when keypoints fail");
-  app.add_option("--mode", o.mode, "What moved")->check(CLI::IsMember({"auto", "camera-moved", "bench-moved"}));
+  app.add_option("--mode", o.mode, "What moved")->check(CLI::IsMember(motion_mode_names()))->capture_default_str();
   app.add_option("--method", o.method, "Dense registration method")
-      ->check(CLI::IsMember({"icp", "nicp", "gicp", "ndt", "symmetric"}));
+      ->check(CLI::IsMember(registration_method_names()))
+      ->capture_default_str();
   app.add_option("--detector", o.detector,
                  "IR keypoint detector of the coarse stage, e.g. orb, surf, akaze:max=800 (default: the calibration's "
                  "keypoint_detector, else fast+brief); ORB follows as the fallback when it gives no estimate");
   app.add_flag("--no-keypoints", o.no_keypoints, "Skip the keypoint stage (small motions, or --gravity)");
+  const PoseTolerance tolerance;
   app.add_option("--tolerance-mm", o.tolerance_mm,
                  "Accuracy the cell needs: the 95 % bound of the workspace's displacement must be within it [mm] "
-                 "(default: the calibration's tolerance, else 1)")
+                 "(default: the calibration's tolerance, else " + number_text(1e3 * tolerance.translation_m) + ")")
       ->check(CLI::PositiveNumber);
   app.add_option("--tolerance-deg", o.tolerance_deg,
-                 "Accuracy the cell needs in rotation [deg] (default: the calibration's tolerance, else 0.05)")
+                 "Accuracy the cell needs in rotation [deg] (default: the calibration's tolerance, else " +
+                     number_text(tolerance.rotation_deg) + ")")
       ->check(CLI::PositiveNumber);
   app.add_option("--threads", o.threads, "Threads")->check(CLI::Range(1, 256));
+  app.add_flag("--no-saved-model", o.no_saved_model,
+               "Build the reference model from the reference frames without reading or writing its saved copy "
+               "(CALIBRATION.refmodel beside the calibration, rebuilt by itself whenever the reference, the "
+               "calibration or the options change)");
+}
+
+ReferenceOptions reference_options(const PipelineOptions& o, const Calibration& used) {
+  ReferenceOptions options;
+  options.num_threads = o.threads;
+  options.prepare_keypoints = !o.no_keypoints && o.init.empty();
+  const std::string detector = !o.detector.empty() ? o.detector : used.keypoint_detector.value_or("");
+  if (!detector.empty()) options.keypoints.features = parse_feature_config(detector);
+  options.detector_from_calibration = o.detector.empty();
+  return options;
 }
 
 PreparedReference prepare_reference(const PipelineOptions& o) {
@@ -86,16 +98,18 @@ PreparedReference prepare_reference(const PipelineOptions& o) {
   }
   // --threads bounds OpenCV's own pool too (the tone map's CLAHE, blurs), not only recal's threads.
   cv::setNumThreads(o.threads);
-  ReferenceOptions options;
-  options.num_threads = o.threads;
-  options.prepare_keypoints = !o.no_keypoints && o.init.empty();
-  const std::string detector = !o.detector.empty() ? o.detector : used.keypoint_detector.value_or("");
-  if (!detector.empty()) options.keypoints.features = parse_feature_config(detector);
-  options.detector_from_calibration = o.detector.empty();
+  const ReferenceOptions options = reference_options(o, used);
   const auto start = std::chrono::steady_clock::now();
-  prepared.model = load_reference_model(*prepared.recording, calibration, options, o.reference_frames,
-                                        o.reference_recaptured ? ReferenceCapture::kRecaptured
-                                                               : ReferenceCapture::kRecorded);
+  const ReferenceCapture capture = o.reference_recaptured ? ReferenceCapture::kRecaptured : ReferenceCapture::kRecorded;
+  if (o.no_saved_model) {
+    prepared.model = load_reference_model(*prepared.recording, calibration, options, o.reference_frames, capture);
+  } else {
+    ReferenceModelLoad load = load_or_build_reference_model(*prepared.recording, calibration, options,
+                                                            saved_model_path(used_file), o.reference_frames, capture,
+                                                            SaveBuilt::kLater);
+    prepared.model = load.model;
+    prepared.saved = std::move(load);
+  }
   prepared.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   if (o.mode == "bench-moved") {
     // Only the workspace drives a bench-moved registration: a box that misses the bench leaves it nothing to work
@@ -106,6 +120,15 @@ PreparedReference prepare_reference(const PipelineOptions& o) {
                           used_file, o.reference);
   }
   return prepared;
+}
+
+nlohmann::json provenance_json(const ModelProvenance& provenance) {
+  nlohmann::json j = {{"source", provenance.loaded ? "loaded" : "built"},
+                      {"file", provenance.file.string()},
+                      {"ms", provenance.ms}};
+  if (!provenance.rebuilt_because.empty()) j["rebuilt_because"] = provenance.rebuilt_because;
+  if (!provenance.save_error.empty()) j["save_error"] = provenance.save_error;
+  return j;
 }
 
 RecalibrationOptions recalibration_options(const PipelineOptions& o, const Calibration& calibration) {
@@ -120,7 +143,7 @@ RecalibrationOptions recalibration_options(const PipelineOptions& o, const Calib
   options.method = parse_registration_method(o.method);
   options.use_keypoints = !o.no_keypoints;
   options.num_threads = o.threads;
-  if (!o.init.empty()) options.initial_T_reference_current = read_initial_guess(o.init);
+  if (!o.init.empty()) options.initial_T_reference_current = read_initial_guess(o.init, "T_reference_current");
   if (!o.gravity.empty()) options.gravity_current = parse_gravity(o.gravity);
   return options;
 }

@@ -41,7 +41,7 @@ struct Written {
 };
 
 void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isometry3d>& truth,
-                 const Written& written) {
+                 const Written& written, const std::optional<ModelProvenance>& model) {
   std::ostringstream s;
   s << std::fixed;
   s << verdict_line(r) << '\n';
@@ -65,6 +65,7 @@ void print_table(const RecalibrationResult& r, const std::optional<Eigen::Isomet
   s << std::setprecision(1) << "  time " << r.timings.total_ms << " ms (prepare " << r.timings.prepare_ms
     << ", coarse " << r.timings.coarse_ms << ", mode " << r.timings.mode_ms << ", fine " << r.timings.fine_ms
     << ", verdict " << r.timings.verdict_ms << ")\n";
+  if (model) s << "  reference model " << model->describe() << '\n';
   if (r.accepted && written.file.empty()) {
     s << "  not written: --out FILE stores it (atomically, the previous calibration kept in its history)\n";
   } else if (r.accepted && written.error.empty()) {
@@ -87,7 +88,7 @@ int run_recalibrate(const RecalibrateOptions& o) {
   if (!o.export_format.empty() && o.out.empty()) {
     throw Error("--export writes beside the calibration --out writes: give --out too", ErrorKind::kUsage);
   }
-  const PreparedReference reference = prepare_reference(o.pipeline);
+  PreparedReference reference = prepare_reference(o.pipeline);
   const RecordingReader current(o.current);
   check_same_camera(reference.model->calibration(), current.calibration(),
                     (current.directory() / "calibration.json").string());
@@ -96,6 +97,9 @@ int run_recalibrate(const RecalibrateOptions& o) {
 
   const Recalibrator recalibrator(reference.model, recalibration_options(o.pipeline, reference.model->calibration()));
   const RecalibrationResult result = recalibrator.recalibrate(frame);
+  if (reference.saved) save_built_model(*reference.saved);  // the input was good: keep the model for next time
+  const std::optional<ModelProvenance> provenance =
+      reference.saved ? std::optional<ModelProvenance>(reference.saved->provenance) : std::nullopt;
 
   // The true motion when the recording has ground truth (simulated and public datasets): reported, never used.
   std::optional<Eigen::Isometry3d> truth;
@@ -132,6 +136,7 @@ int run_recalibrate(const RecalibrateOptions& o) {
   if (o.json) {
     nlohmann::json j = result_json(result);
     j["timings_ms"]["reference_model"] = reference.build_ms;
+    if (provenance) j["reference_model"] = provenance_json(*provenance);
     j["current"] = {{"recording", o.current}, {"frame", index}};
     if (truth) {
       j["ground_truth"] = {{"T_reference_current", pose_to_json(*truth)},
@@ -144,7 +149,7 @@ int run_recalibrate(const RecalibrateOptions& o) {
     if (!written.error.empty()) j["write_error"] = written.error;
     print_json(j);
   } else {
-    print_table(result, truth, written);
+    print_table(result, truth, written, provenance);
   }
   if (!written.error.empty() || !written.export_error.empty()) {
     std::cerr << written.error << written.export_error << '\n';

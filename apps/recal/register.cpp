@@ -21,10 +21,12 @@
 
 #include "commands.hpp"
 #include "frame_choice.hpp"
+#include "register_options.hpp"
 #include "recal/core/error.hpp"
 #include "recal/geometry/backproject.hpp"
 #include "recal/io/calibration_io.hpp"
 #include "recal/io/point_cloud_io.hpp"
+#include "recal/io/initial_guess.hpp"
 #include "recal/io/recording.hpp"
 #include "recal/registration/global_registration.hpp"
 #include "recal/registration/registration.hpp"
@@ -34,33 +36,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-struct RegisterOptions {
-  std::string source, target;
-  std::optional<int> source_frame, target_frame;  // recordings: frame index (default: the first)
-  std::string method = "nicp";
-  std::string association = "kdtree";
-  std::string calibration;  // target camera for projective association of point cloud files
-  std::string init;
-  bool global = false;
-  std::string global_voxel = "auto";  // or a scale [m]
-  double max_distance_m = 0.05;
-  int max_iterations = 50;
-  double voxel_m = 0;
-  std::string kernel = "none";
-  std::string kernel_scale = "adaptive";
-  std::vector<std::string> rejectors;
-  bool mutual = false;
-  std::vector<double> ndt_resolutions_m = {0.1};  // several: coarse-to-fine levels, in the order given
-  int ndt_min_points = NdtOptions{}.min_points_per_voxel;
-  double ndt_step_m = NdtOptions{}.step_size_m;
-  double translation_epsilon_m = 1e-5;
-  double rotation_epsilon_deg = 1e-3;
-  double step_epsilon_sigma = 0.1;  // 0: off
-  int threads = 1;
-  bool trace = false;
-  bool json = false;
-};
 
 // A cloud from a .pcd/.ply file, or frame `frame` of a recording directory (backprojected, camera frame).
 struct LoadedCloud {
@@ -89,28 +64,6 @@ LoadedCloud load(const std::string& path, const std::optional<int>& frame, const
     loaded.viewpoint = info.viewpoint->translation().cast<float>();
   }
   return loaded;
-}
-
-// --init FILE: a JSON 4x4 row-major matrix (bare, or under "T_target_source"), or 16 whitespace-separated numbers.
-Eigen::Isometry3d read_initial_guess(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw Error(file, "cannot read the initial guess");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
-  const json parsed = json::parse(text, nullptr, false);
-  if (!parsed.is_discarded()) {
-    const json& matrix = parsed.is_object() && parsed.contains("T_target_source") ? parsed["T_target_source"] : parsed;
-    return pose_from_json(matrix, file);
-  }
-  std::istringstream numbers(text);
-  Eigen::Matrix4d M;
-  for (int k = 0; k < 16; ++k) {
-    if (!(numbers >> M(k / 4, k % 4))) throw Error(file, "expected a JSON 4x4 matrix or 16 numbers (row-major)");
-  }
-  std::string rest;
-  if (numbers >> rest) throw Error(file, "more than 16 numbers in the initial guess");
-  return to_pose_checked(M, file, 1e-4);
 }
 
 // `text` as a number, when the whole of it is one.
@@ -162,7 +115,7 @@ bool both_seen_from_known_points(const LoadedCloud& source, const LoadedCloud& t
 RegistrationSettings settings_from(const RegisterOptions& o, const LoadedCloud& source, const LoadedCloud& target) {
   RegistrationSettings s;
   s.method = parse_registration_method(o.method);
-  s.association = o.association == "projective" ? AssociationKind::kProjective : AssociationKind::kKdTree;
+  s.association = parse_association_kind(o.association);
   if (s.association == AssociationKind::kProjective) {
     if (!o.calibration.empty()) {
       s.target_intrinsics = read_calibration(o.calibration).camera;
@@ -321,7 +274,8 @@ int run(const RegisterOptions& o) {
   const LoadedCloud source = load(o.source, o.source_frame, "--source-frame");
   const LoadedCloud target = load(o.target, o.target_frame, "--target-frame");
   const RegistrationSettings settings = settings_from(o, source, target);
-  Eigen::Isometry3d initial = o.init.empty() ? Eigen::Isometry3d::Identity() : read_initial_guess(o.init);
+  Eigen::Isometry3d initial =
+      o.init.empty() ? Eigen::Isometry3d::Identity() : read_initial_guess(o.init, "T_target_source");
 
   const auto start = std::chrono::steady_clock::now();
   std::optional<GlobalRegistrationResult> global;
@@ -365,14 +319,15 @@ Command add_register_command(CLI::App& parent) {
   add_frame_option(app, "--source-frame", options->source_frame, "Recording source: frame index (default: the first)");
   add_frame_option(app, "--target-frame", options->target_frame, "Recording target: frame index (default: the first)");
   app.add_option("--method", options->method, "Residual model")
-      ->check(CLI::IsMember({"icp", "nicp", "gicp", "ndt", "symmetric"}))
+      ->check(CLI::IsMember(registration_method_names()))
       ->capture_default_str();
   app.add_option("--association", options->association, "Correspondence search (projective: organized target)")
-      ->check(CLI::IsMember({"kdtree", "projective"}))
+      ->check(CLI::IsMember(association_kind_names()))
       ->capture_default_str();
   app.add_option("--calibration", options->calibration,
                  "calibration.json with the target camera (projective association of point cloud files)");
-  app.add_option("--init", options->init, "Initial T_target_source: JSON 4x4 (row-major) or 16 numbers");
+  app.add_option("--init", options->init,
+                 "Initial T_target_source: JSON with T_target_source, a bare JSON 4x4 (row-major) or 16 numbers");
   app.add_flag("--global", options->global, "Start from a global registration (FPFH + RANSAC) instead of --init");
   app.add_option("--global-voxel", options->global_voxel,
                  "Global registration sampling scale [m], or 'auto': from the clouds' point spacing and size")
@@ -387,7 +342,7 @@ Command add_register_command(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--kernel", options->kernel, "Robust kernel")
-      ->check(CLI::IsMember({"none", "huber", "cauchy", "tukey", "geman_mcclure"}))
+      ->check(CLI::IsMember(robust_kernel_names()))
       ->capture_default_str();
   app.add_option("--kernel-scale", options->kernel_scale, "Kernel scale [m], or 'adaptive' (3 x robust sigma)")
       ->capture_default_str();

@@ -13,6 +13,7 @@
 #include "bindings.hpp"
 #include "json.hpp"
 #include "recal/core/error.hpp"
+#include "recal/core/names.hpp"
 #include "recal/features/feature_config.hpp"
 #include "recal/io/recording.hpp"
 #include "recal/pipeline/bump_monitor.hpp"
@@ -172,9 +173,9 @@ struct RecalibratorObject {
 };
 
 struct RecalibrationSettings {
-  std::string mode = "auto";
-  std::string method = "nicp";
-  bool keypoints = true;
+  std::string mode = to_string(RecalibrationOptions{}.mode);
+  std::string method = to_string(RecalibrationOptions{}.method);
+  bool keypoints = RecalibrationOptions{}.use_keypoints;
   py::object init = py::none();
   py::object gravity = py::none();
   std::optional<double> tolerance_m;
@@ -300,7 +301,8 @@ void bind_pipeline(py::module_& m) {
             return reference_from_recording(path, calibration, frames,
                                             {detector, keypoints, reference_recaptured, num_threads});
           },
-          "path"_a, "calibration"_a = py::none(), py::kw_only(), "frames"_a = 5, "detector"_a = py::none(),
+          "path"_a, "calibration"_a = py::none(), py::kw_only(), "frames"_a = kDefaultReferenceFrames,
+          "detector"_a = py::none(),
           "keypoints"_a = true, "reference_recaptured"_a = false, "num_threads"_a = 1,
           (std::string("The reference of a recording, as `recal recalibrate --reference PATH` builds it: its first "
                        "`frames` frames, `calibration` instead of its calibration.json when given (both must agree "
@@ -368,14 +370,16 @@ void bind_pipeline(py::module_& m) {
                                                           tolerance_deg, num_threads});
            }),
            "reference_depth"_a, "reference_ir"_a = py::none(), "calibration"_a = py::none(), py::kw_only(),
-           "mode"_a = "auto", "method"_a = "nicp", "keypoints"_a = true, "init"_a = py::none(),
+           "mode"_a = to_string(RecalibrationOptions{}.mode), "method"_a = to_string(RecalibrationOptions{}.method),
+           "keypoints"_a = true, "init"_a = py::none(),
            "gravity"_a = py::none(), "tolerance_m"_a = py::none(), "tolerance_deg"_a = py::none(),
            "detector"_a = py::none(), "reference_recaptured"_a = false, "num_threads"_a = 1,
            (std::string(
                 "reference_depth, reference_ir, calibration: the reference frames (as for recal.Reference) and the "
                 "calibration to correct; or reference_depth = a recal.Reference alone.\n"
-                "mode: 'auto', 'camera-moved' or 'bench-moved' (only the workspace drives the registration). "
-                "method: the dense stage's ('nicp', 'icp', 'gicp', 'ndt', 'symmetric'). keypoints: run the IR "
+                "mode: one of " + join_names(motion_mode_names()) +
+                " (bench-moved: only the workspace drives the registration). method: the dense stage's, one of " +
+                join_names(registration_method_names()) + ". keypoints: run the IR "
                 "keypoint stage. init: a guess of T_reference_current (4x4; skips keypoints). gravity: the "
                 "accelerometer's reading in the current camera frame (roll and pitch of the guess). tolerance_m, "
                 "tolerance_deg: the accuracy the cell needs (default: the calibration's tolerance, else 1 mm and "
@@ -393,8 +397,9 @@ void bind_pipeline(py::module_& m) {
             return make_recalibrator(std::move(handle), {mode, method, keypoints, init, gravity, tolerance_m,
                                                          tolerance_deg, num_threads});
           },
-          "path"_a, "calibration"_a = py::none(), py::kw_only(), "frames"_a = 5, "mode"_a = "auto",
-          "method"_a = "nicp", "keypoints"_a = true, "init"_a = py::none(), "gravity"_a = py::none(),
+          "path"_a, "calibration"_a = py::none(), py::kw_only(), "frames"_a = kDefaultReferenceFrames,
+          "mode"_a = to_string(RecalibrationOptions{}.mode), "method"_a = to_string(RecalibrationOptions{}.method),
+          "keypoints"_a = true, "init"_a = py::none(), "gravity"_a = py::none(),
           "tolerance_m"_a = py::none(), "tolerance_deg"_a = py::none(), "detector"_a = py::none(),
           "reference_recaptured"_a = false, "num_threads"_a = 1,
           "A Recalibrator on a reference recording, as `recal recalibrate --reference PATH [--calibration FILE]` "

@@ -148,12 +148,18 @@ void bind_registration(py::module_& m) {
       .def_readonly("time_ms", &RegistrationResult::time_ms, "wall time of the registration [ms]")
       .def("__repr__", &describe);
 
-  m.def("register", &register_arrays, "source"_a, "target"_a, "method"_a = "nicp", "init"_a = py::none(),
-        "max_correspondence_distance"_a = 0.05, py::kw_only(), "source_normals"_a = py::none(),
-        "target_normals"_a = py::none(), "max_iterations"_a = 50, "kernel"_a = py::none(),
-        "kernel_scale"_a = py::none(), "voxel_size"_a = 0.0, "mutual"_a = false, "ndt_resolution"_a = 0.1,
-        "translation_epsilon"_a = 1e-5, "rotation_epsilon_deg"_a = 1e-3, "estimate_normals"_a = true,
-        "normal_neighbors"_a = 20, "degeneracy_threshold"_a = 1e-2, "num_threads"_a = 1,
+  m.def("register", &register_arrays, "source"_a, "target"_a, "method"_a = to_string(RegistrationSettings{}.method),
+        "init"_a = py::none(), "max_correspondence_distance"_a = RegistrationSettings{}.max_correspondence_distance_m,
+        py::kw_only(), "source_normals"_a = py::none(),
+        "target_normals"_a = py::none(), "max_iterations"_a = ConvergenceCriteria{}.max_iterations,
+        "kernel"_a = py::none(),
+        "kernel_scale"_a = py::none(), "voxel_size"_a = 0.0, "mutual"_a = RegistrationSettings{}.mutual,
+        "ndt_resolution"_a = NdtOptions{}.resolution_m,
+        "translation_epsilon"_a = ConvergenceCriteria{}.translation_epsilon_m.value_or(0),
+        "rotation_epsilon_deg"_a = ConvergenceCriteria{}.rotation_epsilon_deg.value_or(0), "estimate_normals"_a = true,
+        "normal_neighbors"_a = NormalOptions{}.k,
+        "degeneracy_threshold"_a = RegistrationSettings{}.degeneracy_threshold,
+        "num_threads"_a = RegistrationSettings{}.num_threads,
         R"(Registers `source` onto `target`: finds T_target_source with target ~ T_target_source @ source.
 
 source, target: (N, 3) float32 or float64 arrays of finite points [m].

@@ -1,9 +1,25 @@
 #include "recal/core/ray_table.hpp"
 
+#include <string>
+#include <utility>
+
+#include "recal/core/error.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 namespace recal {
+
+RayTable::RayTable(const Intrinsics& intrinsics, std::vector<float> x, std::vector<float> y)
+    : intrinsics_(intrinsics), x_(std::move(x)), y_(std::move(y)) {
+  intrinsics.validate("ray table");
+  const std::size_t n = static_cast<std::size_t>(intrinsics.width) * static_cast<std::size_t>(intrinsics.height);
+  if (x_.size() != n || y_.size() != n) {
+    throw Error("ray table: " + std::to_string(x_.size()) + " and " + std::to_string(y_.size()) +
+                " rays given for a " + std::to_string(intrinsics.width) + "x" + std::to_string(intrinsics.height) +
+                " camera");
+  }
+}
 
 RayTable::RayTable(const Intrinsics& intrinsics) : intrinsics_(intrinsics) {
   intrinsics.validate("ray table");

@@ -17,10 +17,17 @@ void LiftOptions::validate() const {
 }
 
 KeypointLifter::KeypointLifter(const Calibration& calibration, LiftOptions options)
-    : calibration_(calibration), options_(options) {
+    : KeypointLifter(calibration, options, RayTable()) {}
+
+KeypointLifter::KeypointLifter(const Calibration& calibration, LiftOptions options, RayTable rays)
+    : calibration_(calibration), options_(options), rays_(std::move(rays)) {
   calibration_.validate("keypoint lifting");
   options_.validate();
-  rays_ = RayTable(calibration_.camera);
+  if (rays_.x().empty()) {
+    rays_ = RayTable(calibration_.camera);
+  } else if (rays_.intrinsics() != calibration_.camera) {
+    throw Error("keypoint lifting: the ray table given is of another camera", ErrorKind::kUsage);
+  }
   valid_raw_.resize(65536);
   for (int raw = 0; raw < 65536; ++raw) {
     valid_raw_[static_cast<std::size_t>(raw)] = calibration_.is_valid_depth(static_cast<std::uint16_t>(raw)) ? 1 : 0;

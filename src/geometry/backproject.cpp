@@ -75,9 +75,16 @@ void attach_colors(const Frame& frame, const Intrinsics& camera, PointCloud& out
 
 }  // namespace
 
-Backprojector::Backprojector(const Calibration& calibration) : calibration_(calibration) {
+Backprojector::Backprojector(const Calibration& calibration) : Backprojector(calibration, RayTable()) {}
+
+Backprojector::Backprojector(const Calibration& calibration, RayTable rays)
+    : calibration_(calibration), rays_(std::move(rays)) {
   calibration.validate("backprojector");
-  rays_ = RayTable(calibration.camera);
+  if (rays_.x().empty()) {
+    rays_ = RayTable(calibration.camera);
+  } else if (rays_.intrinsics() != calibration.camera) {
+    throw Error("backprojector: the ray table given is of another camera", ErrorKind::kUsage);
+  }
   // One entry per possible raw code: the per-pixel work becomes a table lookup, and NaN propagates through the
   // ray multiplication, so invalid pixels need no branch.
   depth_m_.resize(kDepthCodes);

@@ -9,6 +9,7 @@
 
 #include "recal/core/depth_noise_estimate.hpp"
 #include "recal/core/error.hpp"
+#include "recal/core/names.hpp"
 #include "recal/features/keypoint_registration.hpp"
 
 namespace recal {
@@ -157,11 +158,19 @@ std::string to_string(MotionMode mode) {
   return "?";
 }
 
+std::vector<std::string> motion_mode_names() {
+  std::vector<std::string> names;
+  for (MotionMode m : {MotionMode::kAuto, MotionMode::kCameraMoved, MotionMode::kBenchMoved}) {
+    names.push_back(to_string(m));
+  }
+  return names;
+}
+
 MotionMode parse_motion_mode(const std::string& name) {
-  if (name == "auto") return MotionMode::kAuto;
-  if (name == "camera-moved") return MotionMode::kCameraMoved;
-  if (name == "bench-moved") return MotionMode::kBenchMoved;
-  throw Error("unknown mode '" + name + "' (auto, camera-moved, bench-moved)", ErrorKind::kUsage);
+  for (MotionMode m : {MotionMode::kAuto, MotionMode::kCameraMoved, MotionMode::kBenchMoved}) {
+    if (name == to_string(m)) return m;
+  }
+  throw Error("unknown mode '" + name + "' (" + join_names(motion_mode_names()) + ")", ErrorKind::kUsage);
 }
 
 std::string to_string(CoarseSource source) {

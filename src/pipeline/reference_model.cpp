@@ -57,6 +57,23 @@ std::vector<FeatureConfig> coarse_detectors(const ReferenceOptions& options) {
   return detectors;
 }
 
+std::vector<KeypointRegistrationOptions> coarse_keypoint_options(const ReferenceOptions& options,
+                                                                 const Calibration& calibration) {
+  if (!options.prepare_keypoints) return {};
+  ReferenceOptions used = options;
+  if (options.detector_from_calibration && calibration.keypoint_detector) {
+    const int threads = used.keypoints.features.num_threads;
+    used.keypoints.features = parse_feature_config(*calibration.keypoint_detector);
+    used.keypoints.features.num_threads = threads;
+  }
+  std::vector<KeypointRegistrationOptions> out;
+  for (const FeatureConfig& detector : coarse_detectors(used)) {
+    out.push_back(used.keypoints);
+    out.back().features = detector;
+  }
+  return out;
+}
+
 DepthImage median_depth(const std::vector<Frame>& frames, const Calibration& calibration) {
   if (frames.empty()) throw Error("reference: no frames given", ErrorKind::kUsage);
   const int w = calibration.camera.width, h = calibration.camera.height;
@@ -134,20 +151,11 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
   workspace_patches_ = has_workspace() ? fit_reference_patches(workspace_cloud_, calibration_.depth_noise, options.patches)
                                        : patches_;
 
-  if (options.prepare_keypoints && first.ir.has_value() + first.color.has_value() > 0) {
-    ReferenceOptions used = options;
-    if (options.detector_from_calibration && calibration_.keypoint_detector) {
-      const int threads = used.keypoints.features.num_threads;
-      used.keypoints.features = parse_feature_config(*calibration_.keypoint_detector);
-      used.keypoints.features.num_threads = threads;
-    }
-    KeypointRegistrationOptions keypoint_options = used.keypoints;
-    const std::vector<FeatureConfig> detectors = coarse_detectors(used);
+  if (first.ir.has_value() + first.color.has_value() > 0) {
     Frame keypoint_frame = first;
     keypoint_frame.depth = depth_;
-    for (const FeatureConfig& detector : detectors) {
+    for (const KeypointRegistrationOptions& keypoint_options : coarse_keypoint_options(options, calibration_)) {
       ReferenceKeypoints k;
-      keypoint_options.features = detector;
       k.registration = std::make_shared<const KeypointRegistration>(keypoint_options);
       k.whole_frame = std::make_shared<const KeypointFrame>(k.registration->prepare(keypoint_frame, calibration_));
       k.workspace = has_workspace() ? std::make_shared<const KeypointFrame>(

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "recal/core/error.hpp"
+#include "recal/core/names.hpp"
 #include "recal/geometry/filters.hpp"
 #include "recal/registration/kd_tree_associator.hpp"
 #include "recal/registration/plane_to_plane.hpp"
@@ -29,13 +30,52 @@ std::string to_string(RegistrationMethod method) {
   return "unknown";
 }
 
+namespace {
+
+constexpr RegistrationMethod kMethods[] = {RegistrationMethod::kIcp, RegistrationMethod::kNicp,
+                                           RegistrationMethod::kGicp, RegistrationMethod::kNdt,
+                                           RegistrationMethod::kSymmetric};
+constexpr AssociationKind kAssociations[] = {AssociationKind::kKdTree, AssociationKind::kProjective};
+
+}  // namespace
+
+std::vector<std::string> registration_method_names() {
+  std::vector<std::string> names;
+  for (RegistrationMethod m : kMethods) names.push_back(to_string(m));
+  return names;
+}
+
 RegistrationMethod parse_registration_method(const std::string& name) {
-  if (name == "icp" || name == "point_to_point") return RegistrationMethod::kIcp;
-  if (name == "nicp" || name == "point_to_plane") return RegistrationMethod::kNicp;
-  if (name == "gicp" || name == "plane_to_plane") return RegistrationMethod::kGicp;
-  if (name == "ndt") return RegistrationMethod::kNdt;
-  if (name == "symmetric") return RegistrationMethod::kSymmetric;
-  throw Error("unknown registration method '" + name + "' (icp, nicp, gicp, ndt, symmetric)", ErrorKind::kUsage);
+  for (RegistrationMethod m : kMethods) {
+    if (name == to_string(m)) return m;
+  }
+  // The names the study's text and PCL use.
+  if (name == "point_to_point") return RegistrationMethod::kIcp;
+  if (name == "point_to_plane") return RegistrationMethod::kNicp;
+  if (name == "plane_to_plane") return RegistrationMethod::kGicp;
+  throw Error("unknown registration method '" + name + "' (" + join_names(registration_method_names()) + ")",
+              ErrorKind::kUsage);
+}
+
+std::string to_string(AssociationKind kind) {
+  switch (kind) {
+    case AssociationKind::kKdTree: return "kdtree";
+    case AssociationKind::kProjective: return "projective";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> association_kind_names() {
+  std::vector<std::string> names;
+  for (AssociationKind k : kAssociations) names.push_back(to_string(k));
+  return names;
+}
+
+AssociationKind parse_association_kind(const std::string& name) {
+  for (AssociationKind k : kAssociations) {
+    if (name == to_string(k)) return k;
+  }
+  throw Error("unknown association '" + name + "' (" + join_names(association_kind_names()) + ")", ErrorKind::kUsage);
 }
 
 void RegistrationSettings::validate() const {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "recal/core/error.hpp"
+#include "recal/core/names.hpp"
 #include "robust_weights.hpp"
 
 namespace recal {
@@ -51,7 +52,12 @@ std::unique_ptr<RobustKernel> make_robust_kernel(const std::string& name) {
   if (name == "cauchy") return std::make_unique<CauchyKernel>();
   if (name == "tukey") return std::make_unique<TukeyKernel>();
   if (name == "geman_mcclure" || name == "geman-mcclure" || name == "gm") return std::make_unique<GemanMcClureKernel>();
-  throw Error("unknown robust kernel '" + name + "' (none, huber, cauchy, tukey, geman_mcclure)", ErrorKind::kUsage);
+  throw Error("unknown robust kernel '" + name + "' (" + join_names(robust_kernel_names()) + ")", ErrorKind::kUsage);
+}
+
+const std::vector<std::string>& robust_kernel_names() {
+  static const std::vector<std::string> names = {"none", "huber", "cauchy", "tukey", "geman_mcclure"};
+  return names;
 }
 
 }  // namespace recal

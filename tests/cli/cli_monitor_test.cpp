@@ -93,6 +93,7 @@ TEST(CliMonitor, FollowWaitsForFramesCaughtHalfWrittenAndSkipsOneThatNeverComple
   bool move_confirmed = false;
   std::vector<int> skipped;
   for (const json& line : json_lines(r.out)) {
+    if (line.contains("reference_model")) continue;  // where the model came from, before the frames
     if (line.contains("skipped")) {
       skipped.push_back(line["frame"].get<int>());
       continue;

@@ -248,3 +248,44 @@ TEST(CliRecalibrate, RefusesACalibrationARecalibrationReplacedWithoutAnAnchor) {
 
 }  // namespace
 }  // namespace recal
+
+namespace recal {
+namespace {
+
+// The reference model is saved beside the calibration by the first run and read back by the next, which gives
+// the same pose bit for bit; a damaged file is built again with one message, and the calibration is not touched.
+TEST(CliRecalibrate, SavesTheReferenceModelOnceAndLoadsItNextTime) {
+  const fs::path& cell = testing::simulated_cell("--scenario camera-bump --variant x10 --seed 5");
+  testing::TempDir dir;
+  fs::copy(cell / "reference", dir / "reference", fs::copy_options::recursive);
+  fs::remove(dir / "reference" / "calibration.refmodel");
+  const std::string calibration = testing::read_file(dir / "reference" / "calibration.json");
+  const std::string command =
+      "recalibrate --reference " + q(dir / "reference") + " --current " + q(cell / "current") + " --json";
+  auto run = [&](const std::string& extra) {
+    const auto r = run_cli(command + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+    return json::parse(r.out);
+  };
+  const json built = run("");
+  EXPECT_EQ(built["reference_model"]["source"], "built");
+  EXPECT_EQ(built["reference_model"]["rebuilt_because"], "no saved model yet");
+  ASSERT_TRUE(fs::exists(dir / "reference" / "calibration.refmodel"));
+  const json loaded = run("");
+  EXPECT_EQ(loaded["reference_model"]["source"], "loaded");
+  EXPECT_EQ(loaded["T_world_camera"], built["T_world_camera"]);
+  EXPECT_EQ(loaded["T_reference_current"], built["T_reference_current"]);
+
+  std::string bytes = testing::read_file(dir / "reference" / "calibration.refmodel");
+  bytes.resize(bytes.size() / 2);
+  testing::write_file(dir / "reference" / "calibration.refmodel", bytes);
+  const json rebuilt = run("");
+  EXPECT_EQ(rebuilt["reference_model"]["source"], "built");
+  EXPECT_NE(rebuilt["reference_model"]["rebuilt_because"].get<std::string>().find("damaged"), std::string::npos);
+  EXPECT_EQ(rebuilt["T_world_camera"], built["T_world_camera"]);
+  EXPECT_FALSE(run(" --no-saved-model").contains("reference_model"));
+  EXPECT_EQ(testing::read_file(dir / "reference" / "calibration.json"), calibration);
+}
+
+}  // namespace
+}  // namespace recal

@@ -39,9 +39,11 @@ def test_the_fields_and_the_pose_are_those_of_the_cli(bumped_cell):
     recalibrator = recal.Recalibrator.from_recording(str(directory / "reference"))
     current = recal.Recording(str(directory / "current")).read_frame(0)
     ours = recalibrator.recalibrate(current.depth, current.ir).to_dict()
-    # The CLI adds what only it knows: the recording it read, the dataset's truth, what it wrote.
-    assert set(cli) - set(ours) == {"current", "ground_truth"}
-    assert set(ours) == set(cli) - {"current", "ground_truth"}
+    # The CLI adds what only it knows: the recording it read, the dataset's truth, where its reference model came
+    # from (the saved copy beside the calibration), what it wrote.
+    cli_only = {"current", "ground_truth", "reference_model"}
+    assert set(cli) - set(ours) == cli_only
+    assert set(ours) == set(cli) - cli_only
     # The same computation, bit for bit: every field but the times.
     for key in set(ours) - {"timings_ms"}:
         assert ours[key] == cli[key], key

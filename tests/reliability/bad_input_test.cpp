@@ -61,7 +61,11 @@ TEST_P(BadInput, OneClearLineNoSignalNoOutputLeftBehind) {
     EXPECT_NE(r.out.find(call.file), std::string::npos) << "result does not name " << call.file << ": " << r.out;
     EXPECT_NE(r.out.find(call.problem), std::string::npos)
         << "result does not say \"" << call.problem << "\": " << r.out;
-    EXPECT_EQ(difference(before, snapshot(dir.path())), "");
+    // A run that reached a verdict had good input: the reference model it built is kept beside the calibration
+    // for the next run (docs/USER_GUIDE.md, "The saved reference model"); nothing else changes.
+    std::map<std::string, std::string> after = snapshot(dir.path());
+    if (!before.count("reference/calibration.refmodel")) after.erase("reference/calibration.refmodel");
+    EXPECT_EQ(difference(before, after), "");
     return;
   }
   EXPECT_EQ(r.out, "");

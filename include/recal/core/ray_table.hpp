@@ -14,6 +14,9 @@ class RayTable {
  public:
   RayTable() = default;
   explicit RayTable(const Intrinsics& intrinsics);
+  /// A table computed before (a saved reference model keeps its own): `x` and `y` row-major, width x height of
+  /// `intrinsics`. Throws recal::Error (kBadInput) when their sizes disagree.
+  RayTable(const Intrinsics& intrinsics, std::vector<float> x, std::vector<float> y);
 
   const Intrinsics& intrinsics() const { return intrinsics_; }
   int width() const { return intrinsics_.width; }

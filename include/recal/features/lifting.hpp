@@ -45,6 +45,9 @@ class KeypointLifter {
  public:
   /// Validates the calibration (throws recal::Error naming the problem) and builds its ray table.
   explicit KeypointLifter(const Calibration& calibration, LiftOptions options = {});
+  /// As above with the calibration's ray table computed before; throws recal::Error (kUsage) when it is of
+  /// another camera.
+  KeypointLifter(const Calibration& calibration, LiftOptions options, RayTable rays);
 
   /// Lifts every pixel position; `depth` must have the calibration's size (throws recal::Error otherwise).
   LiftedKeypoints lift(const DepthImage& depth, const std::vector<cv::Point2f>& pixels) const;

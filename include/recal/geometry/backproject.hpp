@@ -23,6 +23,9 @@ class Backprojector {
   /// Builds the ray table and the depth lookup (raw code -> z [m] or NaN) for this calibration, which must pass
   /// Calibration::validate (throws recal::Error otherwise).
   explicit Backprojector(const Calibration& calibration);
+  /// As above with the calibration's ray table computed before; throws recal::Error (kUsage) when it is of
+  /// another camera.
+  Backprojector(const Calibration& calibration, RayTable rays);
 
   /// Organized cloud in the camera frame; IR becomes the intensity attribute when given (raw amplitude as float,
   /// kept for invalid depth pixels too: the IR image is dense). Reuses `out`'s storage, so calling it per frame with

@@ -30,6 +30,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "recal/core/frame.hpp"
 #include "recal/pipeline/depth_consistency.hpp"
@@ -43,6 +44,8 @@ enum class MotionMode { kAuto, kCameraMoved, kBenchMoved };
 std::string to_string(MotionMode mode);
 /// "auto", "camera-moved", "bench-moved"; throws recal::Error (kUsage) otherwise.
 MotionMode parse_motion_mode(const std::string& name);
+/// to_string of every mode, in the order above (a CLI's choices).
+std::vector<std::string> motion_mode_names();
 
 /// Where the dense stage started: IR (or colour) keypoints, the user's guess, gravity (roll and pitch), the identity,
 /// or the frames' geometry (FPFH + RANSAC, when the search from the identity or gravity found no pose the verdict

@@ -23,6 +23,9 @@ namespace recal {
 
 class KeypointRegistration;  // features/keypoint_registration.hpp (OpenCV types: not needed to use a model)
 struct KeypointFrame;
+namespace detail {
+struct ReferenceModelAccess;  // reference_model_file.cpp: a model read back from its saved file
+}
 
 /// The coarse stage's first detector by default: FAST corners with recal's BRIEF, about half ORB's cost on the
 /// simulated Kinect v2 frame and more often right for bumps up to 20 cm / 10 degrees (docs/RESULTS.md, suite);
@@ -50,6 +53,12 @@ struct ReferenceOptions {
 /// The coarse stage's detectors in the order they are tried: keypoints.features, then the fallbacks that do not
 /// repeat an earlier one (each with keypoints.features' num_threads).
 std::vector<FeatureConfig> coarse_detectors(const ReferenceOptions& options);
+
+/// The keypoint settings of each coarse detector a model for `calibration` prepares, in the order they are tried:
+/// coarse_detectors() after the calibration's keypoint_detector replaced keypoints.features (when
+/// detector_from_calibration). Empty when prepare_keypoints is false.
+std::vector<KeypointRegistrationOptions> coarse_keypoint_options(const ReferenceOptions& options,
+                                                                 const Calibration& calibration);
 
 /// One detector of the coarse stage with the reference keypoints it found.
 struct ReferenceKeypoints {
@@ -101,6 +110,9 @@ class ReferenceModel {
   const PatchOptions& patch_options() const { return patch_options_; }
 
  private:
+  friend struct detail::ReferenceModelAccess;
+  ReferenceModel() = default;
+
   Calibration calibration_;
   std::shared_ptr<const Backprojector> backprojector_;
   DepthImage depth_;

@@ -39,11 +39,18 @@ std::string to_string(RegistrationMethod method);
 /// Inverse of to_string; also accepts "point_to_point", "point_to_plane", "plane_to_plane". Throws recal::Error
 /// (kUsage) for other names.
 RegistrationMethod parse_registration_method(const std::string& name);
+/// to_string of every method, in the order above (a CLI's choices).
+std::vector<std::string> registration_method_names();
 
 enum class AssociationKind {
   kKdTree,      ///< nearest neighbour in 3D
   kProjective,  ///< project into the organized target's pixel grid (needs target_intrinsics)
 };
+/// "kdtree", "projective".
+std::string to_string(AssociationKind kind);
+/// Inverse of to_string; throws recal::Error (kUsage) for other names.
+AssociationKind parse_association_kind(const std::string& name);
+std::vector<std::string> association_kind_names();
 
 /// Rejectors, applied in this order when set (see rejectors.hpp).
 struct RejectionSettings {

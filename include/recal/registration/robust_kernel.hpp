@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace recal {
 
@@ -80,5 +81,7 @@ struct KernelScale {
 /// "huber", "cauchy", "tukey", "geman_mcclure" (also "geman-mcclure", "gm"); nullptr for "none" or "".
 /// Throws recal::Error (kUsage) for other names.
 std::unique_ptr<RobustKernel> make_robust_kernel(const std::string& name);
+/// The names make_robust_kernel takes, "none" first (a CLI's choices; the aliases left out).
+const std::vector<std::string>& robust_kernel_names();
 
 }  // namespace recal
