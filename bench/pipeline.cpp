@@ -1,18 +1,27 @@
 // The main job's speed: end-to-end recalibration of one 512x424 frame pair (keypoints, dense registration,
 // verdict; the reference model is built once, as at calibration time), each stage alone, and the bump monitor's
 // per-frame check. Target (issue: the main job): <= 10 ms median single thread; monitor <= 0.5 ms per frame.
+//
+// How the cost grows with the sensor (BM_*Scaled/<width>/<height>): the shared Azure Kinect frame at 512x424 to
+// 1280x1152 (scaled_frame.hpp), re-seen from the same 5 cm / 3 deg bump, with the pose's error beside the time.
+// Targets (issue 22): the recalibration at 1280x1152 within 2x the 640x576 time, the error at every size within
+// 10 % of the 640x576 one; the reference model in <= 150 ms at 640x576; the monitor <= 0.5 ms per frame.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>
 
+#include <cmath>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "recal/pipeline/bump_monitor.hpp"
 #include "recal/pipeline/depth_consistency.hpp"
 #include "recal/pipeline/recalibrator.hpp"
 #include "recal/sim/scenario.hpp"
+#include "scaled_frame.hpp"
 
 namespace {
 
@@ -98,6 +107,107 @@ void BM_CompareWithReference(benchmark::State& state) {
   state.counters["agreement"] = c.agreement();
 }
 
+// One size of the shared Azure Kinect frame, its re-seen bumped frame with several independent noise draws, and the
+// model built from it (on first use: BM_ReferenceModelScaled runs first, while no model of that camera lives, so
+// each of its builds pays for the camera's ray table as a fresh process does); null when the shared data is
+// missing (the benchmark then says so and skips).
+struct ScaledFixture {
+  bench::ScaledPair pair;      // the current frame of seed 1
+  std::vector<Frame> currents;  // seeds 1..kScaledSeeds, for the pose's error
+  mutable std::shared_ptr<const ReferenceModel> reference;
+  const std::shared_ptr<const ReferenceModel>& model() const {
+    if (!reference) {
+      reference = std::make_shared<const ReferenceModel>(
+          pair.reference.calibration, std::vector<Frame>{pair.reference.frame}, ReferenceOptions{});
+    }
+    return reference;
+  }
+};
+constexpr int kScaledSeeds = 4;
+
+const ScaledFixture* scaled_fixture(int width, int height) {
+  static const std::optional<bench::AzureFrame> azure = bench::read_azure_frame();
+  static std::map<std::pair<int, int>, std::unique_ptr<ScaledFixture>> cache;
+  if (!azure) return nullptr;
+  auto& slot = cache[{width, height}];
+  if (!slot) {
+    slot = std::make_unique<ScaledFixture>();
+    slot->pair = bench::scaled_pair(*azure, width, height);
+    for (int seed = 1; seed <= kScaledSeeds; ++seed) {
+      slot->currents.push_back(bench::scaled_pair(*azure, width, height, static_cast<std::uint64_t>(seed)).current);
+    }
+  }
+  return slot.get();
+}
+
+void BM_RecalibrateScaled(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const ScaledFixture* f = scaled_fixture(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  if (!f) return state.SkipWithError("azure_kinect_pyk4a_recording not found (set RECAL_SHARED_DATA)");
+  const Recalibrator recalibrator(f->model());
+  RecalibrationResult r;
+  for (auto _ : state) {
+    r = recalibrator.recalibrate(f->pair.current);
+    benchmark::DoNotOptimize(r.T_reference_current);
+  }
+  state.counters["prepare_ms"] = r.timings.prepare_ms;
+  state.counters["coarse_ms"] = r.timings.coarse_ms;
+  state.counters["fine_ms"] = r.timings.fine_ms;
+  state.counters["verdict_ms"] = r.timings.verdict_ms;
+  state.counters["pixels"] = static_cast<double>(f->pair.current.depth.size());
+  // The pose's error against the exact bump, RMS over independent noise draws of the current frame (one draw's
+  // error is itself noise), and the verdict's own 95 % bound beside it (its mean).
+  double sum_sq_mm = 0, sum_sq_deg = 0, bound_mm = 0, accepted = 0;
+  for (const Frame& current : f->currents) {
+    const RecalibrationResult seed = recalibrator.recalibrate(current);
+    const double t_mm = 1e3 * translation_distance_m(seed.T_reference_current, f->pair.T_reference_current);
+    const double r_deg = rad_to_deg(rotation_angle_rad(seed.T_reference_current.inverse() * f->pair.T_reference_current));
+    sum_sq_mm += t_mm * t_mm;
+    sum_sq_deg += r_deg * r_deg;
+    bound_mm += 1e3 * seed.translation_bound_m / kScaledSeeds;
+    accepted += seed.accepted;
+  }
+  state.counters["accepted"] = accepted;
+  state.counters["error_mm"] = std::sqrt(sum_sq_mm / kScaledSeeds);
+  state.counters["error_deg"] = std::sqrt(sum_sq_deg / kScaledSeeds);
+  state.counters["bound_mm"] = bound_mm;
+}
+
+void BM_ReferenceModelScaled(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const ScaledFixture* f = scaled_fixture(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  if (!f) return state.SkipWithError("azure_kinect_pyk4a_recording not found (set RECAL_SHARED_DATA)");
+  const std::vector<Frame> frames = {f->pair.reference.frame};
+  for (auto _ : state) {
+    const ReferenceModel model(f->pair.reference.calibration, frames, ReferenceOptions{});
+    benchmark::DoNotOptimize(model.median_depth_m());
+  }
+  state.counters["pixels"] = static_cast<double>(f->pair.current.depth.size());
+}
+
+void BM_MonitorScaled(benchmark::State& state) {
+  const ScaledFixture* f = scaled_fixture(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  if (!f) return state.SkipWithError("azure_kinect_pyk4a_recording not found (set RECAL_SHARED_DATA)");
+  BumpMonitor monitor(f->model());
+  MonitorObservation o;
+  for (auto _ : state) {
+    o = monitor.observe(f->pair.current);
+    benchmark::DoNotOptimize(o.moved);
+  }
+  state.counters["moved"] = o.moved;
+  state.counters["samples"] = static_cast<double>(monitor.samples());
+}
+
+// The sensors integrators buy: Kinect v2, Azure Kinect NFOV (the recording's own size), Azure / Femto WFOV,
+// RealSense, and 4x the recording's pixels.
+void scaled_sizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"w", "h"});
+  for (const auto& [w, h] : {std::pair{512, 424}, {640, 576}, {1024, 1024}, {1280, 720}, {1280, 1152}}) b->Args({w, h});
+}
+
+BENCHMARK(BM_ReferenceModelScaled)->Apply(scaled_sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RecalibrateScaled)->Apply(scaled_sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MonitorScaled)->Apply(scaled_sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CompareWithReference)->Arg(2)->Arg(4)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RecalibrateCameraBump10cm)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RecalibrateBenchShift)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();

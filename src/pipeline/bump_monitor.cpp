@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "recal/core/error.hpp"
+#include "recal/pipeline/point_budget.hpp"
 #include "recal/registration/engine/associator.hpp"
 #include "recal/registration/engine/point_to_plane.hpp"
 #include "recal/registration/engine/registration_loop.hpp"
@@ -83,7 +84,8 @@ BumpMonitor::BumpMonitor(std::shared_ptr<const ReferenceModel> reference, Monito
   }
   history_ = MoveHistory(options_);
   const PointCloud& cloud = model.cloud();
-  const std::size_t stride = static_cast<std::size_t>(options_.stride);
+  // The stride counts pixels of the frame read at the point budget (point_budget.hpp): as many samples at any size.
+  const std::size_t stride = static_cast<std::size_t>(options_.stride * sampling_step(model.calibration().camera));
   for (std::size_t v = stride / 2; v < cloud.height; v += stride) {
     for (std::size_t u = stride / 2; u < cloud.width; u += stride) {
       const std::size_t i = v * cloud.width + u;

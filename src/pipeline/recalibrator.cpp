@@ -214,9 +214,11 @@ std::shared_ptr<const ReferenceModel> checked_model(std::shared_ptr<const Refere
 Recalibrator::Recalibrator(std::shared_ptr<const ReferenceModel> reference, RecalibrationOptions options)
     : reference_(checked_model(std::move(reference))),
       options_(std::move(options)),
-      fine_(fine_settings(options_, reference_->calibration().camera, reference_->difference_noise_m())),
+      sampling_(reference_->backprojector()),
+      fine_(sampled_schedule(fine_settings(options_, reference_->calibration().camera, reference_->difference_noise_m()),
+                             sampling_.step())),
       whole_target_(reference_->cloud(), fine_),
-      wide_(wide_settings(options_, reference_->difference_noise_m())),
+      wide_(sampled_schedule(wide_settings(options_, reference_->difference_noise_m()), sampling_.step())),
       global_(global_settings(options_)) {
   options_.consistency.noise = reference_->calibration().depth_noise;
   if (reference_->has_workspace()) {
@@ -341,12 +343,14 @@ class Recalibrator::Attempt {
     result_.rotation_change_deg = rad_to_deg(rotation_angle_rad(T_reference_current));
   }
 
-  // Backprojects the current frame; false (rejected) when it has too little valid depth.
+  // Backprojects the current frame as read at the point budget (point_budget.hpp); false (rejected) when it has too
+  // little valid depth.
   bool prepare() {
     const auto stage = Clock::now();
-    reference_.backprojector().backproject(current_.depth, cloud_);
+    read_ = &r_.sampling_.read(current_, read_storage_);
+    r_.sampling_.backprojector().backproject(read_->depth, cloud_);
     valid_ = cloud_.count_valid();
-    result_.measured_noise_scale = measured_noise_scale(current_.depth, calibration());
+    result_.measured_noise_scale = measured_noise_scale(read_->depth, r_.sampling_.calibration());
     result_.timings.prepare_ms = ms_since(stage);
     const std::size_t min_valid = std::max<std::size_t>(limits().min_compared_points, cloud_.size() / 50);
     if (valid_ >= min_valid) return true;
@@ -367,11 +371,11 @@ class Recalibrator::Attempt {
       const KeypointFrame& reference_keypoints = workspace_only ? *detectors[d].workspace : *detectors[d].whole_frame;
       if (registration.options().source == CorrespondenceSource::kDescriptorMatches) {
         if (!current_keypoints_[d]) {
-          current_keypoints_[d] = registration.prepare(current_, calibration(), *detectors[d].whole_frame);
+          current_keypoints_[d] = registration.prepare(*read_, r_.sampling_.calibration(), *detectors[d].whole_frame);
         }
         keypoints = registration.estimate(reference_keypoints, *current_keypoints_[d]);
       } else {
-        keypoints = registration.estimate(reference_keypoints, current_, calibration());
+        keypoints = registration.estimate(reference_keypoints, *read_, r_.sampling_.calibration());
       }
       result_.keypoint_detector = registration.options().features.spec();
     }
@@ -420,6 +424,7 @@ class Recalibrator::Attempt {
     }
     consistency_ = r_.options_.consistency;
     consistency_.noise = consistency_.noise.scaled(widening);
+    consistency_.tile_size_px *= r_.sampling_.step();  // as many read pixels per tile as at the budget
     result_.expected_noise_m = widening * reference_.difference_noise_m();
   }
 
@@ -759,7 +764,9 @@ class Recalibrator::Attempt {
   // the pose's own uncertainty.
   void judge() {
     result_.tolerance = tolerance_used();
-    const std::size_t landable = bench() ? std::min(valid_, reference_.workspace_pixels()) : valid_;
+    // The workspace's pixels as the current frame is read (point_budget.hpp).
+    const std::size_t step = static_cast<std::size_t>(r_.sampling_.step());
+    const std::size_t landable = bench() ? std::min(valid_, reference_.workspace_pixels() / (step * step)) : valid_;
     const Verdict verdict = recal::judge(result_, limits(), VerdictContext{landable, !unestimated()});
     result_.accepted = verdict.accepted;
     result_.reason = verdict.reason;
@@ -777,6 +784,8 @@ class Recalibrator::Attempt {
   const Recalibrator& r_;
   const ReferenceModel& reference_;
   const Frame& current_;
+  Frame read_storage_;              // the current frame read at the point budget, when the step is above 1
+  const Frame* read_ = &current_;   // what the stages read: current_ or read_storage_
   const Clock::time_point start_;
   RecalibrationResult result_;
   PointCloud cloud_;

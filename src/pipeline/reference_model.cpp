@@ -6,6 +6,7 @@
 #include "recal/core/error.hpp"
 #include "recal/features/feature_config.hpp"
 #include "recal/features/keypoint_registration.hpp"
+#include "recal/pipeline/point_budget.hpp"
 
 namespace recal {
 
@@ -21,12 +22,13 @@ std::uint16_t invalid_code(const Calibration& calibration) {
               "inside depth_range_m)");
 }
 
-// Keeps the lifted keypoints whose reference point lies in the workspace.
-KeypointFrame restrict_to(const KeypointFrame& all, const std::vector<std::uint8_t>& mask, int width) {
+// Keeps the lifted keypoints whose reference point lies in the workspace; the keypoints are in pixels of the frame
+// read at every `step`-th pixel, the mask in the camera's.
+KeypointFrame restrict_to(const KeypointFrame& all, const std::vector<std::uint8_t>& mask, int width, int step) {
   std::vector<int> keep;
   for (std::size_t i = 0; i < all.points.size(); ++i) {
     const cv::Point2f& pt = all.features.keypoints[i].pt;
-    const int u = static_cast<int>(pt.x + 0.5f), v = static_cast<int>(pt.y + 0.5f);
+    const int u = step * static_cast<int>(pt.x + 0.5f), v = step * static_cast<int>(pt.y + 0.5f);
     if (mask[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)]) {
       keep.push_back(static_cast<int>(i));
     }
@@ -87,8 +89,11 @@ DepthImage median_depth(const std::vector<Frame>& frames, const Calibration& cal
 
 ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector<Frame>& frames,
                                const ReferenceOptions& options)
-    : calibration_(calibration), patch_options_(options.patches) {
+    : calibration_(calibration) {
   calibration_.validate("reference calibration");
+  // The patches and the keypoints see the frame as the recalibration reads it (point_budget.hpp).
+  const int step = sampling_step(calibration_.camera);
+  patch_options_ = sampled_patches(options.patches, step);
   backprojector_ = std::make_shared<const Backprojector>(calibration_);
   depth_ = median_depth(frames, calibration_);
 
@@ -130,8 +135,8 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
     }
   }
 
-  patches_ = fit_reference_patches(cloud_, calibration_.depth_noise, options.patches);
-  workspace_patches_ = has_workspace() ? fit_reference_patches(workspace_cloud_, calibration_.depth_noise, options.patches)
+  patches_ = fit_reference_patches(cloud_, calibration_.depth_noise, patch_options_);
+  workspace_patches_ = has_workspace() ? fit_reference_patches(workspace_cloud_, calibration_.depth_noise, patch_options_)
                                        : patches_;
 
   if (options.prepare_keypoints && first.ir.has_value() + first.color.has_value() > 0) {
@@ -145,13 +150,16 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
     const std::vector<FeatureConfig> detectors = coarse_detectors(used);
     Frame keypoint_frame = first;
     keypoint_frame.depth = depth_;
+    keypoint_frame = sampled_frame(keypoint_frame, step);
+    const Calibration keypoint_calibration = sampled_calibration(calibration_, step);
     for (const FeatureConfig& detector : detectors) {
       ReferenceKeypoints k;
       keypoint_options.features = detector;
       k.registration = std::make_shared<const KeypointRegistration>(keypoint_options);
-      k.whole_frame = std::make_shared<const KeypointFrame>(k.registration->prepare(keypoint_frame, calibration_));
-      k.workspace = has_workspace() ? std::make_shared<const KeypointFrame>(
-                                          restrict_to(*k.whole_frame, workspace_mask_, calibration_.camera.width))
+      k.whole_frame =
+          std::make_shared<const KeypointFrame>(k.registration->prepare(keypoint_frame, keypoint_calibration));
+      k.workspace = has_workspace() ? std::make_shared<const KeypointFrame>(restrict_to(
+                                          *k.whole_frame, workspace_mask_, calibration_.camera.width, step))
                                     : k.whole_frame;
       keypoint_detectors_.push_back(std::move(k));
     }

@@ -34,6 +34,7 @@
 
 #include "recal/core/frame.hpp"
 #include "recal/pipeline/depth_consistency.hpp"
+#include "recal/pipeline/point_budget.hpp"
 #include "recal/pipeline/reference_model.hpp"
 #include "recal/registration/global_registration.hpp"
 #include "recal/registration/registration.hpp"
@@ -214,6 +215,7 @@ class Recalibrator {
 
   std::shared_ptr<const ReferenceModel> reference_;  ///< never null
   RecalibrationOptions options_;
+  FrameSampling sampling_;                         ///< how current frames are read (point_budget.hpp)
   RegistrationSettings fine_;                      ///< the dense stage's settings for this sensor
   PreparedTarget whole_target_;                    ///< the reference cloud, for a camera that moved
   std::optional<PreparedTarget> workspace_target_; ///< the workspace alone, for a bench that moved
