@@ -71,9 +71,9 @@ FrameSampling::FrameSampling(const Backprojector& full)
 
 const Frame& FrameSampling::read(const Frame& frame, Frame& storage) const {
   if (!frame.depth.same_size(width_, height_)) {
-    throw Error("frame " + std::to_string(frame.index) + ": depth is " + std::to_string(frame.depth.width) + "x" +
-                std::to_string(frame.depth.height) + ", the calibration's camera is " + std::to_string(width_) + "x" +
-                std::to_string(height_));
+    throw Error("frame " + std::to_string(frame.index) + ": the depth image is " + std::to_string(frame.depth.width) +
+                "x" + std::to_string(frame.depth.height) + " but the calibration's camera is " +
+                std::to_string(width_) + "x" + std::to_string(height_));
   }
   if (step_ == 1) return frame;
   storage = sampled_frame(frame, step_);
