@@ -15,7 +15,7 @@ include(CMakeDependentOption)
 # Only the core areas (core, search, geometry, registration): Eigen and nanoflann are all they need, for a project
 # that adds recal with add_subdirectory to register clouds. Without io, features and pipeline there is no CLI, no
 # examples beyond register_clouds, and no tests or benchmarks (they run the whole product).
-option(RECAL_REGISTRATION_ONLY "Build only core, search, geometry and registration (no OpenCV, FFmpeg, libjpeg)" OFF)
+option(RECAL_REGISTRATION_ONLY "Build only core, search, geometry and registration (no OpenCV, FFmpeg, libjpeg, libpng)" OFF)
 # Tests, benchmarks and the CLI are built only when recal is the top-level project, never inside someone else's;
 # the tests and benchmarks run the CLI.
 cmake_dependent_option(RECAL_BUILD_CLI "Build the recal command-line tool" ON
@@ -42,10 +42,11 @@ include(RecalPackage)
 set(RECAL_FIND_Eigen3 Eigen3 3.4 NO_MODULE)
 set(RECAL_FIND_nanoflann nanoflann)
 set(RECAL_FIND_OpenMP OpenMP COMPONENTS CXX)
-set(RECAL_FIND_OpenCV OpenCV 4 COMPONENTS core imgcodecs imgproc features2d flann video calib3d)
+set(RECAL_FIND_OpenCV OpenCV 4 COMPONENTS core imgproc features2d flann video calib3d)
 set(RECAL_FIND_nlohmann_json nlohmann_json 3)
 set(RECAL_PKGCONFIG_libav libavformat libavcodec libavutil)
 set(RECAL_PKGCONFIG_jpeg libjpeg)
+set(RECAL_PKGCONFIG_png libpng)
 set(RECAL_PC_Eigen3 eigen3)
 set(RECAL_PC_nanoflann nanoflann)
 set(RECAL_PC_OpenMP -fopenmp)
@@ -53,6 +54,7 @@ set(RECAL_PC_OpenCV opencv4)
 set(RECAL_PC_nlohmann_json nlohmann_json)
 set(RECAL_PC_libav ${RECAL_PKGCONFIG_libav})
 set(RECAL_PC_jpeg ${RECAL_PKGCONFIG_jpeg})
+set(RECAL_PC_png ${RECAL_PKGCONFIG_png})
 
 find_package(${RECAL_FIND_Eigen3} REQUIRED)
 find_package(${RECAL_FIND_nanoflann} REQUIRED)
@@ -63,6 +65,7 @@ if(NOT RECAL_REGISTRATION_ONLY)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(RECAL_LIBAV REQUIRED IMPORTED_TARGET ${RECAL_PKGCONFIG_libav})
   pkg_check_modules(RECAL_JPEG REQUIRED IMPORTED_TARGET ${RECAL_PKGCONFIG_jpeg})
+  pkg_check_modules(RECAL_PNG REQUIRED IMPORTED_TARGET ${RECAL_PKGCONFIG_png})
 endif()
 
 recal_apply_sanitizers()

@@ -14,4 +14,4 @@ if(RECAL_BUILD_PEERS)
   add_subdirectory(peers)
 endif()
 # bench_features runs the study's baseline (study_keypoint_icp) beside recal's coarse stage.
-target_link_libraries(bench_features PRIVATE recal::lab)
+target_link_libraries(bench_features PRIVATE recal::lab opencv_imgcodecs)

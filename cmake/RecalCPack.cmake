@@ -8,10 +8,10 @@ set(CPACK_PACKAGE_VERSION "${PROJECT_VERSION}")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
-# The CLI's shared libraries (OpenCV, FFmpeg, libjpeg, libgomp) from dpkg-shlibdeps; the static libraries and the
+# The CLI's shared libraries (OpenCV, FFmpeg, libjpeg, libpng, libgomp) from dpkg-shlibdeps; the static libraries and the
 # headers need the -dev packages of what the components link and include (the same packages scripts/deps.sh
-# installs to build), and pkg-config for the io component's FFmpeg and libjpeg.
+# installs to build), and pkg-config for the io component's FFmpeg, libjpeg and libpng.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libeigen3-dev, libnanoflann-dev, nlohmann-json3-dev, libopencv-dev, libavformat-dev, libavcodec-dev, libavutil-dev, libjpeg-dev, pkg-config")
+    "libeigen3-dev, libnanoflann-dev, nlohmann-json3-dev, libopencv-dev, libavformat-dev, libavcodec-dev, libavutil-dev, libjpeg-dev, libpng-dev, pkg-config")
 include(CPack)

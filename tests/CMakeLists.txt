@@ -13,7 +13,7 @@ recal_add_test_suite(search DEPS recal::search)
 recal_add_test_suite(geometry DEPS recal::geometry recal::io)
 recal_add_test_suite(registration DEPS recal::registration recal::io)
 recal_add_test_suite(io DEPS recal::io)
-recal_add_test_suite(features DEPS recal::features recal::io recal::sim)
+recal_add_test_suite(features DEPS recal::features recal::io recal::sim opencv_imgcodecs)
 recal_add_test_suite(sim DEPS recal::sim recal::io recal::geometry opencv_core opencv_features2d)
 if(TARGET test_sim)
   add_dependencies(test_sim recal)  # simulate_cli_test runs the CLI

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "recal/core/error.hpp"
+#include "recal/io/image_io.hpp"
 
 namespace recal::plot {
 namespace {
@@ -517,13 +517,12 @@ cv::Mat render_figure(const Figure& figure) {
 
 void write_figure_png(const Figure& figure, const std::filesystem::path& file) {
   const cv::Mat img = render_figure(figure);
-  bool written = false;
-  try {
-    written = cv::imwrite(file.string(), img, {cv::IMWRITE_PNG_COMPRESSION, 9});
-  } catch (const cv::Exception& e) {
-    throw Error(file.string(), std::string("cannot write the plot: ") + e.what(), ErrorKind::kRuntime);
+  ColorImage rgb(img.cols, img.rows);
+  for (int v = 0; v < img.rows; ++v) {
+    const cv::Vec3b* row = img.ptr<cv::Vec3b>(v);
+    for (int u = 0; u < img.cols; ++u) rgb.at(u, v) = {row[u][2], row[u][1], row[u][0]};  // BGR -> RGB
   }
-  if (!written) throw Error(file.string(), "cannot write the plot", ErrorKind::kRuntime);
+  write_color_png(file, rgb, false);
 }
 
 }  // namespace recal::plot

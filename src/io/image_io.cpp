@@ -2,14 +2,12 @@
 
 #include <array>
 #include <cstring>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <string_view>
 #include <vector>
 
 #include "file_bytes.hpp"
 #include "jpeg_decode.hpp"
+#include "png_codec.hpp"
 #include "recal/core/error.hpp"
 #include "recal/io/atomic_file.hpp"
 
@@ -107,31 +105,6 @@ std::string describe(const PngHeader& h) {
   return std::to_string(h.bit_depth) + "-bit " + kind;
 }
 
-cv::Mat decode(const std::string& bytes, const std::string& name) {
-  try {
-    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
-                         const_cast<char*>(bytes.data()));  // imdecode only reads the buffer
-    cv::Mat image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-    if (image.empty()) throw Error(name, "cannot decode the image");
-    return image;
-  } catch (const cv::Exception& e) {
-    throw Error(name, std::string("cannot decode the image: ") + e.what());
-  }
-}
-
-std::string encode(const cv::Mat& image, const char* what) {
-  std::vector<unsigned char> buffer;
-  // zlib level 1: on a Kinect-like 512x424 depth frame 7% larger than level 3 and 1.6x faster to write
-  // (bench_io_formats); frames are written far more often than disk space is short.
-  const std::vector<int> parameters = {cv::IMWRITE_PNG_COMPRESSION, 1};
-  try {
-    if (!cv::imencode(".png", image, buffer, parameters)) throw Error(std::string("cannot encode ") + what + " as PNG");
-  } catch (const cv::Exception& e) {
-    throw Error(std::string("cannot encode ") + what + " as PNG: " + e.what(), ErrorKind::kRuntime);
-  }
-  return std::string(buffer.begin(), buffer.end());
-}
-
 template <typename Pixel>
 void check_not_empty(const Image<Pixel>& image, const char* what) {
   if (image.width <= 0 || image.height <= 0 || image.pixels.size() != image.size() ||
@@ -191,15 +164,9 @@ Image<std::uint16_t> read_png16(const fs::path& file, const std::string& role) {
     throw Error(name, "expected a 16-bit single-channel PNG for " + role + ", got " + describe(header) +
                           (header.bit_depth == 8 ? " (an 8-bit image cannot hold raw depth or IR values)" : ""));
   }
-  const cv::Mat mat = decode(bytes, name);
-  if (mat.type() != CV_16UC1 || mat.cols != header.width || mat.rows != header.height) {
-    throw Error(name, "decoded image is not 16-bit single-channel");
-  }
-  Image<std::uint16_t> image(mat.cols, mat.rows);
-  for (int v = 0; v < mat.rows; ++v) {
-    std::memcpy(&image.pixels[image.index(0, v)], mat.ptr<std::uint16_t>(v),
-                static_cast<std::size_t>(mat.cols) * sizeof(std::uint16_t));
-  }
+  const io_detail::DecodedPng png = io_detail::decode_png(bytes, name, header.width, header.height, 16, false);
+  Image<std::uint16_t> image(png.width, png.height);
+  std::memcpy(image.pixels.data(), png.pixels.data(), png.pixels.size());
   return image;
 }
 
@@ -215,19 +182,9 @@ ColorImage read_color_image(const fs::path& file) {
   if (header.bit_depth != 8) {
     throw Error(name, "expected an 8-bit colour image, got " + describe(header));
   }
-  cv::Mat mat = decode(bytes, name);
-  if (mat.depth() != CV_8U) throw Error(name, "expected an 8-bit colour image");
-  cv::Mat rgb;
-  switch (mat.channels()) {
-    case 1: cv::cvtColor(mat, rgb, cv::COLOR_GRAY2RGB); break;
-    case 3: cv::cvtColor(mat, rgb, cv::COLOR_BGR2RGB); break;
-    case 4: cv::cvtColor(mat, rgb, cv::COLOR_BGRA2RGB); break;
-    default: throw Error(name, "expected 1, 3 or 4 channels, got " + std::to_string(mat.channels()));
-  }
-  ColorImage image(rgb.cols, rgb.rows);
-  for (int v = 0; v < rgb.rows; ++v) {
-    std::memcpy(image.pixels[image.index(0, v)].data(), rgb.ptr<std::uint8_t>(v), static_cast<std::size_t>(rgb.cols) * 3);
-  }
+  const io_detail::DecodedPng png = io_detail::decode_png(bytes, name, header.width, header.height, 8, true);
+  ColorImage image(png.width, png.height);
+  std::memcpy(image.pixels.data(), png.pixels.data(), png.pixels.size());
   return image;
 }
 
@@ -238,33 +195,26 @@ GrayImage read_gray_png(const fs::path& file) {
   if (header.bit_depth != 8 || header.color_type != 0) {
     throw Error(name, "expected an 8-bit single-channel PNG, got " + describe(header));
   }
-  const cv::Mat mat = decode(bytes, name);
-  if (mat.type() != CV_8UC1) throw Error(name, "decoded image is not 8-bit single-channel");
-  GrayImage image(mat.cols, mat.rows);
-  for (int v = 0; v < mat.rows; ++v) {
-    std::memcpy(&image.pixels[image.index(0, v)], mat.ptr<std::uint8_t>(v), static_cast<std::size_t>(mat.cols));
-  }
+  const io_detail::DecodedPng png = io_detail::decode_png(bytes, name, header.width, header.height, 8, false);
+  GrayImage image(png.width, png.height);
+  std::memcpy(image.pixels.data(), png.pixels.data(), png.pixels.size());
   return image;
 }
 
 std::string encode_png16(const Image<std::uint16_t>& image) {
   check_not_empty(image, "a 16-bit image");
-  const cv::Mat mat(image.height, image.width, CV_16UC1, const_cast<std::uint16_t*>(image.pixels.data()));
-  return encode(mat, "a 16-bit image");
+  return io_detail::encode_png(reinterpret_cast<const std::uint8_t*>(image.pixels.data()), image.width, image.height,
+                               1, 16, "a 16-bit image");
 }
 
 std::string encode_color_png(const ColorImage& image) {
   check_not_empty(image, "a colour image");
-  const cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<Rgb8*>(image.pixels.data()));
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  return encode(bgr, "a colour image");
+  return io_detail::encode_png(image.pixels.front().data(), image.width, image.height, 3, 8, "a colour image");
 }
 
 std::string encode_gray_png(const GrayImage& image) {
   check_not_empty(image, "a grey image");
-  const cv::Mat mat(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
-  return encode(mat, "a grey image");
+  return io_detail::encode_png(image.pixels.data(), image.width, image.height, 1, 8, "a grey image");
 }
 
 void write_png16(const fs::path& file, const Image<std::uint16_t>& image, bool durable) {
