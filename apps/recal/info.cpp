@@ -17,6 +17,7 @@
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/io/recording.hpp"
 #include "recal/io/recording_statistics.hpp"
+#include "recal/pipeline/reference_model_file.hpp"
 #include "text_format.hpp"
 
 namespace recal::cli {
@@ -289,6 +290,35 @@ int info_intrinsics(const fs::path& path, const InfoOptions& options) {
   return kExitSuccess;
 }
 
+std::string hex(std::uint64_t value) {
+  char text[19];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(value));
+  return text;
+}
+
+// A saved reference model (pipeline/reference_model_file.hpp): its size on disk, format and what it was built from.
+int info_model(const fs::path& path, const InfoOptions& options) {
+  const SavedReferenceModel saved(path);
+  const std::uintmax_t bytes = fs::file_size(path);
+  const ReferenceModelKey& key = saved.key();
+  if (options.json) {
+    print_json({{"type", "reference_model"},
+                {"path", path.string()},
+                {"bytes", bytes},
+                {"version", saved.version()},
+                {"key", {{"frames", hex(key.frames)}, {"calibration", hex(key.calibration)},
+                         {"options", hex(key.options)}, {"first_frame", key.first_frame_checksum}}}});
+    return kExitSuccess;
+  }
+  char size[32];
+  std::snprintf(size, sizeof size, "%.1f MB", static_cast<double>(bytes) / 1e6);
+  std::cout << "reference model " << path.string() << " (format " << saved.version() << ")\n";
+  print_rows({{"size", std::string(size) + " (" + std::to_string(bytes) + " bytes)"},
+              {"built from", "frames " + hex(key.frames) + ", calibration " + hex(key.calibration) + ", options " +
+                                 hex(key.options)}});
+  return kExitSuccess;
+}
+
 int run_info(const InfoOptions& options) {
   const fs::path path = options.path;
   std::error_code ec;
@@ -304,7 +334,9 @@ int run_info(const InfoOptions& options) {
   if (ext == ".json") return info_json(path, options);
   if (ext == ".png") return info_png(path, options);
   if (ext == ".yaml" || ext == ".yml") return info_intrinsics(path, options);
-  throw Error(path.string(), "recal info reads recordings (directories), .pcd, .ply, .json, .png and .yaml files; "
+  if (ext == ".refmodel") return info_model(path, options);
+  throw Error(path.string(), "recal info reads recordings (directories), .pcd, .ply, .json, .png, .yaml and .refmodel "
+                             "files; "
                              "convert other datasets with recal convert");
 }
 
@@ -315,8 +347,8 @@ Command add_info_command(CLI::App& parent) {
   Command command;
   command.app = parent.add_subcommand(
       "info", "Summarise a recording (frames, sizes, valid pixels, depth range, IR/colour, ground truth), a point "
-              "cloud (.pcd/.ply: points, fields, bounding box), a calibration or ground truth (.json), a PNG or an "
-              "iai_kinect2 YAML");
+              "cloud (.pcd/.ply: points, fields, bounding box), a calibration or ground truth (.json), a PNG, an "
+              "iai_kinect2 YAML or a saved reference model (.refmodel: its size and what it was built from)");
   command.app->add_option("path", options->path, "Recording directory or file")->required();
   command.app->add_flag("--json", options->json, "Machine-readable output");
   command.app->add_option("--max-frames", options->max_frames,

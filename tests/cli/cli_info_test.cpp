@@ -8,6 +8,7 @@
 #include "recal/io/point_cloud_io.hpp"
 #include "recal/io/recording.hpp"
 #include "cli_expect.hpp"
+#include "simulated_cell.hpp"
 #include "support/test_data.hpp"
 
 namespace recal {
@@ -252,6 +253,30 @@ TEST(CliInfoBadInput, DamagedCalibrations) {
   text.replace(text.find("\"fx\": 100.0"), 11, "\"fx\": NaN");
   testing::write_file(file, text);
   expect_bad_input(run_cli("info " + q(file)), "calibration.json", "not valid JSON");
+}
+
+// A saved reference model: its size on disk and what it was built from; a damaged one is named and refused.
+TEST(CliInfo, SavedReferenceModelSizeAndWhatItWasBuiltFrom) {
+  const fs::path& cell = testing::simulated_cell("--scenario camera-bump --variant x10 --seed 5");
+  testing::TempDir dir;
+  fs::copy(cell / "reference", dir / "reference", fs::copy_options::recursive);
+  const fs::path model = dir / "reference" / "calibration.refmodel";
+  fs::remove(model);
+  ASSERT_EQ(run_cli("recalibrate --reference " + q(dir / "reference") + " --current " + q(cell / "current")).exit_code,
+            0);
+  ASSERT_TRUE(fs::exists(model));
+  const auto r = run_cli("info " + q(model) + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["type"], "reference_model");
+  EXPECT_EQ(j["bytes"].get<std::uintmax_t>(), fs::file_size(model));
+  EXPECT_GT(j["bytes"].get<std::uintmax_t>(), 1000000u);  // clouds, normals and patches of a 512x424 frame
+  EXPECT_EQ(j["key"]["frames"].get<std::string>().size(), 16u);
+  const auto text = run_cli("info " + q(model));
+  EXPECT_NE(text.out.find(" MB ("), std::string::npos) << text.out;
+
+  testing::write_file(model, "not a saved model");
+  expect_bad_input(run_cli("info " + q(model)), model.string(), "not a saved reference model");
 }
 
 }  // namespace
