@@ -25,7 +25,7 @@ std::string next_step(RejectReason reason) {
     case RejectReason::kDisagreement:
       return "Recalibrate on a frame without people or new objects in view, after the scene has settled; if the "
              "cell itself was rearranged, capture a new reference; if the bench alone fits another pose, the bench "
-             "moved: recalibrate with --mode bench-moved.";
+             "moved and auto mode could not pin it alone: --mode bench-moved says what its shape lacks.";
     case RejectReason::kHighResidual:
       return "Check the lens for dirt or condensation and let the sensor warm up, then recalibrate again; if the "
              "cell was rearranged, capture a new reference.";
