@@ -1,6 +1,7 @@
 #include "recal/pipeline/calibration_lineage.hpp"
 
 #include <cstdio>
+#include <filesystem>
 
 #include "recal/core/error.hpp"
 #include "recal/core/pose.hpp"
@@ -56,7 +57,9 @@ Calibration anchored_calibration(const CalibrationSource& recording, const std::
                                  const std::string& first_frame_checksum, ReferenceCapture capture) {
   const CalibrationSource& used = given ? *given : recording;
   Calibration anchored = *used.calibration;
-  const std::string& reference_name = recording.file;
+  // The recording the frames belong to: the directory of its calibration.json (the name as given without one).
+  const std::filesystem::path directory = std::filesystem::path(recording.file).parent_path();
+  const std::string reference_name = directory.empty() ? recording.file : directory.string();
   if (capture == ReferenceCapture::kRecaptured) {
     anchored.reference = ReferenceAnchor{anchored.T_world_camera, first_frame_checksum};
     return anchored;
