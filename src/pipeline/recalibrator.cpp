@@ -260,16 +260,11 @@ class Recalibrator::Attempt {
     // moved. Where the bench's own shape cannot tell, the camera-moved refusal stands (and the geometry may help).
     if (bench_fits_better_alone()) {
       const RecalibrationResult camera_moved = result_;
-      result_ = before_search;
+      resume_from(before_search);
       result_.mode = MotionMode::kBenchMoved;
-      result_.timings = camera_moved.timings;
       initial_ = *bench_alone_;
       search_and_judge();
-      if (!result_.accepted) {
-        const RecalibrationTimings spent = result_.timings;
-        result_ = camera_moved;
-        result_.timings = spent;
-      }
+      if (!result_.accepted) resume_from(camera_moved);
     }
     // Nothing estimated the motion and the search from the identity (or gravity) found no pose the verdict
     // trusts: the geometry of both frames alone (FPFH + RANSAC) may still say where the camera went.
@@ -278,9 +273,7 @@ class Recalibrator::Attempt {
       const std::optional<Eigen::Isometry3d> estimate = coarse_from_geometry();
       const double coarse_ms = ms_since(stage);
       if (estimate) {
-        const RecalibrationTimings spent = result_.timings;
-        result_ = before_search;
-        result_.timings = spent;
+        resume_from(before_search);
         result_.geometry_status = GlobalRegistrationStatus::kSuccess;
         result_.coarse_source = CoarseSource::kGeometry;
         result_.T_reference_current_coarse = initial_ = *estimate;
@@ -304,6 +297,13 @@ class Recalibrator::Attempt {
       if (!bench() && reference_.has_workspace()) follow_the_bench();
     }
     judge();
+  }
+
+  // Back to `state`, an earlier point of this attempt, keeping the time spent since.
+  void resume_from(const RecalibrationResult& state) {
+    const RecalibrationTimings spent = result_.timings;
+    result_ = state;
+    result_.timings = spent;
   }
 
   // Auto mode chose camera-moved, and the verdict refused because the bench alone fits another pose clearly better.
