@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <string>
+#include <utility>
 
 #include "recal/core/error.hpp"
 
@@ -49,29 +50,39 @@ void sync_directory(const fs::path& directory, const fs::path& file) {
 
 }  // namespace
 
+AtomicFileWriter::AtomicFileWriter(fs::path file, bool durable) : file_(std::move(file)), durable_(durable) {
+  if (file_.filename().empty()) throw Error(file_.string(), "not a file name", ErrorKind::kUsage);
+  temporary_ = file_.parent_path() / temporary_name(file_);
+  fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd_ < 0) fail(file_, "cannot create a temporary file beside it", errno);
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (committed_) return;
+  if (fd_ >= 0) ::close(fd_);
+  ::unlink(temporary_.c_str());
+}
+
+void AtomicFileWriter::write(std::string_view bytes) {
+  if (fd_ < 0) throw Error(file_.string(), "written after it was committed", ErrorKind::kUsage);
+  write_all(fd_, bytes, file_);
+}
+
+void AtomicFileWriter::commit() {
+  if (fd_ < 0) throw Error(file_.string(), "committed twice", ErrorKind::kUsage);
+  if (durable_ && ::fsync(fd_) != 0) fail(file_, "fsync failed", errno);
+  const int rc = ::close(fd_);
+  fd_ = -1;
+  if (rc != 0) fail(file_, "close failed", errno);
+  if (::rename(temporary_.c_str(), file_.c_str()) != 0) fail(file_, "rename over the target failed", errno);
+  committed_ = true;
+  if (durable_) sync_directory(file_.parent_path(), file_);
+}
+
 void write_file_atomically(const fs::path& file, std::string_view bytes, bool durable) {
-  if (file.filename().empty()) throw Error(file.string(), "not a file name", ErrorKind::kUsage);
-  const fs::path directory = file.parent_path();
-  const fs::path temporary = directory / temporary_name(file);
-  int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) fail(file, "cannot create a temporary file beside it", errno);
-  try {
-    write_all(fd, bytes, file);
-    if (durable && ::fsync(fd) != 0) fail(file, "fsync failed", errno);
-    const int rc = ::close(fd);
-    fd = -1;
-    if (rc != 0) fail(file, "close failed", errno);
-  } catch (...) {
-    if (fd >= 0) ::close(fd);
-    ::unlink(temporary.c_str());
-    throw;
-  }
-  if (::rename(temporary.c_str(), file.c_str()) != 0) {
-    const int error_number = errno;
-    ::unlink(temporary.c_str());
-    fail(file, "rename over the target failed", error_number);
-  }
-  if (durable) sync_directory(directory, file);
+  AtomicFileWriter writer(file, durable);
+  writer.write(bytes);
+  writer.commit();
 }
 
 }  // namespace recal

@@ -198,6 +198,13 @@ const Recalibrator::WideTargets& Recalibrator::wide_targets() const {
   return *wide_targets_;
 }
 
+const PreparedTarget& Recalibrator::workspace_target() const {
+  std::call_once(workspace_once_, [this] {
+    workspace_target_ = std::make_shared<const PreparedTarget>(reference_->workspace_cloud(), fine_);
+  });
+  return *workspace_target_;
+}
+
 const Recalibrator::ReferenceFeatures& Recalibrator::reference_features() const {
   std::call_once(features_once_, [this] {
     auto features = std::make_shared<ReferenceFeatures>(
@@ -230,9 +237,7 @@ Recalibrator::Recalibrator(std::shared_ptr<const ReferenceModel> reference, Reca
       wide_(sampled_schedule(wide_settings(options_, reference_->difference_noise_m()), sampling_.step())),
       global_(global_settings(options_)) {
   options_.consistency.noise = reference_->calibration().depth_noise;
-  if (reference_->has_workspace()) {
-    workspace_target_.emplace(reference_->workspace_cloud(), fine_);
-  } else if (options_.mode == MotionMode::kBenchMoved) {
+  if (!reference_->has_workspace() && options_.mode == MotionMode::kBenchMoved) {
     throw Error("bench-moved mode needs the workspace box of the calibration (workspace_world in calibration.json)",
                 ErrorKind::kUsage);
   }
@@ -537,7 +542,7 @@ class Recalibrator::Attempt {
     return result_.coarse_source == CoarseSource::kIdentity || result_.coarse_source == CoarseSource::kGravity;
   }
 
-  const PreparedTarget& fine_target() const { return bench() ? *r_.workspace_target_ : r_.whole_target_; }
+  const PreparedTarget& fine_target() const { return bench() ? r_.workspace_target() : r_.whole_target_; }
 
   void fine() {
     const auto stage = Clock::now();
@@ -596,7 +601,7 @@ class Recalibrator::Attempt {
   void follow_the_bench() {
     const auto stage = Clock::now();
     const RegistrationResult alone =
-        register_clouds(cloud_, *r_.workspace_target_, r_.fine_, result_.T_reference_current);
+        register_clouds(cloud_, r_.workspace_target(), r_.fine_, result_.T_reference_current);
     if (settled(alone.status)) {
       const Eigen::Isometry3d difference = alone.T_target_source * result_.T_reference_current.inverse();
       const Eigen::Vector3d& c = result_.uncertainty.point;

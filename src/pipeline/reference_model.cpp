@@ -1,6 +1,7 @@
 #include "recal/pipeline/reference_model.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "recal/core/depth_noise_estimate.hpp"
 #include "recal/core/error.hpp"
@@ -134,27 +135,22 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
   measured_noise_scale_ = recal::measured_noise_scale(depth_, calibration_);
 
   workspace_mask_.assign(cloud_.size(), 0);
-  workspace_cloud_ = cloud_;
   if (calibration_.workspace_world) {
     AlignedBox box = *calibration_.workspace_world;
     box.min.array() -= options.workspace_margin_m;
     box.max.array() += options.workspace_margin_m;
     const Eigen::Isometry3d& T_world_camera = calibration_.T_world_camera;
-    const float nan = std::numeric_limits<float>::quiet_NaN();
     for (std::size_t i = 0; i < cloud_.size(); ++i) {
       const bool inside = cloud_.valid[i] && box.contains(T_world_camera * cloud_.points[i].cast<double>());
       workspace_mask_[i] = inside;
       workspace_pixels_ += inside;
-      if (!inside) {
-        workspace_cloud_.valid[i] = 0;
-        workspace_cloud_.points[i].setConstant(nan);
-      }
     }
   }
 
   patches_ = fit_reference_patches(cloud_, calibration_.depth_noise, patch_options_);
-  workspace_patches_ = has_workspace() ? fit_reference_patches(workspace_cloud_, calibration_.depth_noise, patch_options_)
-                                       : patches_;
+  workspace_patches_ = has_workspace()
+                           ? fit_reference_patches(workspace_cloud(), calibration_.depth_noise, patch_options_)
+                           : patches_;
 
   if (first.ir.has_value() + first.color.has_value() > 0) {
     Frame keypoint_frame = first;
@@ -172,6 +168,18 @@ ReferenceModel::ReferenceModel(const Calibration& calibration, const std::vector
       keypoint_detectors_.push_back(std::move(k));
     }
   }
+}
+
+PointCloud ReferenceModel::workspace_cloud() const {
+  PointCloud out = cloud_;
+  if (!has_workspace()) return out;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (workspace_mask_[i]) continue;
+    out.valid[i] = 0;
+    out.points[i].setConstant(nan);
+  }
+  return out;
 }
 
 }  // namespace recal

@@ -1,7 +1,6 @@
 #include "recal/pipeline/reference_model_file.hpp"
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -41,10 +40,10 @@ void write_packed(ByteWriter& w, const std::vector<T>& v) {
 
 template <typename T>
 std::vector<T> read_packed(ByteReader& r) {
-  const std::string_view raw = r.section();
-  if (raw.size() % sizeof(T) != 0) r.fail("an array's size is no multiple of its element");
-  std::vector<T> v(raw.size() / sizeof(T));
-  if (!raw.empty()) std::memcpy(static_cast<void*>(v.data()), raw.data(), raw.size());
+  const std::uint64_t bytes = r.section_size();
+  if (bytes % sizeof(T) != 0) r.fail("an array's size is no multiple of its element");
+  std::vector<T> v(static_cast<std::size_t>(bytes / sizeof(T)));
+  r.read(static_cast<void*>(v.data()), static_cast<std::size_t>(bytes));
   return v;
 }
 
@@ -81,9 +80,9 @@ void write_patches(ByteWriter& w, const ReferencePatches& p) {
   w.value<std::uint64_t>(p.planes.size());
   for (const PatchPlane& plane : p.planes) {
     w.value<std::uint8_t>(plane.planar);
-    w.bytes().append(reinterpret_cast<const char*>(plane.centroid.data()), sizeof(double) * 3);
-    w.bytes().append(reinterpret_cast<const char*>(plane.normal.data()), sizeof(double) * 3);
-    w.bytes().append(reinterpret_cast<const char*>(plane.normal_covariance.data()), sizeof(double) * 9);
+    w.raw(plane.centroid.data(), sizeof(double) * 3);
+    w.raw(plane.normal.data(), sizeof(double) * 3);
+    w.raw(plane.normal_covariance.data(), sizeof(double) * 9);
     w.value<double>(plane.difference_variance_m2);
   }
   write_packed(w, p.plane_of_pixel);
@@ -119,11 +118,13 @@ void write_mat(ByteWriter& w, const cv::Mat& m) {
 
 cv::Mat read_mat(ByteReader& r) {
   const int rows = r.value<std::int32_t>(), cols = r.value<std::int32_t>(), type = r.value<std::int32_t>();
-  const std::string_view data = r.section();
+  const std::uint64_t bytes = r.section_size();
   if (rows < 0 || cols < 0 || type < 0 || type >= CV_DEPTH_MAX * CV_CN_MAX) r.fail("an image has a bad shape");
+  if (bytes != static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) * CV_ELEM_SIZE(type)) {
+    r.fail("an image's size disagrees with its shape");
+  }
   cv::Mat m(rows, cols, type);
-  if (data.size() != m.total() * m.elemSize()) r.fail("an image's size disagrees with its shape");
-  if (!data.empty()) std::memcpy(m.data, data.data(), data.size());
+  r.read(m.data, static_cast<std::size_t>(bytes));
   return m;
 }
 
@@ -214,53 +215,20 @@ KeypointFrame read_keypoint_frame(ByteReader& r, const Calibration& calibration,
   return f;
 }
 
-// The workspace cloud as the model builds it: the cloud with every pixel outside the mask invalid and NaN.
-PointCloud masked_cloud(const PointCloud& cloud, const std::vector<std::uint8_t>& mask) {
-  PointCloud out = cloud;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (std::size_t i = 0; i < out.size() && i < mask.size(); ++i) {
-    if (mask[i]) continue;
-    out.valid[i] = 0;
-    out.points[i].setConstant(nan);
-  }
-  return out;
-}
-
-bool same_bits(const PointCloud& a, const PointCloud& b) {
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0);
-  };
-  return same(a.points, b.points) && same(a.normals, b.normals) && same(a.covariances, b.covariances) &&
-         same(a.intensities, b.intensities) && same(a.colors, b.colors) && same(a.valid, b.valid) &&
-         a.width == b.width && a.height == b.height;
-}
-
-// The file mapped read-only: the model is copied out of the page cache once, with no buffer between.
-std::shared_ptr<const std::string_view> map_file(const std::filesystem::path& file) {
+// The file opened for reading, closed when the last holder lets go.
+std::shared_ptr<const int> open_file(const std::filesystem::path& file, std::uint64_t& size) {
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw Error(file.string(), std::string("cannot open the saved reference model: ") + std::strerror(errno));
+  auto owned = std::shared_ptr<const int>(new int(fd), [](const int* f) {
+    ::close(*f);
+    delete f;
+  });
   struct stat st {};
   if (::fstat(fd, &st) != 0 || st.st_size < 0) {
-    const int e = errno;
-    ::close(fd);
-    throw Error(file.string(), std::string("cannot read the saved reference model: ") + std::strerror(e));
+    throw Error(file.string(), std::string("cannot read the saved reference model: ") + std::strerror(errno));
   }
-  const auto size = static_cast<std::size_t>(st.st_size);
-  if (size == 0) {
-    ::close(fd);
-    return std::make_shared<const std::string_view>();
-  }
-  void* data = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-  const int e = errno;
-  ::close(fd);
-  if (data == MAP_FAILED) {
-    throw Error(file.string(), std::string("cannot read the saved reference model: ") + std::strerror(e));
-  }
-  auto* view = new std::string_view(static_cast<const char*>(data), size);
-  return std::shared_ptr<const std::string_view>(view, [](const std::string_view* v) {
-    ::munmap(const_cast<char*>(v->data()), v->size());
-    delete v;
-  });
+  size = static_cast<std::uint64_t>(st.st_size);
+  return owned;
 }
 
 void write_key(ByteWriter& w, const ReferenceModelKey& key) {
@@ -270,11 +238,6 @@ void write_key(ByteWriter& w, const ReferenceModelKey& key) {
   w.text(key.first_frame_checksum);
 }
 
-// A checksummed section: its length, its bytes, their checksum.
-void append_checked(ByteWriter& w, const std::string& section) {
-  w.text(section);
-  w.value<std::uint64_t>(detail::checksum64(section));
-}
 
 }  // namespace
 
@@ -282,19 +245,14 @@ namespace detail {
 
 // The one place that reads and writes a ReferenceModel's private state.
 struct ReferenceModelAccess {
-  static std::string body(const ReferenceModel& m) {
-    ByteWriter w;
+  static void write_body(ByteWriter& w, const ReferenceModel& m) {
     w.value<std::int32_t>(m.depth_.width);
     w.value<std::int32_t>(m.depth_.height);
     write_packed(w, m.depth_.pixels);
     write_packed(w, m.backprojector_->rays().x());
     write_packed(w, m.backprojector_->rays().y());
     write_cloud(w, m.cloud_);
-    write_packed(w, m.workspace_mask_);
-    // Most of the workspace cloud is the cloud itself: stored as a flag when masking the cloud gives it bit for bit.
-    const bool masked = same_bits(m.workspace_cloud_, masked_cloud(m.cloud_, m.workspace_mask_));
-    w.value<std::uint8_t>(masked);
-    if (!masked) write_cloud(w, m.workspace_cloud_);
+    write_packed(w, m.workspace_mask_);  // the workspace cloud is the cloud masked by it
     w.value<std::uint64_t>(m.workspace_pixels_);
     w.value<double>(m.median_depth_m_);
     w.value<double>(m.measured_noise_scale_);
@@ -308,7 +266,6 @@ struct ReferenceModelAccess {
       w.value<std::uint8_t>(separate);
       if (separate) write_keypoint_frame(w, *k.workspace);
     }
-    return std::move(w.bytes());
   }
 
   static std::shared_ptr<const ReferenceModel> model(ByteReader& r, const Calibration& calibration,
@@ -333,16 +290,14 @@ struct ReferenceModelAccess {
     m->cloud_ = read_cloud(r);
     m->workspace_mask_ = read_packed<std::uint8_t>(r);
     if (m->workspace_mask_.size() != m->depth_.size()) r.fail("its workspace mask is not of the depth image's size");
-    m->workspace_cloud_ = r.value<std::uint8_t>() ? masked_cloud(m->cloud_, m->workspace_mask_) : read_cloud(r);
     m->workspace_pixels_ = r.value<std::uint64_t>();
     m->median_depth_m_ = r.value<double>();
     m->measured_noise_scale_ = r.value<double>();
     m->patches_ = read_patches(r);
     m->workspace_patches_ = read_patches(r);
-    for (const PointCloud* c : {&m->cloud_, &m->workspace_cloud_}) {
-      if (c->size() != m->depth_.size() || c->valid.size() != c->size() || c->normals.size() != c->size()) {
-        r.fail("a reference cloud is not of the depth image's size");
-      }
+    const PointCloud& c = m->cloud_;
+    if (c.size() != m->depth_.size() || c.valid.size() != c.size() || c.normals.size() != c.size()) {
+      r.fail("the reference cloud is not of the depth image's size");
     }
     read_detectors(r, *m, options, rays);
     if (!r.at_end()) r.fail("bytes follow the model");
@@ -413,21 +368,28 @@ std::filesystem::path saved_model_path(const std::filesystem::path& calibration_
 
 void save_reference_model(const std::filesystem::path& file, const ReferenceModel& model,
                           const ReferenceModelKey& key) {
-  ByteWriter head;
-  head.bytes().append(kSignature, sizeof kSignature);
+  // Not durable (no fsync): a model lost to a power failure is built again; a torn one cannot be seen.
+  AtomicFileWriter out(file, /*durable=*/false);
+  ByteWriter head(out);
+  head.raw(kSignature, sizeof kSignature);
   head.value<std::uint32_t>(kReferenceModelFileVersion);
   head.value<std::uint32_t>(kByteOrderMark);
   ByteWriter key_bytes;
   write_key(key_bytes, key);
-  append_checked(head, key_bytes.bytes());
-  append_checked(head, detail::ReferenceModelAccess::body(model));
-  // Not durable (no fsync): a model lost to a power failure is built again; a torn one cannot be seen.
-  write_file_atomically(file, head.bytes(), /*durable=*/false);
+  head.text(key_bytes.bytes());
+  head.value<std::uint64_t>(detail::checksum64(key_bytes.bytes()));
+  head.flush();
+  // The body streams to the file as it is written, its checksum last: a save never holds the file in memory.
+  ByteWriter body(out);
+  detail::ReferenceModelAccess::write_body(body, model);
+  body.value<std::uint64_t>(body.checksum());
+  body.flush();
+  out.commit();
 }
 
 SavedReferenceModel::SavedReferenceModel(const std::filesystem::path& file)
-    : file_(file), bytes_(map_file(file)) {
-  ByteReader r(*bytes_, file.string());
+    : file_(file), fd_(open_file(file, size_)) {
+  ByteReader r(*fd_, 0, size_, file.string());
   char signature[sizeof kSignature];
   for (char& c : signature) c = r.value<char>();
   if (!std::equal(std::begin(signature), std::end(signature), std::begin(kSignature))) {
@@ -441,24 +403,26 @@ SavedReferenceModel::SavedReferenceModel(const std::filesystem::path& file)
     throw Error(file.string(), "a saved reference model of format version " + std::to_string(version_) +
                                    ", this recal reads version " + std::to_string(kReferenceModelFileVersion));
   }
-  const std::string_view key_bytes = r.section();
+  const std::string key_bytes = r.text();
   if (r.value<std::uint64_t>() != detail::checksum64(key_bytes)) r.fail("its key's checksum does not match");
   ByteReader k(key_bytes, file.string());
   key_.frames = k.value<std::uint64_t>();
   key_.calibration = k.value<std::uint64_t>();
   key_.options = k.value<std::uint64_t>();
   key_.first_frame_checksum = k.text();
-  body_offset_ = bytes_->size() - r.remaining();
+  body_offset_ = size_ - r.remaining();
+  if (r.remaining() < sizeof(std::uint64_t)) r.fail("it ends early");
 }
 
 std::shared_ptr<const ReferenceModel> SavedReferenceModel::model(const Calibration& calibration,
                                                                  const ReferenceOptions& options) const {
-  ByteReader r(bytes_->substr(body_offset_), file_.string());
-  const std::string_view body = r.section();
-  if (r.value<std::uint64_t>() != detail::checksum64(body)) r.fail("its checksum does not match");
-  if (!r.at_end()) r.fail("bytes follow the model");
-  ByteReader b(body, file_.string());
-  return detail::ReferenceModelAccess::model(b, calibration, options);
+  // Decoded straight from the file into the model's arrays; nothing of it is used unless the checksum holds.
+  const std::uint64_t body_end = size_ - sizeof(std::uint64_t);
+  ByteReader body(*fd_, body_offset_, body_end, file_.string());
+  auto model = detail::ReferenceModelAccess::model(body, calibration, options);
+  ByteReader trailer(*fd_, body_end, size_, file_.string());
+  if (trailer.value<std::uint64_t>() != body.checksum()) body.fail("its checksum does not match");
+  return model;
 }
 
 }  // namespace recal

@@ -41,18 +41,21 @@ RegistrationCloud::RegistrationCloud(const PointCloud& cloud, const Eigen::Vecto
     ok[i] = usable;
     usable_ += usable;
   }
-  source_index.resize(grid_layout ? n : usable_);
-  for (std::size_t i = 0, k = 0; i < n; ++i) {
-    if (grid_layout || ok[i]) source_index[k++] = static_cast<std::uint32_t>(i);
+  if (!grid_layout) {
+    source_index.resize(usable_);
+    for (std::size_t i = 0, k = 0; i < n; ++i) {
+      if (ok[i]) source_index[k++] = static_cast<std::uint32_t>(i);
+    }
   }
+  const auto input_of = [&](std::size_t k) -> std::size_t { return grid_layout ? k : source_index[k]; };
   // Pass 2: the attributes of each element, NaN for a pixel without a usable point.
-  const std::size_t m = source_index.size();
+  const std::size_t m = grid_layout ? n : usable_;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   x.resize(m);
   y.resize(m);
   z.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
-    const std::size_t i = source_index[k];
+    const std::size_t i = input_of(k);
     // Subtract in double: the float input may be far from the origin, the centred value is small.
     const Eigen::Vector3d p = cloud.points[i].cast<double>() - centre;
     x[k] = ok[i] ? static_cast<float>(p.x()) : nan;
@@ -62,20 +65,10 @@ RegistrationCloud::RegistrationCloud(const PointCloud& cloud, const Eigen::Vecto
   auto unit_normal = [&](std::size_t i) -> Eigen::Vector3f {
     return want_normals ? Eigen::Vector3f(cloud.normals[i].normalized()) : Eigen::Vector3f::Zero();
   };
-  if (attributes.normals) {
-    nx.resize(m);
-    ny.resize(m);
-    nz.resize(m);
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::size_t i = source_index[k];
-      const Eigen::Vector3f normal = ok[i] ? unit_normal(i) : Eigen::Vector3f::Constant(nan);
-      nx[k] = normal.x(), ny[k] = normal.y(), nz[k] = normal.z();
-    }
-  }
   if (attributes.covariances) {
     for (auto& c : cov) c.resize(m);
     for (std::size_t k = 0; k < m; ++k) {
-      const std::size_t i = source_index[k];
+      const std::size_t i = input_of(k);
       Eigen::Matrix3f C = Eigen::Matrix3f::Constant(nan);
       if (ok[i] && own_covariances) {
         C = cloud.covariances[i];
@@ -93,12 +86,14 @@ RegistrationCloud::RegistrationCloud(const PointCloud& cloud, const Eigen::Vecto
     height = cloud.height;
   }
   if (attributes.normals) {
-    planes.assign(4 * (x.size() + 1), 0.0f);  // the last row stays zero
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      float* row = planes.data() + 4 * i;
-      row[0] = nx[i], row[1] = ny[i], row[2] = nz[i];
-      row[3] = static_cast<float>(static_cast<double>(nx[i]) * x[i] + static_cast<double>(ny[i]) * y[i] +
-                                  static_cast<double>(nz[i]) * z[i]);  // NaN for an unusable pixel
+    planes.assign(4 * (m + 1), 0.0f);  // the last row stays zero
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t i = input_of(k);
+      const Eigen::Vector3f n = ok[i] ? unit_normal(i) : Eigen::Vector3f::Constant(nan);
+      float* row = planes.data() + 4 * k;
+      row[0] = n.x(), row[1] = n.y(), row[2] = n.z();
+      row[3] = static_cast<float>(static_cast<double>(n.x()) * x[k] + static_cast<double>(n.y()) * y[k] +
+                                  static_cast<double>(n.z()) * z[k]);  // NaN for an unusable pixel
     }
   }
 }

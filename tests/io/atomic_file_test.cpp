@@ -74,5 +74,26 @@ TEST(AtomicFile, FailuresAreRuntimeErrorsNamingTheFileAndLeaveTheOldContent) {
   EXPECT_THROW(write_file_atomically(dir.path() / "", "x"), Error);
 }
 
+TEST(AtomicFile, AWriterInPiecesReplacesOnlyOnCommitAndOtherwiseLeavesTheOldContent) {
+  testing::TempDir dir;
+  write_file_atomically(dir / "model", "old");
+  {
+    AtomicFileWriter writer(dir / "model", false);
+    writer.write("new ");
+    writer.write(std::string(100000, 'x'));
+    EXPECT_EQ(testing::read_file(dir / "model"), "old");  // not yet
+  }  // abandoned, as when a save throws half way
+  EXPECT_EQ(testing::read_file(dir / "model"), "old");
+  EXPECT_EQ(entries(dir.path()), 1u);
+
+  AtomicFileWriter writer(dir / "model", false);
+  writer.write("new ");
+  writer.write("content");
+  writer.commit();
+  EXPECT_EQ(testing::read_file(dir / "model"), "new content");
+  EXPECT_EQ(entries(dir.path()), 1u);
+  EXPECT_THROW(writer.write("more"), Error);
+}
+
 }  // namespace
 }  // namespace recal

@@ -28,7 +28,7 @@ TEST(RegistrationCloud, CentresInDoubleAndDropsUnusablePoints) {
   EXPECT_EQ(rc.source_index, (std::vector<std::uint32_t>{0, 1, 3}));
   EXPECT_FLOAT_EQ(rc.x[0], -0.25f);
   EXPECT_FLOAT_EQ(rc.y[2], 0.25f);
-  EXPECT_FLOAT_EQ(rc.nz[2], 1.0f);
+  EXPECT_FLOAT_EQ(static_cast<float>(rc.normal(2).z()), 1.0f);
   ASSERT_EQ(rc.planes.size(), 16u);               // three rows and the zero row
   EXPECT_FLOAT_EQ(rc.planes[4 * 2 + 3], 0.25f);  // d = n . p of the centred point
   EXPECT_EQ(rc.planes[12] + rc.planes[13] + rc.planes[14] + rc.planes[15], 0.0f);

@@ -199,7 +199,7 @@ constexpr double kBound95 = 2.7955;
 class Recalibrator {
  public:
   /// Shares ownership of `reference` (a model loaded once can serve several recalibrators and monitors) and makes
-  /// its clouds ready for the dense stage once (a few milliseconds), so that recalibrate() does not. Throws
+  /// its cloud ready for the dense stage once (a few milliseconds), so that recalibrate() does not. Throws
   /// recal::Error (kUsage) for a null model, or for bench-moved mode without a workspace.
   explicit Recalibrator(std::shared_ptr<const ReferenceModel> reference, RecalibrationOptions options = {});
   /// The same with a model of its own: moved in (or copied, a few MB of clouds), so a temporary is safe too:
@@ -221,7 +221,12 @@ class Recalibrator {
   FrameSampling sampling_;                         ///< how current frames are read (point_budget.hpp)
   RegistrationSettings fine_;                      ///< the dense stage's settings for this sensor
   PreparedTarget whole_target_;                    ///< the reference cloud, for a camera that moved
-  std::optional<PreparedTarget> workspace_target_; ///< the workspace alone, for a bench that moved
+  /// The workspace alone, for a bench that moved (and the bench check of a camera that moved without a motion
+  /// estimate), prepared on first use like the wide targets: a recalibration whose keypoints found the camera's
+  /// motion never needs it. Requires a workspace.
+  const PreparedTarget& workspace_target() const;
+  mutable std::once_flag workspace_once_;
+  mutable std::shared_ptr<const PreparedTarget> workspace_target_;
 
   /// The wider basin before the dense stage when nothing estimated the motion, and its targets, prepared on first
   /// use (std::call_once: recalibrate() stays safe to call from several threads at once).

@@ -80,9 +80,10 @@ class ReferenceModel {
   const DepthImage& depth() const { return depth_; }
   /// Organized cloud of depth(), camera frame, with normals.
   const PointCloud& cloud() const { return cloud_; }
-  /// As cloud(), with every pixel outside the workspace marked invalid (the bench-moved target). Same as cloud()
-  /// when the calibration has no workspace.
-  const PointCloud& workspace_cloud() const { return workspace_cloud_; }
+  /// As cloud(), with every pixel outside the workspace marked invalid (the bench-moved target); cloud() itself
+  /// when the calibration has no workspace. Made on each call (a copy of the cloud's size), not kept: a
+  /// recalibration whose bench did not move never needs it, and a one-shot process pays for every page it touches.
+  PointCloud workspace_cloud() const;
   /// 1 where the pixel's reference point lies in the workspace (all 0 without a workspace).
   const std::vector<std::uint8_t>& workspace_mask() const { return workspace_mask_; }
   bool has_workspace() const { return calibration_.workspace_world.has_value(); }
@@ -117,7 +118,6 @@ class ReferenceModel {
   std::shared_ptr<const Backprojector> backprojector_;
   DepthImage depth_;
   PointCloud cloud_;
-  PointCloud workspace_cloud_;
   std::vector<std::uint8_t> workspace_mask_;
   std::size_t workspace_pixels_ = 0;
   std::vector<ReferenceKeypoints> keypoint_detectors_;

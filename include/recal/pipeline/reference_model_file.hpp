@@ -22,7 +22,7 @@
 namespace recal {
 
 /// The version of the saved-model format this build reads and writes; a file of another version is rebuilt.
-inline constexpr std::uint32_t kReferenceModelFileVersion = 1;
+inline constexpr std::uint32_t kReferenceModelFileVersion = 2;
 
 /// What a saved model was built from.
 struct ReferenceModelKey {
@@ -73,8 +73,9 @@ class SavedReferenceModel {
 
  private:
   std::filesystem::path file_;
-  std::shared_ptr<const std::string_view> bytes_;  ///< the file, mapped into memory (read-only) while this lives
-  std::size_t body_offset_ = 0;
+  std::uint64_t size_ = 0;            ///< [bytes] of the file when it was opened
+  std::shared_ptr<const int> fd_;     ///< the file, open for reading while this lives
+  std::uint64_t body_offset_ = 0;
   std::uint32_t version_ = 0;
   ReferenceModelKey key_;
 };

@@ -3,8 +3,9 @@
 //
 // Coordinates are stored relative to `centre` (a point of the cloud's own frame, [m]) so that float keeps
 // sub-micrometre resolution however far the scene is from the origin, and so that rotations in the loop act about
-// the data rather than about a distant origin. Each attribute is a separate array (x[], y[], z[], nx[], ...), so that
-// the per-point kernels stream through memory and vectorise.
+// the data rather than about a distant origin. Positions and covariance entries are separate arrays (x[], y[], z[],
+// cov[0][], ...), so that the per-point kernels stream through memory and vectorise; normals live only in the plane
+// rows (nx ny nz d per element), the layout that kernels reading elements in random order want.
 //
 // A source cloud keeps only its usable points (compacted). A target cloud that is organized keeps its full pixel
 // grid (element index == pixel index, so projective association can address it) with unusable pixels set to NaN;
@@ -48,7 +49,7 @@ class RegistrationCloud {
 
   std::size_t size() const { return x.size(); }
   bool empty() const { return x.empty(); }
-  bool has_normals() const { return !nx.empty(); }
+  bool has_normals() const { return !planes.empty(); }
   bool has_covariances() const { return !cov[0].empty(); }
   bool grid() const { return height > 0; }
   /// Number of elements with a finite position.
@@ -56,21 +57,25 @@ class RegistrationCloud {
 
   /// Element i as a double vector in centred coordinates.
   Eigen::Vector3d point(std::size_t i) const { return {x[i], y[i], z[i]}; }
-  Eigen::Vector3d normal(std::size_t i) const { return {nx[i], ny[i], nz[i]}; }
+  Eigen::Vector3d normal(std::size_t i) const {
+    const float* row = planes.data() + 4 * i;
+    return {row[0], row[1], row[2]};
+  }
   Eigen::Matrix3d covariance(std::size_t i) const;
   bool usable(std::size_t i) const { return x[i] == x[i]; }  // NaN marks a pixel without a usable point
 
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< [m] in the cloud's frame
   std::vector<float> x, y, z;                        ///< [m], relative to centre
-  std::vector<float> nx, ny, nz;                     ///< unit normals; empty when not requested
   /// Covariance entries xx, xy, xz, yy, yz, zz [m^2 or unitless after regularisation]; empty when not requested.
   std::array<std::vector<float>, 6> cov;
-  /// With normals: each element's tangent plane as one 16-byte row (nx ny nz d) with d = n . p (centred), for
-  /// kernels that read target elements in random order: one load instead of six scattered ones, and half the bytes
-  /// of position + normal (point-to-plane needs only n . p - d). One extra all-zero row follows the last element
+  /// With normals (empty otherwise): each element's unit normal and tangent plane as one 16-byte row (nx ny nz d)
+  /// with d = n . p (centred), for kernels that read target elements in random order: one load instead of six
+  /// scattered ones, and half the bytes of position + normal (point-to-plane needs only n . p - d). One extra all-zero row follows the last element
   /// (index size()): kernels point lanes without a pair at it instead of masking them.
   std::vector<float> planes;
-  std::vector<std::uint32_t> source_index;  ///< element -> index in the PointCloud it was built from
+  /// Compact layout: element -> index in the PointCloud it was built from. Empty for the grid layout, whose
+  /// element i is pixel i.
+  std::vector<std::uint32_t> source_index;
   std::size_t width = 0;                    ///< grid layout only: pixels per row
   std::size_t height = 0;                   ///< grid layout only: rows (0 for the compact layout)
 
