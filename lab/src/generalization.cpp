@@ -549,7 +549,7 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
                 "rotation_within_bound", "mode",
                 "coarse_source", "wide_stage", "second_search_distance_m", "second_search_consistent_share",
                 "second_search_chi_square_increase", "bench_chi_square_increase", "agreeing_patches", "total_ms",
-                "reference_ms", "explanation"};
+                "prepare_ms", "coarse_ms", "mode_ms", "fine_ms", "verdict_ms", "reference_ms", "explanation"};
   for (const Run& r : runs) {
     const RecalibrationResult& x = r.result;
     csv.add_row({r.family, r.id, r.ir ? "keypoints" : "depth", csv_number(r.tolerance.translation_m),
@@ -563,7 +563,9 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
                  csv_number(x.second_search_consistent_share),
                  csv_number(x.second_search_chi_square_increase), csv_number(x.bench_chi_square_increase),
                  std::to_string(x.agreeing_patches), csv_number(x.timings.total_ms),
-                 csv_number(r.reference_ms), x.explanation});
+                 csv_number(x.timings.prepare_ms), csv_number(x.timings.coarse_ms), csv_number(x.timings.mode_ms),
+                 csv_number(x.timings.fine_ms), csv_number(x.timings.verdict_ms), csv_number(r.reference_ms),
+                 x.explanation});
   }
   write_csv(csv, directory / "generalization.csv");
   output.files.push_back(directory / "generalization.csv");

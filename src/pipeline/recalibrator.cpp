@@ -98,6 +98,13 @@ RegistrationSettings fine_settings(const RecalibrationOptions& options, const In
   return s;
 }
 
+// The dense stage's levels but the finest: where a search from a displaced start is heading, at about a third of
+// the cost (the finest level reads four times the points of the one before it).
+RegistrationSettings coarse_levels(RegistrationSettings fine) {
+  if (fine.schedule.size() > 1) fine.schedule.pop_back();
+  return fine;
+}
+
 // The wider basin before the dense stage when nothing estimated the motion (no keypoints, no guess): point-to-plane
 // with nearest-neighbour association on voxel-downsampled clouds, 5 then 2.5 cm, gates of 30 and 8 cm. Unlike the
 // projective association, whose pairs are the pixels the current points land on, nearest neighbours find the
@@ -233,6 +240,7 @@ Recalibrator::Recalibrator(std::shared_ptr<const ReferenceModel> reference, Reca
       sampling_(reference_->backprojector()),
       fine_(sampled_schedule(fine_settings(options_, reference_->calibration().camera, reference_->difference_noise_m()),
                              sampling_.step())),
+      coarse_look_(coarse_levels(fine_)),
       whole_target_(reference_->cloud(), fine_),
       wide_(sampled_schedule(wide_settings(options_, reference_->difference_noise_m()), sampling_.step())),
       global_(global_settings(options_)) {
@@ -637,12 +645,24 @@ class Recalibrator::Attempt {
   // The dense stage alone from `start`, and where it ended held against the pose.
   Rival search_from(const Eigen::Isometry3d& start) {
     Rival rival;
-    const RegistrationResult again = register_clouds(cloud_, fine_target(), r_.fine_, start);
-    const Eigen::Isometry3d difference = again.T_target_source * result_.T_reference_current.inverse();
-    const Eigen::Vector3d& c = result_.uncertainty.point;
-    rival.distance_m = (difference * c - c).norm();
-    rival.distance_deg = rad_to_deg(rotation_angle_rad(difference));
     const PoseTolerance tolerance = tolerance_used();
+    const Eigen::Vector3d& c = result_.uncertainty.point;
+    auto measure = [&](const RegistrationResult& search) {
+      const Eigen::Isometry3d difference = search.T_target_source * result_.T_reference_current.inverse();
+      rival.distance_m = (difference * c - c).norm();
+      rival.distance_deg = rad_to_deg(rotation_angle_rad(difference));
+    };
+    // Most searches come back. One that the coarse levels alone bring to within half the tolerance of the pose has:
+    // the finest level then moves it by a fraction of a millimetre, nowhere near the twice the tolerance at which
+    // an end counts as elsewhere. Only the others run the whole schedule, from the same start.
+    const RegistrationResult look = register_clouds(cloud_, fine_target(), r_.coarse_look_, start);
+    measure(look);
+    if (settled(look.status) && rival.distance_m <= tolerance.translation_m / 2 &&
+        rival.distance_deg <= tolerance.rotation_deg / 2) {
+      return rival;
+    }
+    const RegistrationResult again = register_clouds(cloud_, fine_target(), r_.fine_, start);
+    measure(again);
     if (!settled(again.status) ||
         (rival.distance_m <= 2 * tolerance.translation_m && rival.distance_deg <= 2 * tolerance.rotation_deg)) {
       return rival;

@@ -368,7 +368,7 @@ bool PreparedTarget::fits(const RegistrationSettings& settings) const {
     return false;
   }
   const std::vector<ScheduleLevel> levels = levels_of(settings);
-  if (levels.size() != level_keys_.size()) return false;
+  if (levels.size() > level_keys_.size()) return false;
   for (std::size_t k = 0; k < levels.size(); ++k) {
     if (level_keys_[k] != std::make_pair(levels[k].pyramid_level, levels[k].voxel_m)) return false;
   }

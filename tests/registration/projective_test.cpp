@@ -190,7 +190,7 @@ TEST(ProjectiveRegistration, ASourceOnlyPyramidUsesFewerPointsAndConverges) {
 }
 
 // A target prepared once gives bit for bit the results of registering against the cloud itself, whatever the
-// gates and iterations of each call; other methods or schedules are refused.
+// gates and iterations of each call, and for its first levels alone; other methods or schedules are refused.
 TEST(PreparedTarget, GivesTheSameResultsAndRefusesOtherSchedules) {
   const FramePair f = frame_pair(2, 0.001);
   RegistrationSettings s = projective_settings(f.K, RegistrationMethod::kNicp);
@@ -209,6 +209,12 @@ TEST(PreparedTarget, GivesTheSameResultsAndRefusesOtherSchedules) {
     EXPECT_EQ(direct.iterations, reused.iterations);
     EXPECT_EQ(0, std::memcmp(direct.T_target_source.data(), reused.T_target_source.data(), sizeof(double) * 16));
   }
+  RegistrationSettings first_level = s;
+  first_level.schedule.pop_back();
+  ASSERT_TRUE(prepared.fits(first_level));
+  const RegistrationResult look = register_clouds(f.source, prepared, first_level);
+  EXPECT_EQ(0, std::memcmp(register_clouds(f.source, f.target, first_level).T_target_source.data(),
+                           look.T_target_source.data(), sizeof(double) * 16));
   RegistrationSettings other_schedule = s;
   other_schedule.schedule[1].pyramid_level = 1;
   EXPECT_FALSE(prepared.fits(other_schedule));

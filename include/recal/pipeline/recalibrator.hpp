@@ -220,6 +220,7 @@ class Recalibrator {
   RecalibrationOptions options_;
   FrameSampling sampling_;                         ///< how current frames are read (point_budget.hpp)
   RegistrationSettings fine_;                      ///< the dense stage's settings for this sensor
+  RegistrationSettings coarse_look_;               ///< fine_'s coarse levels alone: where a restart is heading
   PreparedTarget whole_target_;                    ///< the reference cloud, for a camera that moved
   /// The workspace alone, for a bench that moved (and the bench check of a camera that moved without a motion
   /// estimate), prepared on first use like the wide targets: a recalibration whose keypoints found the camera's

@@ -138,7 +138,8 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
 class ProjectiveTargetRows;  // projective_associator.hpp
 
 /// A target made ready once for many registrations with settings of one method, association and schedule (only
-/// the schedule's pyramid_level and voxel_m matter; gates, iterations, kernels and criteria may differ per call):
+/// the schedule's pyramid_level and voxel_m matter; gates, iterations, kernels and criteria may differ per call; a
+/// schedule of the first levels alone, a quick look at the coarse levels, fits too):
 /// the level clouds in the loop's layout, with normals estimated where the method needs them. A reference frame
 /// that current frames are registered against again and again pays for this once.
 /// Thread-safety: immutable after construction; any number of concurrent register_clouds may share it.
@@ -147,7 +148,8 @@ class PreparedTarget {
   /// Throws recal::Error as register_clouds does for the same target and settings.
   PreparedTarget(const PointCloud& target, const RegistrationSettings& settings);
 
-  /// Whether registrations with `settings` can use this target; register_clouds throws recal::Error (kUsage)
+  /// Whether registrations with `settings` can use this target (the same method, association and attributes, and a
+  /// schedule whose levels are the first ones it was prepared for); register_clouds throws recal::Error (kUsage)
   /// otherwise.
   bool fits(const RegistrationSettings& settings) const;
   /// The cloud of schedule level k in the loop's layout.
