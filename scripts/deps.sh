@@ -7,6 +7,7 @@ packages=(
   cmake g++ make pkg-config git dpkg-dev
   libeigen3-dev libnanoflann-dev libopencv-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # FFmpeg's headers only: the Azure Kinect importer loads libavformat when it first reads a .mkv
   libavformat-dev libavcodec-dev libavutil-dev libjpeg-dev libpng-dev
   # the Python module (Debian's /usr/bin/python3) and its tests: pytest, the Open3D cross-check, YAML parsing of the
   # export formats, and pip installing the package into a virtual environment (docs/USER_GUIDE.md, "Python")

@@ -2,13 +2,7 @@
 // titled COLOR, DEPTH and IR; DEPTH and IR hold one raw 16-bit frame per block under the FourCC "b16g" (16-bit grey,
 // big-endian), depth in millimetres with 0 = no measurement; the tags K4A_DEPTH_MODE and K4A_IR_MODE name the mode;
 // the factory calibration is attached as calibration.json. Read with FFmpeg's libavformat, packets only: the raw
-// frames need no decoder.
-extern "C" {
-#include <libavformat/avformat.h>
-#include <libavutil/avutil.h>
-#include <libavutil/log.h>
-}
-
+// frames need no decoder. FFmpeg is loaded on the first import (ffmpeg_library.hpp).
 #include <algorithm>
 #include <cstdarg>
 #include <limits>
@@ -18,6 +12,7 @@ extern "C" {
 #include <optional>
 #include <vector>
 
+#include "ffmpeg_library.hpp"
 #include "file_bytes.hpp"
 #include "import_common.hpp"
 #include "json_fields.hpp"
@@ -39,13 +34,15 @@ struct FfmpegMessage {
 // The demuxer reports a file that ends inside a block only through its log (and then drops the block), so the
 // messages logged while this thread reads a recording are collected and judged afterwards.
 thread_local std::vector<FfmpegMessage>* collected_messages = nullptr;
+// The loaded FFmpeg the log callback formats with; set before the callback is installed.
+const FfmpegLibrary* logging_ffmpeg = nullptr;
 
 // FFmpeg prints to stderr by default; a library must not, so its messages go to recal's sink at debug level.
 void forward_ffmpeg_log(void* avcl, int level, const char* format, va_list arguments) {
   if (level > AV_LOG_WARNING) return;
   char line[512];
   int print_prefix = 1;
-  av_log_format_line2(avcl, level, format, arguments, line, sizeof line, &print_prefix);
+  logging_ffmpeg->av_log_format_line2(avcl, level, format, arguments, line, sizeof line, &print_prefix);
   std::string message(line);
   while (!message.empty() && (message.back() == '\n' || message.back() == '\r')) message.pop_back();
   if (collected_messages) collected_messages->push_back({level, message});
@@ -75,60 +72,70 @@ class CollectFfmpegMessages {
   std::vector<FfmpegMessage> messages_;
 };
 
-void route_ffmpeg_logging() {
+void route_ffmpeg_logging(const FfmpegLibrary& av) {
   static std::once_flag once;
-  std::call_once(once, [] { av_log_set_callback(forward_ffmpeg_log); });
+  std::call_once(once, [&av] {
+    logging_ffmpeg = &av;
+    av.av_log_set_callback(forward_ffmpeg_log);
+  });
 }
 
-std::string av_error(int code) {
+std::string av_error(const FfmpegLibrary& av, int code) {
   char buffer[AV_ERROR_MAX_STRING_SIZE] = {0};
-  av_strerror(code, buffer, sizeof buffer);
+  av.av_strerror(code, buffer, sizeof buffer);
   return buffer;
 }
 
-std::string tag(const AVDictionary* metadata, const char* key) {
-  const AVDictionaryEntry* e = av_dict_get(metadata, key, nullptr, 0);
+std::string tag(const FfmpegLibrary& av, const AVDictionary* metadata, const char* key) {
+  const AVDictionaryEntry* e = av.av_dict_get(metadata, key, nullptr, 0);
   return e && e->value ? e->value : "";
 }
 
 class Demuxer {
  public:
-  explicit Demuxer(const fs::path& file) : name_(file.string()) {
-    route_ffmpeg_logging();
-    read_file_bytes(file);  // a missing or unreadable file in recal's words, before FFmpeg's
-    const int rc = avformat_open_input(&context_, file.c_str(), nullptr, nullptr);
-    if (rc < 0) throw Error(name_, "cannot open as a Matroska recording (" + av_error(rc) + ")");
+  explicit Demuxer(const fs::path& file) : name_(file.string()), av_(ffmpeg_after_reading(file)) {
+    route_ffmpeg_logging(av_);
+    const int rc = av_.avformat_open_input(&context_, file.c_str(), nullptr, nullptr);
+    if (rc < 0) throw Error(name_, "cannot open as a Matroska recording (" + av_error(av_, rc) + ")");
     // The destructor does not run for a constructor that throws: the context is closed here on those paths.
     if (std::string(context_->iformat->name).find("matroska") == std::string::npos) {
       const std::string format = context_->iformat->name;
-      avformat_close_input(&context_);
+      av_.avformat_close_input(&context_);
       throw Error(name_, "not a Matroska file (FFmpeg reads it as " + format + ")");
     }
-    packet_ = av_packet_alloc();
+    packet_ = av_.av_packet_alloc();
     if (!packet_) {
-      avformat_close_input(&context_);
+      av_.avformat_close_input(&context_);
       throw Error(name_, "out of memory", ErrorKind::kRuntime);
     }
   }
   ~Demuxer() {
-    av_packet_free(&packet_);
-    avformat_close_input(&context_);
+    av_.av_packet_free(&packet_);
+    av_.avformat_close_input(&context_);
   }
   Demuxer(const Demuxer&) = delete;
   Demuxer& operator=(const Demuxer&) = delete;
 
+  const FfmpegLibrary& ffmpeg() const { return av_; }
   AVFormatContext* context() const { return context_; }
   /// The next packet, or nullptr at the end of the file.
   const AVPacket* next() {
-    av_packet_unref(packet_);
-    const int rc = av_read_frame(context_, packet_);
+    av_.av_packet_unref(packet_);
+    const int rc = av_.av_read_frame(context_, packet_);
     if (rc == AVERROR_EOF) return nullptr;
-    if (rc < 0) throw Error(name_, "corrupt or truncated recording (" + av_error(rc) + ")");
+    if (rc < 0) throw Error(name_, "corrupt or truncated recording (" + av_error(av_, rc) + ")");
     return packet_;
   }
 
  private:
+  // A missing or unreadable file in recal's words, before FFmpeg is loaded and opens it.
+  static const FfmpegLibrary& ffmpeg_after_reading(const fs::path& file) {
+    read_file_bytes(file);
+    return ffmpeg_library(file.string());
+  }
+
   std::string name_;
+  const FfmpegLibrary& av_;
   AVFormatContext* context_ = nullptr;
   AVPacket* packet_ = nullptr;
 };
@@ -139,11 +146,12 @@ struct Track {
   double time_base_s = 0;
 };
 
-Track find_track(AVFormatContext* context, const char* title, const char* k4a_tag, const std::string& name) {
+Track find_track(const FfmpegLibrary& av, AVFormatContext* context, const char* title, const char* k4a_tag,
+                 const std::string& name) {
   for (unsigned i = 0; i < context->nb_streams; ++i) {
     const AVStream* s = context->streams[i];
     if (s->codecpar->codec_type != AVMEDIA_TYPE_VIDEO) continue;
-    if (tag(s->metadata, "title") != title && tag(s->metadata, k4a_tag).empty()) continue;
+    if (tag(av, s->metadata, "title") != title && tag(av, s->metadata, k4a_tag).empty()) continue;
     const std::uint32_t fourcc = s->codecpar->codec_tag;
     if (fourcc != MKTAG('b', '1', '6', 'g')) {
       char text[5] = {static_cast<char>(fourcc), static_cast<char>(fourcc >> 8), static_cast<char>(fourcc >> 16),
@@ -162,10 +170,11 @@ Track find_track(AVFormatContext* context, const char* title, const char* k4a_ta
   return {};
 }
 
-json factory_calibration(AVFormatContext* context, const fs::path& file, std::vector<std::string>& notes) {
+json factory_calibration(const FfmpegLibrary& av, AVFormatContext* context, const fs::path& file,
+                         std::vector<std::string>& notes) {
   for (unsigned i = 0; i < context->nb_streams; ++i) {
     const AVStream* s = context->streams[i];
-    if (s->codecpar->codec_type != AVMEDIA_TYPE_ATTACHMENT || tag(s->metadata, "filename") != "calibration.json") {
+    if (s->codecpar->codec_type != AVMEDIA_TYPE_ATTACHMENT || tag(av, s->metadata, "filename") != "calibration.json") {
       continue;
     }
     const std::string text(reinterpret_cast<const char*>(s->codecpar->extradata),
@@ -312,19 +321,19 @@ namespace io_detail {
 ImportResult import_azure_mkv(const fs::path& input, const fs::path& output, const ImportOptions& options) {
   ImportResult result;
   const std::string name = input.string();
-  route_ffmpeg_logging();
   const CollectFfmpegMessages messages;
   Demuxer demuxer(input);
+  const FfmpegLibrary& av = demuxer.ffmpeg();
   AVFormatContext* context = demuxer.context();
-  const Track depth = find_track(context, "DEPTH", "K4A_DEPTH_TRACK", name);
+  const Track depth = find_track(av, context, "DEPTH", "K4A_DEPTH_TRACK", name);
   if (depth.stream < 0) throw Error(name, "the recording has no DEPTH track (recorded with depth off or PASSIVE_IR?)");
-  const Track ir = find_track(context, "IR", "K4A_IR_TRACK", name);
+  const Track ir = find_track(av, context, "IR", "K4A_IR_TRACK", name);
   if (ir.stream >= 0 && (ir.width != depth.width || ir.height != depth.height)) {
     throw Error(name, "IR and DEPTH tracks differ in size");
   }
 
-  std::string mode_name = tag(context->streams[depth.stream]->metadata, "K4A_DEPTH_MODE");
-  if (mode_name.empty()) mode_name = tag(context->metadata, "K4A_DEPTH_MODE");
+  std::string mode_name = tag(av, context->streams[depth.stream]->metadata, "K4A_DEPTH_MODE");
+  if (mode_name.empty()) mode_name = tag(av, context->metadata, "K4A_DEPTH_MODE");
   AzureDepthMode mode = AzureDepthMode::kNfovUnbinned;
   if (!mode_name.empty()) {
     mode = azure_depth_mode_from_string(mode_name, name + ": K4A_DEPTH_MODE");
@@ -347,14 +356,15 @@ ImportResult import_azure_mkv(const fs::path& input, const fs::path& output, con
                           std::to_string(mode_height));
   }
   Calibration calibration;
-  calibration.camera = azure_kinect_depth_intrinsics(factory_calibration(context, input, result.notes), mode,
+  calibration.camera = azure_kinect_depth_intrinsics(factory_calibration(av, context, input, result.notes), mode,
                                                      name + ": factory calibration");
   calibration.depth_scale_m = 0.001;
   calibration.invalid_depth_values = {0};
   result.notes.push_back(std::string("depth mode ") + geometry(mode).name + "; depth in millimetres, 0 = no measurement");
   result.notes.push_back("frame timestamps are the Matroska block times (device time minus K4A_START_OFFSET_NS)");
   for (unsigned i = 0; i < context->nb_streams; ++i) {
-    if (context->streams[i]->codecpar->codec_type == AVMEDIA_TYPE_VIDEO && tag(context->streams[i]->metadata, "title") == "COLOR") {
+    const AVStream* s = context->streams[i];
+    if (s->codecpar->codec_type == AVMEDIA_TYPE_VIDEO && tag(av, s->metadata, "title") == "COLOR") {
       result.notes.push_back("the COLOR track was not imported: it is not registered to the depth image");
     }
   }
