@@ -60,11 +60,12 @@ std::string slurp_and_remove(const fs::path& p) {
 
 }  // namespace
 
-CliResult run_cli(const std::string& arguments) {
+CliResult run_cli(const std::string& arguments) { return run_shell("'" + cli_path().string() + "' " + arguments); }
+
+CliResult run_shell(const std::string& command_line) {
   TempDir scratch;
   const fs::path out = scratch / "stdout", err = scratch / "stderr";
-  const std::string command =
-      "'" + cli_path().string() + "' " + arguments + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const std::string command = command_line + " >'" + out.string() + "' 2>'" + err.string() + "'";
   const int status = std::system(command.c_str());
   CliResult result;
   if (WIFEXITED(status)) {

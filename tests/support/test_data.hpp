@@ -34,6 +34,8 @@ struct CliResult {
 };
 /// Runs `recal <arguments>` (arguments are passed through a shell: quote paths with spaces).
 CliResult run_cli(const std::string& arguments);
+/// Runs a shell command line (the CLI under a wrapper or with an environment), capturing it as run_cli does.
+CliResult run_shell(const std::string& command_line);
 
 /// A fresh empty directory, removed when the object goes away.
 class TempDir {
