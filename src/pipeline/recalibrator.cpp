@@ -653,8 +653,9 @@ class Recalibrator::Attempt {
       rival.distance_deg = rad_to_deg(rotation_angle_rad(difference));
     };
     // Most searches come back. One that the coarse levels alone bring to within half the tolerance of the pose has:
-    // the finest level then moves it by a fraction of a millimetre, nowhere near the twice the tolerance at which
-    // an end counts as elsewhere. Only the others run the whole schedule, from the same start.
+    // the finest level would refine it by a fraction of a millimetre, nowhere near the twice the tolerance at which
+    // an end counts as elsewhere (on the 588 generalization runs every decision is the same either way). Only the
+    // others run the whole schedule, from the same start.
     const RegistrationResult look = register_clouds(cloud_, fine_target(), r_.coarse_look_, start);
     measure(look);
     if (settled(look.status) && rival.distance_m <= tolerance.translation_m / 2 &&
