@@ -89,11 +89,11 @@ RegistrationCloud::RegistrationCloud(const PointCloud& cloud, const Eigen::Vecto
     planes.assign(4 * (m + 1), 0.0f);  // the last row stays zero
     for (std::size_t k = 0; k < m; ++k) {
       const std::size_t i = input_of(k);
-      const Eigen::Vector3f n = ok[i] ? unit_normal(i) : Eigen::Vector3f::Constant(nan);
+      const Eigen::Vector3f normal = ok[i] ? unit_normal(i) : Eigen::Vector3f::Constant(nan);
       float* row = planes.data() + 4 * k;
-      row[0] = n.x(), row[1] = n.y(), row[2] = n.z();
-      row[3] = static_cast<float>(static_cast<double>(n.x()) * x[k] + static_cast<double>(n.y()) * y[k] +
-                                  static_cast<double>(n.z()) * z[k]);  // NaN for an unusable pixel
+      row[0] = normal.x(), row[1] = normal.y(), row[2] = normal.z();
+      row[3] = static_cast<float>(static_cast<double>(normal.x()) * x[k] + static_cast<double>(normal.y()) * y[k] +
+                                  static_cast<double>(normal.z()) * z[k]);  // NaN for an unusable pixel
     }
   }
 }
