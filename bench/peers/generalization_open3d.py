@@ -10,7 +10,13 @@ write (Open3D's inlier fraction at the finest scale) and how many of the poses i
 
     build/apps/recal/recal experiment generalization --out OUT --threads 2 --export-cases CASES
     /usr/bin/python3 bench/peers/generalization_open3d.py CASES --recal OUT/generalization/generalization.csv \\
-        --out OUT/generalization/peers.md
+        --csv open3d.csv --out OUT/generalization/peers.md
+
+PCL's rows come from recal-generalization-pcl (bench/peers/generalization_pcl.cpp) in the same CSV schema; --from-csv
+with both files renders one table (a later file's row replaces an earlier one of the same family, case and method):
+
+    /usr/bin/python3 bench/peers/generalization_open3d.py --from-csv open3d.csv pcl.csv \\
+        --recal OUT/generalization/generalization.csv --csv peers.csv --out peers.md
 
 One thread (OMP_NUM_THREADS=1 is set before Open3D loads), as recal's figures are.
 """
@@ -81,10 +87,9 @@ def run_cases(cases_dir):
         truth = np.array(case["T_reference_current"], dtype=float).reshape(4, 4)
         reference = o3d.io.read_point_cloud(str(d / "reference.ply"))
         current = o3d.io.read_point_cloud(str(d / "current.ply"))
-        for method, register in (("point-to-plane from the identity", lambda: multi_scale_icp(current, reference,
-                                                                                               np.eye(4))),
-                                 ("FPFH + RANSAC, then point-to-plane", lambda: global_then_icp(current, reference,
-                                                                                                n + 1))):
+        methods = (("Open3D point-to-plane from the identity", lambda: multi_scale_icp(current, reference, np.eye(4))),
+                   ("Open3D FPFH + RANSAC, then point-to-plane", lambda: global_then_icp(current, reference, n + 1)))
+        for method, register in methods:
             start = time.process_time()
             T, fitness = register()
             ms = 1e3 * (time.process_time() - start)
@@ -98,14 +103,18 @@ def run_cases(cases_dir):
     return rows
 
 
-def read_rows(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    for row in rows:
-        row["within"] = row["within"] == "True"
-        for key in ("fitness", "translation_error_m", "rotation_error_deg", "ms"):
-            row[key] = float(row[key])
-    return rows
+def read_rows(paths):
+    """The rows of every CSV in `paths`, in order; a row replaces an earlier one of the same family, case and
+    method."""
+    rows = OrderedDict()
+    for path in paths:
+        with open(path) as f:
+            for row in csv.DictReader(f):
+                row["within"] = row["within"] == "True"
+                for key in ("fitness", "translation_error_m", "rotation_error_deg", "ms"):
+                    row[key] = float(row[key])
+                rows[(row["family"], row["case"], row["method"])] = row
+    return list(rows.values())
 
 
 def recal_success(path):
@@ -124,26 +133,57 @@ def percent(k, n):
     return f"{100.0 * k / n:.1f} % ({k}/{n})" if n else "-"
 
 
-def report(rows, recal):
+def by_family(rows):
+    """family -> method -> rows, both in the order they first appear."""
     families = OrderedDict()
     for row in rows:
-        families.setdefault(row["family"], []).append(row)
-    lines = ["| family | cases | recal with IR | recal depth only | Open3D method | within tolerance | "
+        families.setdefault(row["family"], OrderedDict()).setdefault(row["method"], []).append(row)
+    return families
+
+
+def recal_columns(recal, family):
+    if not recal:
+        return "-", "-"
+    return percent(*recal.get((family, "keypoints"), (0, 0))), percent(*recal.get((family, "depth"), (0, 0)))
+
+
+def within_text(m):
+    if m[0]["expected"] == "refused as degenerate":
+        return "cannot refuse"
+    return percent(sum(r["within"] for r in m), len(m))
+
+
+def summary(families, recal):
+    """One row per family: recal's success and every peer method's share within tolerance."""
+    methods = list(OrderedDict((m, None) for f in families.values() for m in f))
+    lines = ["| family | cases | recal with IR | recal depth only | " + " | ".join(methods) + " |",
+             "|---|---|---|---|" + "---|" * len(methods)]
+    for family, family_methods in families.items():
+        cases = max(len(m) for m in family_methods.values())
+        cells = [within_text(family_methods[m]) if m in family_methods else "-" for m in methods]
+        lines.append(f"| {family} | {cases} | {' | '.join(recal_columns(recal, family))} | {' | '.join(cells)} |")
+    return lines
+
+
+def details(families, recal):
+    """One row per family and peer method: within tolerance, the fitness gate and the CPU time."""
+    lines = ["| family | cases | recal with IR | recal depth only | peer method | within tolerance | "
              f"fitness >= {FITNESS_GATE}: accepted / of them wrong | median CPU time [ms] |",
              "|---|---|---|---|---|---|---|---|"]
-    for family, family_rows in families.items():
-        for method in OrderedDict((r["method"], None) for r in family_rows):
-            m = [r for r in family_rows if r["method"] == method]
+    for family, family_methods in families.items():
+        ir, depth = recal_columns(recal, family)
+        for method, m in family_methods.items():
             degenerate = m[0]["expected"] == "refused as degenerate"
-            within = sum(r["within"] for r in m)
             gated = [r for r in m if r["fitness"] >= FITNESS_GATE]
             wrong = len(gated) if degenerate else sum(not r["within"] for r in gated)
-            ir = percent(*recal.get((family, "keypoints"), (0, 0))) if recal else "-"
-            depth = percent(*recal.get((family, "depth"), (0, 0))) if recal else "-"
-            lines.append(f"| {family} | {len(m)} | {ir} | {depth} | {method} | "
-                         f"{'cannot refuse' if degenerate else percent(within, len(m))} | "
+            lines.append(f"| {family} | {len(m)} | {ir} | {depth} | {method} | {within_text(m)} | "
                          f"{len(gated)} / {wrong} | {np.median([r['ms'] for r in m]):.0f} |")
-    return "\n".join(lines) + "\n"
+    return lines
+
+
+def report(rows, recal):
+    families = by_family(rows)
+    return "\n".join(summary(families, recal) + [""] + details(families, recal)) + "\n"
 
 
 def main():
@@ -152,8 +192,9 @@ def main():
     parser.add_argument("--recal", help="the experiment's generalization.csv, for recal's columns")
     parser.add_argument("--out", help="write the markdown table here (also printed)")
     parser.add_argument("--csv", help="write one row per case and method here")
-    parser.add_argument("--from-csv", help="do not register: read the rows an earlier --csv wrote (the table again "
-                                           "beside a newer recal run)")
+    parser.add_argument("--from-csv", nargs="+", metavar="CSV",
+                        help="do not register: read the rows earlier runs wrote (this script's --csv, "
+                             "recal-generalization-pcl's --csv), e.g. the table again beside a newer recal run")
     args = parser.parse_args()
     if not args.from_csv and not args.cases:
         parser.error("the cases directory (or --from-csv) is needed")
