@@ -31,6 +31,7 @@ void Checksum64::mix_block(const char* block) {
 }
 
 void Checksum64::update(std::string_view bytes) {
+  if (bytes.empty()) return;  // an empty array's data() may be null, which memcpy must not be given
   length_ += bytes.size();
   std::size_t i = 0;
   if (pending_size_ > 0) {
@@ -64,6 +65,7 @@ std::uint64_t Checksum64::digest() const {
 }
 
 void ByteWriter::raw(const void* data, std::size_t size) {
+  if (size == 0) return;  // an empty array's data() may be null
   const std::string_view bytes(static_cast<const char*>(data), size);
   checksum_.update(bytes);
   if (file_ && size >= kGather) {
