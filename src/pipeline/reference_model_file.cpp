@@ -120,7 +120,11 @@ cv::Mat read_mat(ByteReader& r) {
   const int rows = r.value<std::int32_t>(), cols = r.value<std::int32_t>(), type = r.value<std::int32_t>();
   const std::uint64_t bytes = r.section_size();
   if (rows < 0 || cols < 0 || type < 0 || type >= CV_DEPTH_MAX * CV_CN_MAX) r.fail("an image has a bad shape");
-  if (bytes != static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) * CV_ELEM_SIZE(type)) {
+  // Checked before the image is allocated (the body's checksum is checked after it is decoded), without overflow:
+  // rows x cols < 2^62, and no more pixels than the bytes hold.
+  const auto element = static_cast<std::uint64_t>(CV_ELEM_SIZE(type));
+  const std::uint64_t pixels = static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols);
+  if (element == 0 || pixels > bytes / element || pixels * element != bytes) {
     r.fail("an image's size disagrees with its shape");
   }
   cv::Mat m(rows, cols, type);

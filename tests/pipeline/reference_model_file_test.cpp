@@ -123,6 +123,29 @@ TEST(ReferenceModelFile, ATruncatedOrFlippedFileIsDetected) {
   EXPECT_FALSE(fails(good));
 }
 
+// The body is decoded as it is read and its checksum checked at the end, so damage anywhere in it, counts and
+// shapes included, must be an error naming the file: never a crash, nor an allocation beyond the file's size.
+TEST(ReferenceModelFile, DamageAnywhereInTheBodyIsAnErrorNamingTheFile) {
+  const SavedScenario saved_scenario("x5", 5);
+  const testing::PipelineScenario& s = saved_scenario.s;
+  const fs::path& file = saved_scenario.file;
+  const std::string good = testing::read_file(file);
+  constexpr int kPlaces = 24;
+  for (int k = 0; k < kPlaces; ++k) {
+    const std::size_t at = 64 + (good.size() - 72) * static_cast<std::size_t>(k) / kPlaces;
+    std::string damaged = good;
+    damaged.replace(at, 8, 8, '\xff');  // a count, a size or a shape becomes huge, or data changes
+    if (damaged == good) damaged.replace(at, 8, 8, '\x01');  // bytes that were 0xff already (a bright image)
+    testing::write_file(file, damaged);
+    try {
+      SavedReferenceModel(file).model(s.reference->calibration(), saved_scenario.options);
+      ADD_FAILURE() << "damage at byte " << at << " was not found";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(ReferenceModelFile, SavedBesideItsCalibrationNeverInItsPlace) {
   EXPECT_EQ(saved_model_path("/cell/calibration.json"), fs::path("/cell/calibration.refmodel"));
   EXPECT_EQ(saved_model_path("/cell/a.yaml"), fs::path("/cell/a.refmodel"));
