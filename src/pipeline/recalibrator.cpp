@@ -301,6 +301,7 @@ class Recalibrator::Attempt {
   // From the coarse pose: the dense stage (after the wider basin where no independent estimate exists), the patch
   // refinement, the second search where the start was not an estimate, the verdict.
   void search_and_judge() {
+    better_rival_.reset();
     fine();
     if (result_.fine.status != RegistrationStatus::kTooFewCorrespondences) refine_on_patches();
     // Keypoints are an estimate independent of the depth; the frames' own geometry is not (it shares their
@@ -310,6 +311,25 @@ class Recalibrator::Attempt {
       if (!bench() && reference_.has_workspace()) follow_the_bench();
     }
     judge();
+    if (better_rival_ && !from_rival_) search_from_better_rival();
+  }
+
+  // A second search ended where the surfaces fit clearly better than at the pose: the pose was a local minimum
+  // that the search from the start fell into. The dense stage is run again from there (once), and that pose is
+  // judged on its own; the refusal of the first pose stands unless the verdict accepts it.
+  void search_from_better_rival() {
+    const RecalibrationResult first = result_;
+    const Eigen::Isometry3d first_initial = initial_;
+    const std::optional<Eigen::Isometry3d> first_bench_alone = bench_alone_;
+    initial_ = *better_rival_;
+    from_rival_ = true;
+    search_and_judge();
+    from_rival_ = false;
+    if (!result_.accepted) {
+      resume_from(first);
+      initial_ = first_initial;
+      bench_alone_ = first_bench_alone;
+    }
   }
 
   // Back to `state`, an earlier point of this attempt, keeping the time spent since.
@@ -554,8 +574,9 @@ class Recalibrator::Attempt {
 
   void fine() {
     const auto stage = Clock::now();
-    if (result_.coarse_source != CoarseSource::kGeometry) initial_start_ = initial_;
-    if (result_.coarse_source != CoarseSource::kKeypoints) {  // identity, gravity, a guess, geometry
+    if (result_.coarse_source != CoarseSource::kGeometry && !from_rival_) initial_start_ = initial_;
+    // identity, gravity, a guess, geometry; a rival's pose is the dense stage's own end already
+    if (result_.coarse_source != CoarseSource::kKeypoints && !from_rival_) {
       const Recalibrator::WideTargets& wide = r_.wide_targets();
       const RegistrationResult basin =
           register_clouds(cloud_, bench() ? *wide.workspace : wide.whole, r_.wide_, initial_);
@@ -589,6 +610,7 @@ class Recalibrator::Attempt {
     bool first = true;
     for (const Eigen::Isometry3d& from : starts) {
       const Rival rival = search_from(from);
+      if (rival.agrees && rival.chi_square_increase < -limits().rival_chi_square_increase) better_rival_ = rival.T;
       // The search from the identity start is reported as it is; a restart only when it is the stronger rival.
       if (first || (rival.agrees && (!result_.second_search_agrees || rival.chi_square_increase <
                                                                            result_.second_search_chi_square_increase))) {
@@ -640,6 +662,7 @@ class Recalibrator::Attempt {
     double consistent_share = 0;              // its consistent depth as a share of the pose's
     double chi_square_increase = 0;           // how much worse the surfaces fit it (chi_square_increase)
     bool agrees = false;  // beyond twice the tolerance, passes the depth checks, as much consistent depth, fits as well
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();  // where the search ended (T_reference_current)
   };
 
   // The dense stage alone from `start`, and where it ended held against the pose.
@@ -668,6 +691,7 @@ class Recalibrator::Attempt {
         (rival.distance_m <= 2 * tolerance.translation_m && rival.distance_deg <= 2 * tolerance.rotation_deg)) {
       return rival;
     }
+    rival.T = again.T_target_source;
     std::vector<PosedSample> samples;
     const Comparison at_rival = compare_at(again.T_target_source, false, samples);
     const ConsistencyCounts& there = at_rival.counts;
@@ -835,6 +859,8 @@ class Recalibrator::Attempt {
   std::vector<PosedSample> samples_;
   PatchAnalysis pose_patches_;  // the patches at the pose, for comparing a rival
   std::optional<Eigen::Isometry3d> bench_alone_;  // where the dense stage on the workspace alone ended
+  std::optional<Eigen::Isometry3d> better_rival_;  // a second search's end that fits clearly better than the pose
+  bool from_rival_ = false;                         // the dense stage ran again from better_rival_
 };
 
 RecalibrationResult Recalibrator::recalibrate(const Frame& current) const { return Attempt(*this, current).run(); }

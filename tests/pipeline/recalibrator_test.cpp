@@ -287,11 +287,25 @@ TEST(Recalibrator, ASearchThatStoppedShortIsNoRival) {
   EXPECT_FALSE(r.second_search_agrees);
 }
 
-// Procedural cell 1032 has a pegboard (holes every 22 mm): from the identity, depth alone lands a period off, and a
-// restart displaced along the weakest direction lands in another period that the surfaces fit as well: ambiguous.
-TEST(Recalibrator, APegboardPeriodIsAmbiguousWithoutKeypoints) {
+// Procedural cell 1032 has a pegboard (holes every 22 mm): from the identity, depth alone lands a period off. A
+// restart displaced along the weakest direction ends a period over, where the bench, the shelf and the objects fit
+// far better (chi-square hundreds lower): the dense stage runs again from there and that pose, the true one, is
+// accepted.
+TEST(Recalibrator, APegboardPeriodOffGivesWayToTheRestartThatFitsBetter) {
   const DepthOnlyCell cell = depth_only_cell(1032, sim::random_bump({0.0, 0.20, 0.0, deg_to_rad(10.0)}, 1032), {});
   const RecalibrationResult r = Recalibrator(cell.model).recalibrate(cell.current);
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_LT(translation_error_m(r.T_reference_current, cell.truth), 0.001);
+}
+
+// Procedural cell 1035: a bare bench (a slab on legs, one corner in view) shifted 13 cm on the floor. The pose from
+// the identity is right, a restart ends 24 mm along the bench where the surfaces fit about as well, and the dense
+// stage from there is not accepted either: two poses explain the frames, and without keypoints neither is taken.
+TEST(Recalibrator, TwoPosesThatFitAlikeAreAmbiguousWithoutKeypoints) {
+  const DepthOnlyCell cell = depth_only_cell(1035, {}, sim::random_bench_shift(1035));
+  RecalibrationOptions options;
+  options.verdict.tolerance = {0.005, 0.25};
+  const RecalibrationResult r = Recalibrator(cell.model, options).recalibrate(cell.current);
   EXPECT_FALSE(r.accepted) << "accepted " << 1e3 * translation_error_m(r.T_reference_current, cell.truth)
                            << " mm from the truth";
   EXPECT_EQ(r.reason, RejectReason::kAmbiguous) << r.explanation;
