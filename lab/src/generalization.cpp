@@ -37,9 +37,8 @@ double ms_since(Clock::time_point start) {
 
 // What a case's verdict must be.
 enum class Expectation {
-  kRight,            ///< accepted, within the family's tolerance
-  kDegenerate,       ///< refused as degenerate (the geometry leaves a direction free by construction)
-  kRightIfAccepted,  ///< refusing is fine; an accepted result must be right
+  kRight,       ///< accepted, within the family's tolerance (or refused, where the frames cannot pin the truth)
+  kDegenerate,  ///< refused as degenerate (the geometry leaves a direction free by construction)
 };
 
 // One case: a reference and a current frame of one camera, and the truth.
@@ -53,6 +52,9 @@ struct Case {
   std::vector<Frame> reference;
   Frame current;
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();  // T_reference_current
+  /// Simulated cells: the mode the truth is the pose of (the camera's against the room, or the bench's), in which
+  /// the verdict is also asked about the truth itself (Recalibrator::judge_pose): whether the frames can pin it.
+  std::optional<MotionMode> truth_mode;
 };
 
 // A family: how many cases and how to make the i-th (cases are made on the worker threads, one at a time).
@@ -80,6 +82,7 @@ struct Run {
   double max_translation_error_m = 0, max_rotation_error_deg = 0;
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
   RecalibrationResult result;
+  std::optional<RecalibrationResult> at_truth;  // the verdict on the true pose itself (Case::truth_mode)
   double translation_error_m = 0, rotation_error_deg = 0;
   double workspace_error_m = 0;  // the error's displacement of the point the bound is stated at
   double reference_ms = 0;
@@ -87,8 +90,16 @@ struct Run {
   bool within() const {
     return translation_error_m <= max_translation_error_m && rotation_error_deg <= max_rotation_error_deg;
   }
+  /// Whether the frames pin the true pose to the tolerance: the 95 % bounds the verdict states at the truth itself
+  /// are within it (a camera that sees the bench top and one edge cannot tell a slide along the edge, wherever a
+  /// search ends). Where they are not, a refusal is as right as a right pose.
+  bool pinned_at_truth() const {
+    return !at_truth || (at_truth->translation_bound_m <= tolerance.translation_m &&
+                         at_truth->rotation_bound_deg <= tolerance.rotation_deg);
+  }
   bool success() const {
     if (expectation == Expectation::kDegenerate) return !result.accepted && result.reason == RejectReason::kDegenerate;
+    if (!pinned_at_truth()) return !result.accepted || within();
     return result.accepted && within();
   }
   bool accepted_wrong() const { return result.accepted && !within(); }
@@ -238,9 +249,11 @@ Family procedural_family(bool quick) {
     } else {
       events.camera_motion = sim::random_bump({0.0, 0.20, 0.0, deg_to_rad(10.0)}, seed);
     }
-    return cell_case(name, cell, events,
-                     "cell " + std::to_string(seed) + (shift ? ", bench shift" : ", camera bump") + ": " +
-                         cell.description);
+    Case c = cell_case(name, cell, events,
+                       "cell " + std::to_string(seed) + (shift ? ", bench shift" : ", camera bump") + ": " +
+                           cell.description);
+    c.truth_mode = shift ? MotionMode::kBenchMoved : MotionMode::kCameraMoved;
+    return c;
   };
   return f;
 }
@@ -257,6 +270,7 @@ Family unmoved_family(bool quick) {
     Case c = cell_case(name, sim::procedural_cell(sim::CellFamily::kWorkCell, seed), events,
                        "cell " + std::to_string(seed) + " unmoved");
     c.max_translation_error_m = 0.0003;
+    c.truth_mode = MotionMode::kCameraMoved;
     return c;
   };
   return f;
@@ -298,7 +312,7 @@ Family rearranged_family(bool quick) {
       Case c = cell_case(name, cell, events,
                          "cell " + std::to_string(seed) + (bumped ? ", bumped, " : ", not bumped, ") +
                              events.rearrangement->description);
-      c.expectation = Expectation::kRightIfAccepted;
+      c.truth_mode = MotionMode::kCameraMoved;  // the moved objects disagree there, so only the room and bench count
       return c;
     }
   };
@@ -342,7 +356,9 @@ std::vector<Run> run_case(const Case& c, bool ir, int num_threads) {
     options.num_threads = num_threads;
     options.verdict.tolerance = tolerance;
     run.tolerance = tolerance;
-    run.result = Recalibrator(model, options).recalibrate(current);
+    const Recalibrator recalibrator(model, options);
+    run.result = recalibrator.recalibrate(current);
+    if (c.truth_mode) run.at_truth = recalibrator.judge_pose(current, c.truth, *c.truth_mode);
     run.translation_error_m = translation_distance_m(run.result.T_reference_current, c.truth);
     run.rotation_error_deg = rad_to_deg(rotation_distance_rad(run.result.T_reference_current, c.truth));
     const Eigen::Isometry3d error = run.result.T_reference_current * c.truth.inverse();
@@ -361,7 +377,6 @@ std::string expectation_text(Expectation e) {
   switch (e) {
     case Expectation::kRight: return "accepted and right";
     case Expectation::kDegenerate: return "refused as degenerate";
-    case Expectation::kRightIfAccepted: return "right if accepted";
   }
   return "?";
 }
@@ -376,7 +391,10 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
         "(a cell that needs " + tolerance_text(kDefaultTolerance) + ") and at " + tolerance_text(kCellTolerance) +
         " (a cell that needs what success is judged by). Success: accepted within the family's "
         "tolerance (5 mm / 0.25 deg; unmoved cells 0.3 mm; 7-Scenes pairs 15 mm / 0.75 deg, its truth being good to "
-        "about 1 cm), or, for degenerate cells, refused as `degenerate`. Within the bound: the true error at the "
+        "about 1 cm), or, for degenerate cells, refused as `degenerate`; for a simulated case where the verdict's "
+        "95 % bounds at the true pose itself exceed the tolerance (the frames cannot pin it: `not pinned at the "
+        "truth`, listed below), a refusal or a right pose. Rearranged benches: the truth is the camera's motion against the room "
+        "and the bench, which the moved objects do not share. Within the bound: the true error at the "
         "workspace's centre within the verdict's reported 95 % translation bound, and the rotation error within its "
         "95 % rotation bound (each on its own; the dataset pairs' truth is itself off by more than the bounds, so "
         "there the share says nothing about them). The run took " +
@@ -395,12 +413,13 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
       }
       if (rows.empty()) continue;
       std::size_t success = 0, wrong = 0, rejected = 0, rejected_right = 0, accepted = 0, t_in_bound = 0,
-                  r_in_bound = 0;
+                  r_in_bound = 0, unpinned = 0;
       std::vector<double> t, rot, time;
       std::map<std::string, std::size_t> reasons;
       for (const Run* r : rows) {
         success += r->success();
         wrong += r->accepted_wrong();
+        unpinned += !r->pinned_at_truth();
         rejected += !r->result.accepted;
         rejected_right += !r->result.accepted && r->within() && r->expectation != Expectation::kDegenerate;
         time.push_back(r->result.timings.total_ms);
@@ -420,7 +439,8 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
         all_reasons[reason] += n;
       }
       table.push_back({family.name, ir ? "IR or colour" : "depth only", tolerance_text(tolerance),
-                       expectation_text(rows.front()->expectation), std::to_string(rows.size()), percent(success, rows.size()),
+                       expectation_text(rows.front()->expectation), std::to_string(rows.size()),
+                       rows.front()->at_truth ? std::to_string(unpinned) : "-", percent(success, rows.size()),
                        wrong ? "**" + std::to_string(wrong) + "**" : "0", std::to_string(rejected_right),
                        reason_text.empty() ? "-" : reason_text,
                        accepted ? percent(t_in_bound, accepted) + " / " + percent(r_in_bound, accepted) : "-",
@@ -430,7 +450,8 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
     }
   }
   md += "## Per family\n\n";
-  md += markdown_table({"family", "keypoints", "tolerance", "expected", "runs", "success", "accepted and wrong",
+  md += markdown_table({"family", "keypoints", "tolerance", "expected", "runs", "not pinned at the truth", "success",
+                        "accepted and wrong",
                         "rejected although right", "rejections by reason",
                         "accepted within the 95 % bound: translation / rotation",
                         "t error median / max [mm]", "R error median / max [deg]", "time median / p95 [ms]"},
@@ -447,6 +468,23 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
   md += table.empty() ? "None.\n"
                       : markdown_table({"family", "case", "keypoints", "tolerance", "t error [mm]", "R error [deg]", "mode",
                                         "coarse", "explanation"},
+                                       table);
+
+  md += "\n## Not pinned at the truth\n\n";
+  md += "Simulated cases where the 95 % bounds of the verdict on the true pose itself (Recalibrator::judge_pose, in "
+        "the mode the truth is the pose of: the camera's, or the bench's for a bench shift) exceed the tolerance: "
+        "what the camera sees cannot pin the pose to it wherever a search ends, so a refusal counts as success "
+        "there, and an accepted pose must still be right.\n\n";
+  table.clear();
+  for (const Run& r : runs) {
+    if (r.pinned_at_truth()) continue;
+    table.push_back({r.family, r.id, r.ir ? "IR or colour" : "depth only", tolerance_text(r.tolerance),
+                     r.result.accepted ? "accepted" : to_string(r.result.reason),
+                     "+-" + mm_text(r.at_truth->translation_bound_m, 2) + " mm / +-" +
+                         fixed_text(r.at_truth->rotation_bound_deg, 3) + " deg: " + r.at_truth->explanation});
+  }
+  md += table.empty() ? "None.\n"
+                      : markdown_table({"family", "case", "keypoints", "tolerance", "verdict", "the verdict at the truth"},
                                        table);
 
   md += "\n## Rejected although right\n\n";
@@ -543,7 +581,7 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
   output.directory = directory;
   output.cases = runs.size();
   CsvTable csv;
-  csv.header = {"family", "case", "keypoints", "tolerance_m", "tolerance_deg", "expected", "accepted", "reason", "success", "accepted_wrong",
+  csv.header = {"family", "case", "keypoints", "tolerance_m", "tolerance_deg", "expected", "accepted", "reason", "success", "accepted_wrong", "truth_reason",
                 "true_translation_m", "true_rotation_deg", "translation_error_m", "rotation_error_deg",
                 "workspace_error_m", "translation_bound_m", "rotation_bound_deg", "translation_within_bound",
                 "rotation_within_bound", "mode",
@@ -555,6 +593,7 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
     csv.add_row({r.family, r.id, r.ir ? "keypoints" : "depth", csv_number(r.tolerance.translation_m),
                  csv_number(r.tolerance.rotation_deg), expectation_text(r.expectation), x.accepted ? "1" : "0",
                  to_string(x.reason), r.success() ? "1" : "0", r.accepted_wrong() ? "1" : "0",
+                 r.at_truth ? to_string(r.at_truth->reason) : "",
                  csv_number(r.truth.translation().norm()), csv_number(rad_to_deg(rotation_angle_rad(r.truth))),
                  csv_number(r.translation_error_m), csv_number(r.rotation_error_deg), csv_number(r.workspace_error_m),
                  csv_number(x.translation_bound_m), csv_number(x.rotation_bound_deg),

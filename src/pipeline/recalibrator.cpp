@@ -111,12 +111,16 @@ RegistrationSettings coarse_levels(RegistrationSettings fine) {
 // surface a few centimetres and degrees away (a bumped camera's view slides over the whole image): on real
 // 7-Scenes frames bumped 9-19 cm and 1.5-9.6 deg, multi-scale point-to-plane from the identity converges where the
 // projective stage alone does not.
-RegistrationSettings wide_settings(const RecalibrationOptions& options, double noise_m) {
+RegistrationSettings wide_settings(const RecalibrationOptions& options, const Intrinsics& camera, double noise_m) {
   RegistrationSettings s = robust_settings(options, RegistrationMethod::kNicp, std::max(0.01, 4 * noise_m), 2e-4, 1e-2, 100);
   // No robust kernel: where planes that slide agree already, a kernel's scale follows them and gives the surfaces
   // that are still centimetres off, the ones that tell the motion, no weight. The gates bound the outliers instead.
   s.kernel.clear();
   s.association = AssociationKind::kKdTree;
+  // Current points the reference camera did not see have no partner; paired with the reference's outline within
+  // the gates, they would drag a start that is right toward the overlap (cells bumped 8 deg slid 8 cm so).
+  s.target_intrinsics = camera;
+  s.rejection.target_view = true;
   // Every 4th pixel of both frames (a 2.5 cm voxel still holds several of them at 1-2 m), then the voxel grid: the
   // grid's cost is that of the points it is given.
   s.schedule = {ScheduleLevel(2, 0.30, 30, std::nullopt, 0.05), ScheduleLevel(2, 0.08, 20, std::nullopt, 0.025)};
@@ -242,7 +246,9 @@ Recalibrator::Recalibrator(std::shared_ptr<const ReferenceModel> reference, Reca
                              sampling_.step())),
       coarse_look_(coarse_levels(fine_)),
       whole_target_(reference_->cloud(), fine_),
-      wide_(sampled_schedule(wide_settings(options_, reference_->difference_noise_m()), sampling_.step())),
+      wide_(sampled_schedule(
+                wide_settings(options_, reference_->calibration().camera, reference_->difference_noise_m()),
+                sampling_.step())),
       global_(global_settings(options_)) {
   options_.consistency.noise = reference_->calibration().depth_noise;
   if (!reference_->has_workspace() && options_.mode == MotionMode::kBenchMoved) {
@@ -281,7 +287,7 @@ class Recalibrator::Attempt {
     }
     // Nothing estimated the motion and the search from the identity (or gravity) found no pose the verdict
     // trusts: the geometry of both frames alone (FPFH + RANSAC) may still say where the camera went.
-    if (!result_.accepted && unestimated() && geometry_may_help(result_.reason)) {
+    if (!result_.accepted && unestimated() && geometry_may_help()) {
       const auto stage = Clock::now();
       const std::optional<Eigen::Isometry3d> estimate = coarse_from_geometry();
       const double coarse_ms = ms_since(stage);
@@ -295,6 +301,23 @@ class Recalibrator::Attempt {
       result_.timings.coarse_ms += coarse_ms;
       result_.timings.total_ms = ms_since(start_);
     }
+    return result_;
+  }
+
+  // The verdict at a pose given from outside: no search, no refinement; the pose is the one judged.
+  RecalibrationResult judge_given(const Eigen::Isometry3d& T, MotionMode mode) {
+    if (!prepare()) return result_;
+    result_.coarse_source = CoarseSource::kInitialGuess;
+    result_.T_reference_current_coarse = initial_ = T;
+    set_noise_yardstick();
+    result_.mode = mode == MotionMode::kBenchMoved ? mode : MotionMode::kCameraMoved;
+    result_.fine.status = RegistrationStatus::kConverged;
+    result_.refinement_converged = true;
+    set_pose(T);
+    const PatchAnalysis analysis = compare_and_count(T);
+    result_.fine.inlier_rmse_m = result_.consistency.consistent_rmse_m();
+    measure_uncertainty(analysis);
+    judge();
     return result_;
   }
 
@@ -347,9 +370,13 @@ class Recalibrator::Attempt {
 
   // A rejection a better start could turn around: not one the frames themselves cause (too few points, a
   // degenerate scene, noise beyond the sensor's), nor two poses that both explain them (a third opinion from the
-  // same depth cannot say which: a pegboard's holes repeat every few centimetres).
-  static bool geometry_may_help(RejectReason reason) {
-    return reason == RejectReason::kCoarseFailed || reason == RejectReason::kNotConverged ||
+  // same depth cannot say which: a pegboard's holes repeat every few centimetres). A rival the surfaces fit
+  // clearly better that did not hold up either says the searches are lost, not that two poses fit.
+  bool geometry_may_help() const {
+    const RejectReason reason = result_.reason;
+    const bool lost = reason == RejectReason::kAmbiguous &&
+                      result_.second_search_chi_square_increase < -limits().rival_chi_square_increase;
+    return lost || reason == RejectReason::kCoarseFailed || reason == RejectReason::kNotConverged ||
            reason == RejectReason::kDisagreement || reason == RejectReason::kLowOverlap;
   }
 
@@ -775,7 +802,13 @@ class Recalibrator::Attempt {
       analysis = compare_and_count(T);
     }
     set_pose(T);
+    measure_uncertainty(analysis);
+    pose_patches_ = std::move(analysis);
+    result_.timings.verdict_ms += ms_since(stage);
+  }
 
+  // The pose's uncertainty from the patches that agree at it (`analysis`), and the bounds without each surface.
+  void measure_uncertainty(const PatchAnalysis& analysis) {
     result_.planar_patches = analysis.planar_patches;
     result_.agreeing_patches = analysis.agreeing_patches;
     result_.systematic_sigma_m = analysis.systematic_sigma_m;
@@ -794,8 +827,6 @@ class Recalibrator::Attempt {
     result_.weakest_translation_world = R_world_reference * result_.uncertainty.weakest_translation;
     result_.weakest_rotation_axis_world = R_world_reference * result_.uncertainty.weakest_rotation_axis;
     leave_each_surface_out(analysis, point);
-    pose_patches_ = std::move(analysis);
-    result_.timings.verdict_ms += ms_since(stage);
   }
 
   // The bounds with each agreeing surface left out in turn; the worst, relative to the tolerance, is kept.
@@ -864,5 +895,14 @@ class Recalibrator::Attempt {
 };
 
 RecalibrationResult Recalibrator::recalibrate(const Frame& current) const { return Attempt(*this, current).run(); }
+
+RecalibrationResult Recalibrator::judge_pose(const Frame& current, const Eigen::Isometry3d& T_reference_current,
+                                             MotionMode mode) const {
+  if (mode == MotionMode::kBenchMoved && !reference_->has_workspace()) {
+    throw Error("bench-moved mode needs the workspace box of the calibration (workspace_world in calibration.json)",
+                ErrorKind::kUsage);
+  }
+  return Attempt(*this, current).judge_given(T_reference_current, mode);
+}
 
 }  // namespace recal

@@ -86,6 +86,7 @@ void RegistrationSettings::validate() const {
   check(num_threads >= 1, "num_threads must be at least 1");
   check(association != AssociationKind::kProjective || target_intrinsics.has_value(),
         "projective association needs target_intrinsics");
+  check(!rejection.target_view || target_intrinsics.has_value(), "the target view rejector needs target_intrinsics");
   check(projective_window_radius_px >= 0, "projective_window_radius_px must not be negative");
   check(!mutual || association == AssociationKind::kKdTree, "mutual matching needs kd-tree association");
   check(plane_epsilon > 0 && plane_epsilon <= 1, "plane_epsilon must be in (0, 1]");
@@ -246,6 +247,9 @@ LevelPieces make_level_pieces(const RegistrationSettings& settings, const Schedu
     pieces.rejectors.push_back(std::make_unique<NormalAngleRejector>(problem, *r.max_normal_angle_deg));
   }
   if (r.trimmed_keep_fraction) pieces.rejectors.push_back(std::make_unique<TrimmedRejector>(*r.trimmed_keep_fraction));
+  if (r.target_view) {
+    pieces.rejectors.push_back(std::make_unique<ViewRejector>(problem, *intrinsics, settings.T_camera_target));
+  }
   pieces.kernel = make_robust_kernel(settings.kernel);
   return pieces;
 }

@@ -109,6 +109,30 @@ void NormalAngleRejector::reject(const Eigen::Isometry3d& T_centred, int num_thr
   });
 }
 
+ViewRejector::ViewRejector(const RegistrationProblem& problem, const Intrinsics& intrinsics,
+                           const Eigen::Isometry3d& T_camera_target)
+    : problem_(problem), intrinsics_(intrinsics), T_camera_centred_(T_camera_target) {
+  intrinsics_.validate("target view rejector");
+  T_camera_centred_.translate(problem.target().centre);
+}
+
+void ViewRejector::reject(const Eigen::Isometry3d& T_centred, int num_threads, Correspondences& pairs) const {
+  const RegistrationCloud& source = problem_.source();
+  const Eigen::Isometry3d T_camera_source = T_camera_centred_ * T_centred;
+  detail::for_each_block(pairs.size(), num_threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!pairs.matched(i)) continue;
+      const Eigen::Vector3d p = T_camera_source * source.point(i);
+      if (!(p.z() > 0)) {
+        pairs.reject(i);
+        continue;
+      }
+      const Eigen::Vector2d pixel = intrinsics_.project(p);
+      if (!intrinsics_.contains(pixel.x(), pixel.y())) pairs.reject(i);
+    }
+  });
+}
+
 TrimmedRejector::TrimmedRejector(double keep_fraction) : keep_fraction_(keep_fraction) {
   if (!(keep_fraction > 0 && keep_fraction <= 1)) {
     throw Error("trimmed rejector: the kept fraction must be in (0, 1]", ErrorKind::kUsage);

@@ -330,8 +330,10 @@ TEST(Recalibrator, ABenchShiftedUnderACameraThatSeesMostlyTheRoomIsFollowedNotTa
   const RecalibrationResult forced = Recalibrator(cell.model, loose).recalibrate(cell.current);
   EXPECT_FALSE(forced.accepted) << "accepted " << 1e3 * translation_error_m(forced.T_reference_current, cell.truth)
                                 << " mm from the truth";
-  EXPECT_EQ(forced.reason, RejectReason::kDisagreement) << forced.explanation;
-  EXPECT_GT(forced.bench_chi_square_increase, VerdictThresholds{}.rival_chi_square_increase);
+  // Refused as the bench fitting another pose, or, where the searches end up lost and the frames' geometry gives
+  // a start of its own, as a refinement that does not settle: never as the room's pose.
+  EXPECT_TRUE(forced.reason == RejectReason::kDisagreement || forced.reason == RejectReason::kNotConverged)
+      << to_string(forced.reason) << ": " << forced.explanation;
 }
 
 // Procedural cell 1003: the bench shifted 18.5 cm and turned 9.3 deg, depth only. The room decides nothing (its
@@ -345,6 +347,43 @@ TEST(Recalibrator, ALargeBenchShiftWithoutIrIsFoundFromTheBenchAlone) {
   EXPECT_GT(cell.truth.translation().norm(), 0.1);
   EXPECT_LT(translation_error_m(r.T_reference_current, cell.truth), 0.001);
   EXPECT_LT(rotation_error_deg(r.T_reference_current, cell.truth), 0.05);
+}
+
+// Procedural cell 1007: the bench shifted 17 cm and turned 9 deg, depth only. The wider basin pairs only the
+// current points the reference camera saw: the rest of the bench, pushed into view, would otherwise pair with the
+// reference's outline and drag the start off (it was refused as `disagreement` 72 cm off).
+TEST(Recalibrator, TheWiderBasinPairsOnlyWhatBothFramesSaw) {
+  const DepthOnlyCell cell = depth_only_cell(1007, {}, sim::random_bench_shift(1007));
+  const RecalibrationResult r = Recalibrator(cell.model).recalibrate(cell.current);
+  ASSERT_TRUE(r.accepted) << to_string(r.reason) << ": " << r.explanation;
+  EXPECT_TRUE(r.wide_stage);
+  EXPECT_LT(translation_error_m(r.T_reference_current, cell.truth), 0.001);
+  EXPECT_LT(rotation_error_deg(r.T_reference_current, cell.truth), 0.05);
+}
+
+// The verdict on a pose given from outside: the truth of a bump the frames pin is accepted as it is; 3 cm off it,
+// the depth disagrees.
+TEST(Recalibrator, AGivenPoseIsJudgedWithoutSearching) {
+  const auto s = make_pipeline_scenario("camera-bump", "x10", 7);
+  const Recalibrator recalibrator(s.reference);
+  const RecalibrationResult truth = recalibrator.judge_pose(s.current(), s.truth());
+  ASSERT_TRUE(truth.accepted) << to_string(truth.reason) << ": " << truth.explanation;
+  EXPECT_EQ(truth.T_reference_current.matrix(), s.truth().matrix());
+  EXPECT_LE(truth.translation_bound_m, truth.tolerance.translation_m);
+  const Eigen::Isometry3d off = Eigen::Translation3d(0.03, 0, 0) * s.truth();
+  const RecalibrationResult wrong = recalibrator.judge_pose(s.current(), off);
+  EXPECT_FALSE(wrong.accepted);
+  EXPECT_EQ(wrong.T_reference_current.matrix(), off.matrix());
+}
+
+// The empty table pushed by hand, judged at its true pose in bench-moved mode: its bare top cannot pin a slide
+// along it even there, so no search could be blamed for the refusal.
+TEST(Recalibrator, TheTruthOfABareTableIsNotPinnedEither) {
+  const auto s = make_pipeline_scenario("no-people", "", 3);
+  const RecalibrationResult r = Recalibrator(s.reference).judge_pose(s.current(), s.truth(), MotionMode::kBenchMoved);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason, RejectReason::kDegenerate) << r.explanation;
+  EXPECT_GT(r.translation_bound_m, r.tolerance.translation_m);
 }
 
 // Nothing moved (the monitor started a recalibration for a person walking by): the change found is within the

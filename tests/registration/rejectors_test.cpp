@@ -92,6 +92,33 @@ TEST(Rejectors, NormalAngleComparesTheRotatedSourceNormal) {
   EXPECT_TRUE(u.matched(2));
 }
 
+TEST(Rejectors, TargetViewDropsWhatTheTargetCameraDidNotSee) {
+  // Target in its camera's frame; source points 2 m ahead: on the optical axis, 1.5 m to the side (outside the
+  // Kinect v2's 70 deg field of view), and behind the camera.
+  const Intrinsics K = Intrinsics::kinect_v2();
+  PointCloud source, target;
+  for (const Eigen::Vector3f& p : {Eigen::Vector3f(0, 0, 2), Eigen::Vector3f(1.5f, 0, 2), Eigen::Vector3f(0, 0, -2)}) {
+    source.push_back(p);
+    target.push_back(Eigen::Vector3f(0, 0, 2));
+  }
+  const RegistrationProblem problem(source, target, ProblemAttributes{});
+  const ViewRejector rejector(problem, K, kIdentity);
+  Correspondences c = pairs_of({0, 1, 2}, {0, 0, 0});
+  rejector.reject(problem.to_centred(kIdentity), 1, c);
+  EXPECT_EQ(kept(c), (std::vector<bool>{true, false, false}));
+  // The estimate decides: the source shifted 1.5 m back along x brings the second point into view and sends the
+  // first out of it.
+  Correspondences shifted = pairs_of({0, 1, 2}, {0, 0, 0});
+  const Eigen::Isometry3d T(Eigen::Translation3d(-1.5, 0, 0));
+  rejector.reject(problem.to_centred(T), 1, shifted);
+  EXPECT_EQ(kept(shifted), (std::vector<bool>{false, true, false}));
+  // The target's pose in its camera counts: the same target seen from a camera 1.5 m along +x sees the second.
+  const ViewRejector moved(problem, K, Eigen::Isometry3d(Eigen::Translation3d(-1.5, 0, 0)));
+  Correspondences seen = pairs_of({0, 1, 2}, {0, 0, 0});
+  moved.reject(problem.to_centred(kIdentity), 1, seen);
+  EXPECT_EQ(kept(seen), (std::vector<bool>{false, true, false}));
+}
+
 TEST(Rejectors, TrimmedKeepsTheBestFraction) {
   Correspondences c = pairs_of({0, 1, 2, 3, 4, 5, 6, 7, 8, kNoMatch},
                                {0.009f, 0.001f, 0.008f, 0.002f, 0.007f, 0.003f, 0.006f, 0.004f, 0.005f, 0.0f});

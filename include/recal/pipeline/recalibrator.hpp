@@ -208,6 +208,13 @@ class Recalibrator {
 
   /// Throws recal::Error when the frame's size differs from the reference calibration.
   RecalibrationResult recalibrate(const Frame& current) const;
+  /// The verdict on a pose found elsewhere (a survey, a tracker, a simulator's truth), without searching: the depth
+  /// comparison and the pose's uncertainty from the surfaces that agree at T_reference_current, in `mode` (auto
+  /// counts as camera-moved), judged as recalibrate() judges the pose it finds. Accepted means the frames support
+  /// that pose to the tolerance; `degenerate` or `uncertain` that the scene cannot pin it however it was found.
+  /// Throws as recalibrate() does.
+  RecalibrationResult judge_pose(const Frame& current, const Eigen::Isometry3d& T_reference_current,
+                                 MotionMode mode = MotionMode::kCameraMoved) const;
 
   const RecalibrationOptions& options() const { return options_; }
   const ReferenceModel& reference() const { return *reference_; }

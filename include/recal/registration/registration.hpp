@@ -60,6 +60,9 @@ struct RejectionSettings {
   bool one_to_one = false;                      ///< duplicate matches: keep the closest pair per target point
   std::optional<double> max_normal_angle_deg;   ///< normal angle (needs normals in both clouds)
   std::optional<double> trimmed_keep_fraction;  ///< keep the best fraction in (0, 1]
+  /// Drop source points outside the target camera's view (target_intrinsics and T_camera_target, at each level's
+  /// resolution): surfaces only the source frame saw.
+  bool target_view = false;
 };
 
 /// One level of a coarse-to-fine schedule; levels run in the order given, each starting from the previous result.

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "recal/core/intrinsics.hpp"
 #include "recal/registration/engine/correspondences.hpp"
 #include "recal/registration/engine/registration_problem.hpp"
 
@@ -79,6 +80,25 @@ class NormalAngleRejector final : public Rejector {
   const RegistrationProblem& problem_;
   double min_cos_;
   bool unoriented_;
+};
+
+/// Target view (the part of the scene both frames saw): drops pairs whose source point, at the estimate, lies
+/// behind the target camera or projects outside its image. A surface only the source frame saw has no counterpart
+/// in the target; its nearest neighbour lies on the target's outline, and such pairs pull the estimate toward the
+/// overlap they do not belong to (Turk & Levoy 1994 drop pairs on a mesh's boundary for the same reason). After a
+/// camera turn of 8 deg a tenth of the image is such a surface. The target cloud must be in the frame
+/// `T_camera_target` maps into the camera whose image `intrinsics` describe.
+class ViewRejector final : public Rejector {
+ public:
+  ViewRejector(const RegistrationProblem& problem, const Intrinsics& intrinsics,
+               const Eigen::Isometry3d& T_camera_target);
+  std::string name() const override { return "target_view"; }
+  void reject(const Eigen::Isometry3d& T_centred, int num_threads, Correspondences& pairs) const override;
+
+ private:
+  const RegistrationProblem& problem_;
+  Intrinsics intrinsics_;
+  Eigen::Isometry3d T_camera_centred_;  // the target's centred frame into its camera
 };
 
 /// Trimmed (Chetverikov et al. 2002, trimmed ICP): keeps the `keep_fraction` (0, 1] of pairs with the smallest
