@@ -212,6 +212,7 @@ Family dataset_pairs_family(const ImportedDataset& seven_scenes, const ImportedD
       c.max_translation_error_m = 0.015;
       c.max_rotation_error_deg = 0.75;
     }
+    c.truth_mode = MotionMode::kCameraMoved;  // how well the depth agrees at the dataset's truth is reported
     c.id = i == 0 ? "TUM fr1/xyz case_1" : "7-Scenes 150 -> " + std::to_string(150 + current);
     return c;
   };
@@ -463,11 +464,15 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
     if (!r.accepted_wrong()) continue;
     table.push_back({r.family, r.id, r.ir ? "IR or colour" : "depth only", tolerance_text(r.tolerance),
                      mm_text(r.translation_error_m, 2), fixed_text(r.rotation_error_deg, 3), to_string(r.result.mode),
-                     to_string(r.result.coarse_source), r.result.explanation});
+                     to_string(r.result.coarse_source),
+                     r.at_truth ? fixed_text(100 * r.at_truth->consistency.agreement(), 1) + " % / " +
+                                      fixed_text(100 * r.result.consistency.agreement(), 1) + " %"
+                                : "-",
+                     r.result.explanation});
   }
   md += table.empty() ? "None.\n"
                       : markdown_table({"family", "case", "keypoints", "tolerance", "t error [mm]", "R error [deg]", "mode",
-                                        "coarse", "explanation"},
+                                        "coarse", "depth agreement at the truth / at the pose", "explanation"},
                                        table);
 
   md += "\n## Not pinned at the truth\n\n";
@@ -581,7 +586,7 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
   output.directory = directory;
   output.cases = runs.size();
   CsvTable csv;
-  csv.header = {"family", "case", "keypoints", "tolerance_m", "tolerance_deg", "expected", "accepted", "reason", "success", "accepted_wrong", "truth_reason",
+  csv.header = {"family", "case", "keypoints", "tolerance_m", "tolerance_deg", "expected", "accepted", "reason", "success", "accepted_wrong", "truth_reason", "truth_agreement",
                 "true_translation_m", "true_rotation_deg", "translation_error_m", "rotation_error_deg",
                 "workspace_error_m", "translation_bound_m", "rotation_bound_deg", "translation_within_bound",
                 "rotation_within_bound", "mode",
@@ -594,6 +599,7 @@ ExperimentOutput run_generalization(const ExperimentOptions& options, const std:
                  csv_number(r.tolerance.rotation_deg), expectation_text(r.expectation), x.accepted ? "1" : "0",
                  to_string(x.reason), r.success() ? "1" : "0", r.accepted_wrong() ? "1" : "0",
                  r.at_truth ? to_string(r.at_truth->reason) : "",
+                 r.at_truth ? csv_number(r.at_truth->consistency.agreement()) : "",
                  csv_number(r.truth.translation().norm()), csv_number(rad_to_deg(rotation_angle_rad(r.truth))),
                  csv_number(r.translation_error_m), csv_number(r.rotation_error_deg), csv_number(r.workspace_error_m),
                  csv_number(x.translation_bound_m), csv_number(x.rotation_bound_deg),
