@@ -77,6 +77,16 @@ int run_monitor(const MonitorCliOptions& o) {
   std::shared_ptr<const ReferenceModel> model = std::move(reference.model);
   const Calibration anchored = model->calibration();  // anchored at the reference recording's capture pose
   auto monitor = std::make_unique<BumpMonitor>(model);
+  // With --recalibrate, the recalibrator for the model is made before the first frame, its searches ready: a bump
+  // is answered without first preparing what the stages without keypoints need.
+  std::unique_ptr<const Recalibrator> recalibrator;
+  auto recalibrator_for = [&](const std::shared_ptr<const ReferenceModel>& m) {
+    if (!o.recalibrate) return std::unique_ptr<const Recalibrator>();
+    auto r = std::make_unique<const Recalibrator>(m, recalibration);
+    r->prepare_searches();
+    return r;
+  };
+  recalibrator = recalibrator_for(model);
   std::size_t frames = 0, events = 0, recalibrations = 0, rejected = 0, skipped = 0;
   // Frames are taken by index, in order, each once: a writer may add frames while one is waited for.
   std::optional<int> last_done;
@@ -120,8 +130,7 @@ int run_monitor(const MonitorCliOptions& o) {
       }
       if (!(o.recalibrate && observation.state == MonitorState::kSettled)) continue;
 
-      const Recalibrator recalibrator(model, recalibration);
-      const RecalibrationResult result = recalibrator.recalibrate(frame);
+      const RecalibrationResult result = recalibrator->recalibrate(frame);
       ++recalibrations;
       // The written calibration keeps the reference recording's anchor, so that it stays the one to compose from
       // in a later run against that recording. A write that fails is reported after the verdict and the pose: the
@@ -177,6 +186,7 @@ int run_monitor(const MonitorCliOptions& o) {
       options.prepare_keypoints = !o.pipeline.no_keypoints;
       model = std::make_shared<const ReferenceModel>(scene_now, std::vector<Frame>{frame}, options);
       monitor = std::make_unique<BumpMonitor>(model);
+      recalibrator = recalibrator_for(model);
     }
     std::cout.flush();
     if (!o.follow) break;

@@ -358,6 +358,7 @@ std::vector<Run> run_case(const Case& c, bool ir, int num_threads) {
     options.verdict.tolerance = tolerance;
     run.tolerance = tolerance;
     const Recalibrator recalibrator(model, options);
+    recalibrator.prepare_searches();  // as a monitor does at start: the times are a recalibration's own
     run.result = recalibrator.recalibrate(current);
     if (c.truth_mode) run.at_truth = recalibrator.judge_pose(current, c.truth, *c.truth_mode);
     run.translation_error_m = translation_distance_m(run.result.T_reference_current, c.truth);

@@ -228,6 +228,12 @@ const Recalibrator::ReferenceFeatures& Recalibrator::reference_features() const 
   return *reference_features_;
 }
 
+void Recalibrator::prepare_searches() const {
+  wide_targets();
+  if (reference_->has_workspace()) workspace_target();
+  reference_features();
+}
+
 namespace {
 
 // A recalibrator without a model would fail at its first call; say so where it is made.

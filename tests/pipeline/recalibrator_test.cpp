@@ -361,6 +361,17 @@ TEST(Recalibrator, TheWiderBasinPairsOnlyWhatBothFramesSaw) {
   EXPECT_LT(rotation_error_deg(r.T_reference_current, cell.truth), 0.05);
 }
 
+// Preparing the searches ahead (as a monitor does at start) changes when the targets are made, not what they give.
+TEST(Recalibrator, SearchesPreparedAheadGiveTheSameResult) {
+  const DepthOnlyCell cell = depth_only_cell(1007, {}, sim::random_bench_shift(1007));
+  const RecalibrationResult lazy = Recalibrator(cell.model).recalibrate(cell.current);
+  const Recalibrator ready(cell.model);
+  ready.prepare_searches();
+  const RecalibrationResult prepared = ready.recalibrate(cell.current);
+  EXPECT_EQ(prepared.accepted, lazy.accepted);
+  EXPECT_EQ(prepared.T_reference_current.matrix(), lazy.T_reference_current.matrix());
+}
+
 // The verdict on a pose given from outside: the truth of a bump the frames pin is accepted as it is; 3 cm off it,
 // the depth disagrees.
 TEST(Recalibrator, AGivenPoseIsJudgedWithoutSearching) {

@@ -216,6 +216,12 @@ class Recalibrator {
   RecalibrationResult judge_pose(const Frame& current, const Eigen::Isometry3d& T_reference_current,
                                  MotionMode mode = MotionMode::kCameraMoved) const;
 
+  /// Makes ready now what the stages without a keypoint estimate use and otherwise make on first use: the wider
+  /// basin's targets, the workspace's dense-stage target, the reference's geometric descriptors (tens of
+  /// milliseconds and a few MB). A monitor calls it once at start, so that the first recalibration after a bump
+  /// does not pay for them; a one-shot recalibration whose keypoints find the motion never needs them.
+  void prepare_searches() const;
+
   const RecalibrationOptions& options() const { return options_; }
   const ReferenceModel& reference() const { return *reference_; }
   const std::shared_ptr<const ReferenceModel>& shared_reference() const { return reference_; }
