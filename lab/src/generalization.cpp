@@ -55,6 +55,9 @@ struct Case {
   /// Simulated cells: the mode the truth is the pose of (the camera's against the room, or the bench's), in which
   /// the verdict is also asked about the truth itself (Recalibrator::judge_pose): whether the frames can pin it.
   std::optional<MotionMode> truth_mode;
+  /// The truth is exact (simulated, re-seen), so the verdict on it says what the frames can pin; a dataset's own
+  /// truth is itself off by more than the bounds, and the verdict on it says only how well the depth agrees there.
+  bool exact_truth = true;
 };
 
 // A family: how many cases and how to make the i-th (cases are made on the worker threads, one at a time).
@@ -83,6 +86,7 @@ struct Run {
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
   RecalibrationResult result;
   std::optional<RecalibrationResult> at_truth;  // the verdict on the true pose itself (Case::truth_mode)
+  bool exact_truth = true;                       // Case::exact_truth
   double translation_error_m = 0, rotation_error_deg = 0;
   double workspace_error_m = 0;  // the error's displacement of the point the bound is stated at
   double reference_ms = 0;
@@ -94,7 +98,7 @@ struct Run {
   /// are within it (a camera that sees the bench top and one edge cannot tell a slide along the edge, wherever a
   /// search ends). Where they are not, a refusal is as right as a right pose.
   bool pinned_at_truth() const {
-    return !at_truth || (at_truth->translation_bound_m <= tolerance.translation_m &&
+    return !at_truth || !exact_truth || (at_truth->translation_bound_m <= tolerance.translation_m &&
                          at_truth->rotation_bound_deg <= tolerance.rotation_deg);
   }
   bool success() const {
@@ -213,6 +217,7 @@ Family dataset_pairs_family(const ImportedDataset& seven_scenes, const ImportedD
       c.max_rotation_error_deg = 0.75;
     }
     c.truth_mode = MotionMode::kCameraMoved;  // how well the depth agrees at the dataset's truth is reported
+    c.exact_truth = false;
     c.id = i == 0 ? "TUM fr1/xyz case_1" : "7-Scenes 150 -> " + std::to_string(150 + current);
     return c;
   };
@@ -340,6 +345,7 @@ std::vector<Run> run_case(const Case& c, bool ir, int num_threads) {
   run.max_translation_error_m = c.max_translation_error_m;
   run.max_rotation_error_deg = c.max_rotation_error_deg;
   run.truth = c.truth;
+  run.exact_truth = c.exact_truth;
   std::vector<Frame> reference = c.reference;
   Frame current = c.current;
   if (!ir) {
@@ -442,7 +448,8 @@ std::string markdown(const std::vector<Run>& runs, const std::vector<Family>& fa
       }
       table.push_back({family.name, ir ? "IR or colour" : "depth only", tolerance_text(tolerance),
                        expectation_text(rows.front()->expectation), std::to_string(rows.size()),
-                       rows.front()->at_truth ? std::to_string(unpinned) : "-", percent(success, rows.size()),
+                       rows.front()->at_truth && rows.front()->exact_truth ? std::to_string(unpinned) : "-",
+                       percent(success, rows.size()),
                        wrong ? "**" + std::to_string(wrong) + "**" : "0", std::to_string(rejected_right),
                        reason_text.empty() ? "-" : reason_text,
                        accepted ? percent(t_in_bound, accepted) + " / " + percent(r_in_bound, accepted) : "-",
