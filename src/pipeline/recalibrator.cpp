@@ -118,7 +118,8 @@ RegistrationSettings wide_settings(const RecalibrationOptions& options, const In
   s.kernel.clear();
   s.association = AssociationKind::kKdTree;
   // Current points the reference camera did not see have no partner; paired with the reference's outline within
-  // the gates, they would drag a start that is right toward the overlap (cells bumped 8 deg slid 8 cm so).
+  // the gates, they drag the start toward the overlap (procedural cell 1007, the rest of a bench pushed 17 cm into
+  // view: refused with them, accepted within 1 mm without).
   s.target_intrinsics = camera;
   s.rejection.target_view = true;
   // Every 4th pixel of both frames (a 2.5 cm voxel still holds several of them at 1-2 m), then the voxel grid: the
