@@ -5,6 +5,7 @@
 #include <memory>
 #include <sstream>
 
+#include "agreement_picture.hpp"
 #include "commands.hpp"
 #include "export.hpp"
 #include "frame_choice.hpp"
@@ -28,6 +29,7 @@ struct RecalibrateOptions {
   std::optional<int> frame;  // none: the current recording's first frame
   std::string out;
   std::string export_format;  // empty: no export beside --out
+  std::string agreement_png;  // empty: no picture
   bool json = false;
 };
 
@@ -97,6 +99,7 @@ int run_recalibrate(const RecalibrateOptions& o) {
 
   const Recalibrator recalibrator(reference.model, recalibration_options(o.pipeline, reference.model->calibration()));
   const RecalibrationResult result = recalibrator.recalibrate(frame);
+  if (!o.agreement_png.empty()) write_agreement_picture(o.agreement_png, recalibrator, frame, result);
   if (reference.saved) save_built_model(*reference.saved);  // the input was good: keep the model for next time
   const std::optional<ModelProvenance> provenance =
       reference.saved ? std::optional<ModelProvenance>(reference.saved->provenance) : std::nullopt;
@@ -180,6 +183,10 @@ Command add_recalibrate_command(CLI::App& parent) {
                   "Also write the new pose beside --out for a robotics stack, as `recal export` does: tf2-static "
                   "(CALIBRATION.launch.py), urdf (.urdf), easy-handeye (.easy_handeye.yaml) or json (.transform.json)")
       ->check(CLI::IsMember(export_format_names()));
+  app->add_option("--agreement-png", options->agreement_png,
+                  "Also write a picture of where the current frame agrees with the reference at the pose found "
+                  "(green: the same surface; red: a near miss, as a wrong pose, a moved object or a person leave; "
+                  "grey: not compared): what to look at after a disagreement");
   app->add_flag("--json", options->json, "Machine-readable output");
   command.app = app;
   command.run = [options] { return run_recalibrate(*options); };

@@ -143,6 +143,45 @@ TEST(CliRecalibrate, ARejectionNamesTheNextStep) {
   EXPECT_TRUE(json::parse(accepted.out)["next_step"].is_null());
 }
 
+// Pixels of an agreement picture that are mostly green (the same surface) and mostly red (a near miss).
+std::pair<std::size_t, std::size_t> green_and_red(const ColorImage& picture) {
+  std::size_t green = 0, red = 0;
+  for (const Rgb8& px : picture.pixels) {  // r, g, b
+    green += px[1] > 2 * px[0] && px[1] > 2 * px[2];
+    red += px[0] > 2 * px[1] && px[0] > 2 * px[2];
+  }
+  return {green, red};
+}
+
+// The picture after a recalibration shows where the frames agree: nearly all green for the accepted bump, and a
+// patch of the current frame pushed 2 cm back (a moved object) in red.
+TEST(CliRecalibrate, TheAgreementPictureShowsWhereTheFramesDisagree) {
+  const fs::path& cell = bumped_cell();
+  testing::TempDir dir;
+  const std::string base = "recalibrate --reference " + q(cell / "reference");
+  const auto r = run_cli(base + " --current " + q(cell / "current") + " --agreement-png " + q(dir / "ok.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const ColorImage ok = read_color_image(dir / "ok.png");
+  ASSERT_EQ(ok.width, 512);
+  ASSERT_EQ(ok.height, 424);
+  const auto [ok_green, ok_red] = green_and_red(ok);
+  EXPECT_GT(ok_green, ok.pixels.size() / 2);
+  EXPECT_LT(ok_red, ok.pixels.size() / 100);
+
+  fs::copy(cell / "current", dir / "moved", fs::copy_options::recursive);
+  DepthImage depth = read_png16(dir / "moved" / "depth" / "000000.png");
+  for (int v = 150; v < 300; ++v) {
+    for (int u = 180; u < 330; ++u) {
+      if (depth.at(u, v) != 0) depth.at(u, v) = static_cast<std::uint16_t>(depth.at(u, v) + 20);
+    }
+  }
+  write_png16(dir / "moved" / "depth" / "000000.png", depth);
+  const auto moved = run_cli(base + " --current " + q(dir / "moved") + " --agreement-png " + q(dir / "moved.png"));
+  ASSERT_NE(moved.exit_code, 2) << moved.err;
+  const auto [moved_green, moved_red] = green_and_red(read_color_image(dir / "moved.png"));
+  EXPECT_GT(moved_red, 10 * ok_red + 5000) << "green " << moved_green;
+}
+
 TEST(CliRecalibrate, RejectedResultExitsOneAndWritesNothing) {
   const fs::path& cell = bumped_cell();
   testing::TempDir out;
