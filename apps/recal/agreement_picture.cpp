@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "recal/features/cv_view.hpp"
 #include "recal/io/image_io.hpp"
 #include "recal/pipeline/depth_consistency.hpp"
 #include "recal/registration/patch_information.hpp"
@@ -59,15 +60,7 @@ void write_agreement_picture(const std::filesystem::path& file, const Recalibrat
   cv::rectangle(image, cv::Point(0, 0), cv::Point(camera.width - 1, 22), cv::Scalar(0, 0, 0), cv::FILLED);
   cv::putText(image, line, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(235, 235, 235), 1,
               cv::LINE_AA);
-
-  ColorImage out(camera.width, camera.height);
-  for (int v = 0; v < camera.height; ++v) {
-    for (int u = 0; u < camera.width; ++u) {
-      const cv::Vec3b& px = image.at<cv::Vec3b>(v, u);
-      out.at(u, v) = {px[0], px[1], px[2]};
-    }
-  }
-  write_color_png(file, out);
+  write_color_png(file, to_color_image(image));
 }
 
 }  // namespace recal::cli

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
+#include "recal/features/cv_view.hpp"
 #include "recal/io/image_io.hpp"
 
 namespace recal::cli {
@@ -63,15 +64,7 @@ void write_overlay(const std::filesystem::path& file, const PointCloud& referenc
   cv::line(image, cv::Point(12, height - 14), cv::Point(12 + bar, height - 14), cv::Scalar(235, 235, 235), 2);
   cv::putText(image, "10 cm", cv::Point(16 + bar, height - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
-
-  ColorImage out(kWidth, height);
-  for (int v = 0; v < height; ++v) {
-    for (int u = 0; u < kWidth; ++u) {
-      const cv::Vec3b& px = image.at<cv::Vec3b>(v, u);
-      out.at(u, v) = {px[0], px[1], px[2]};
-    }
-  }
-  write_color_png(file, out);
+  write_color_png(file, to_color_image(image));
 }
 
 }  // namespace recal::cli

@@ -43,6 +43,7 @@ cv::Mat cv_view(const GrayImage& image) { return view_of(image, CV_8UC1); }
 cv::Mat cv_view(const ColorImage& image) { return view_of(image, CV_8UC3); }
 
 GrayImage to_gray_image(const cv::Mat& mat) { return copy_of<std::uint8_t>(mat, CV_8UC1, "gray_image"); }
+ColorImage to_color_image(const cv::Mat& mat) { return copy_of<Rgb8>(mat, CV_8UC3, "color_image"); }
 Image<std::uint16_t> to_image16(const cv::Mat& mat) { return copy_of<std::uint16_t>(mat, CV_16UC1, "image16"); }
 
 GrayImage to_gray(const ColorImage& image) {

@@ -19,6 +19,9 @@ cv::Mat cv_view(const ColorImage& image);
 
 /// Copies an 8-bit single-channel Mat into a GrayImage. Throws recal::Error for another type.
 GrayImage to_gray_image(const cv::Mat& mat);
+/// Copies an 8-bit three-channel Mat, channels in R, G, B order, into a ColorImage. Throws recal::Error for another
+/// type.
+ColorImage to_color_image(const cv::Mat& mat);
 /// Copies a 16-bit single-channel Mat into a 16-bit image. Throws recal::Error for another type.
 Image<std::uint16_t> to_image16(const cv::Mat& mat);
 /// Luma (ITU-R BT.601 weights, as cv::COLOR_RGB2GRAY) of a colour image.
