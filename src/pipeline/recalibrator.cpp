@@ -243,6 +243,14 @@ std::shared_ptr<const ReferenceModel> checked_model(std::shared_ptr<const Refere
   return reference;
 }
 
+// Bench-moved registration runs on the workspace's pixels alone.
+void check_mode(const ReferenceModel& reference, MotionMode mode) {
+  if (mode == MotionMode::kBenchMoved && !reference.has_workspace()) {
+    throw Error("bench-moved mode needs the workspace box of the calibration (workspace_world in calibration.json)",
+                ErrorKind::kUsage);
+  }
+}
+
 }  // namespace
 
 Recalibrator::Recalibrator(std::shared_ptr<const ReferenceModel> reference, RecalibrationOptions options)
@@ -258,10 +266,7 @@ Recalibrator::Recalibrator(std::shared_ptr<const ReferenceModel> reference, Reca
                 sampling_.step())),
       global_(global_settings(options_)) {
   options_.consistency.noise = reference_->calibration().depth_noise;
-  if (!reference_->has_workspace() && options_.mode == MotionMode::kBenchMoved) {
-    throw Error("bench-moved mode needs the workspace box of the calibration (workspace_world in calibration.json)",
-                ErrorKind::kUsage);
-  }
+  check_mode(*reference_, options_.mode);
 }
 
 Recalibrator::Recalibrator(ReferenceModel reference, RecalibrationOptions options)
@@ -905,10 +910,7 @@ RecalibrationResult Recalibrator::recalibrate(const Frame& current) const { retu
 
 RecalibrationResult Recalibrator::judge_pose(const Frame& current, const Eigen::Isometry3d& T_reference_current,
                                              MotionMode mode) const {
-  if (mode == MotionMode::kBenchMoved && !reference_->has_workspace()) {
-    throw Error("bench-moved mode needs the workspace box of the calibration (workspace_world in calibration.json)",
-                ErrorKind::kUsage);
-  }
+  check_mode(*reference_, mode);
   return Attempt(*this, current).judge_given(T_reference_current, mode);
 }
 
